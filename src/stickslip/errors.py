@@ -1,0 +1,74 @@
+"""Exceptions and warnings raised by stickslip.
+
+Every error caused by bad input subclasses :class:`ValueError` and carries the
+offending field, the value given and what is allowed, so that the CLI can print
+one clear line.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+
+class InputError(ValueError):
+    """An input value is not allowed.
+
+    Parameters
+    ----------
+    field : str
+        Name of the input (as in the case file or the CLI flag).
+    value : Any
+        The value that was given.
+    allowed : str
+        Plain-language description of what is allowed.
+    """
+
+    def __init__(self, field: str, value: Any, allowed: str):
+        self.field = field
+        self.value = value
+        self.allowed = allowed
+        super().__init__(f"{field} = {value!r} is not allowed: {allowed}")
+
+
+class UnitError(InputError):
+    """A quantity string has an unknown unit or a unit of the wrong dimension."""
+
+
+class CaseFileError(InputError):
+    """A case file is missing, unreadable or malformed."""
+
+
+class SolverError(RuntimeError):
+    """The solver could not finish; the message says what to change."""
+
+
+class PhysicsWarning(UserWarning):
+    """The physics is legal but unusual (e.g. mu_k > mu_s, overdamped string, zero WOB)."""
+
+
+def require_finite(field: str, value: float) -> float:
+    """Return ``value`` as float, raising :class:`InputError` for NaN/inf/non-numbers."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise InputError(field, value, "a finite real number") from None
+    if not math.isfinite(number):
+        raise InputError(field, value, "a finite real number (not NaN or infinite)")
+    return number
+
+
+def require_positive(field: str, value: float) -> float:
+    """Return ``value`` as float if finite and > 0, else raise :class:`InputError`."""
+    number = require_finite(field, value)
+    if number <= 0.0:
+        raise InputError(field, value, "a finite number greater than zero")
+    return number
+
+
+def require_nonnegative(field: str, value: float) -> float:
+    """Return ``value`` as float if finite and >= 0, else raise :class:`InputError`."""
+    number = require_finite(field, value)
+    if number < 0.0:
+        raise InputError(field, value, "a finite number greater than or equal to zero")
+    return number
