@@ -82,6 +82,16 @@ class Solution:
     phases: list[Phase] = field(default_factory=list)
 
     # -- evaluation ------------------------------------------------------------------
+    def time_grid(self, step: float | None = None) -> np.ndarray:
+        """Uniform grid over [0, duration]; default step min(5 ms, T_n / 200) [s]."""
+        if step is None:
+            step = min(0.005, 2.0 * math.pi / self.pendulum.natural_frequency / 200.0)
+        step = require_positive("dt", step)
+        count = int(math.ceil(self.duration / step)) + 1
+        if count > 20_000_001:
+            raise InputError("dt", step, f"a step giving at most 2e7 samples over {self.duration} s")
+        return np.linspace(0.0, self.duration, count)
+
     def phase_state(self, phase: Phase, t):
         """Exact (relative angle [rad], bit speed [rad/s]) at times t inside ``phase``."""
         p = self.pendulum

@@ -77,7 +77,7 @@ def parse_quantity(field: str, value, kind: str) -> float:
         Unknown unit, wrong dimension, or not a finite number.
     """
     spec = KINDS[kind]
-    allowed = f"a {kind.replace('_', ' ')} such as {spec.examples} (bare numbers are {spec.bare_unit})"
+    allowed = f"{kind.replace('_', ' ')} such as {spec.examples} (bare numbers are {spec.bare_unit})"
     if isinstance(value, bool):
         raise UnitError(field, value, allowed)
     if isinstance(value, (int, float)):
@@ -103,12 +103,12 @@ def parse_quantity(field: str, value, kind: str) -> float:
         raise UnitError(field, value, f"{allowed}; the unit was not recognised") from None
     if not isinstance(quantity, registry.Quantity):
         raise UnitError(field, value, allowed)
-    if spec.needs_angle and not _has_angle(quantity):
-        raise UnitError(field, value, f"{allowed}; give an angle per time (rpm, rad/s), not a frequency")
     try:
         magnitude = float(quantity.to(spec.si_unit).magnitude)
     except pint.errors.DimensionalityError:
         raise UnitError(field, value, f"{allowed}; its unit has the wrong dimension") from None
+    if spec.needs_angle and not _has_angle(quantity):
+        raise UnitError(field, value, f"{allowed}; give an angle per time (rpm, rad/s), not a frequency")
     if not math.isfinite(magnitude):
         raise UnitError(field, value, "a finite number with a unit")
     return magnitude

@@ -1,0 +1,323 @@
+"""Command-line interface: ``stickslip run | critical | show | cases | reproduce``.
+
+The CLI parses units and prints; all physics lives in the library. Bad input prints one
+line ``error: <field> = <value> is not allowed: <what is>`` and exits with status 2.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import sys
+import warnings
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from .errors import InputError, PhysicsWarning, SolverError
+from .units import RPM, parse_quantity
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    help="Torsional stick-slip of drill strings: exact pendulum solutions (Tang et al. 2017).\n\n"
+    "Bare numbers are SI (N, m, s, kg*m^2, N*m/rad), except rotary speed (rpm). "
+    "Any value may carry a unit: '160 kN', '36 klbf', '100 rpm', '10.47 rad/s', '8.5 in'.",
+)
+console = Console(highlight=False, soft_wrap=True)
+
+CaseArg = Annotated[str, typer.Argument(help="Built-in case name or a TOML case file.")]
+WobOpt = Annotated[Optional[str], typer.Option("--wob", help="Weight on bit, e.g. '160 kN', '36 klbf' (bare: N).")]
+RpmOpt = Annotated[Optional[str], typer.Option("--rpm", help="Rotary speed, e.g. '100 rpm', '10.47 rad/s' (bare: rpm).")]
+ZetaOpt = Annotated[Optional[float], typer.Option("--damping-ratio", help="Damping ratio zeta [-].")]
+ModelOpt = Annotated[Optional[str], typer.Option("--damping-model", help="paper | absolute | relative.")]
+MusOpt = Annotated[Optional[float], typer.Option("--mu-static", help="Static friction coefficient [-].")]
+MukOpt = Annotated[Optional[float], typer.Option("--mu-kinetic", help="Kinetic friction coefficient [-].")]
+RadiusOpt = Annotated[Optional[str], typer.Option("--bit-radius", help="Bit radius R_B, e.g. '108 mm', '4.25 in' (bare: m).")]
+InertiaOpt = Annotated[Optional[str], typer.Option("--inertia", help="Equivalent inertia J (bare: kg*m^2).")]
+StiffOpt = Annotated[Optional[str], typer.Option("--stiffness", help="Torsional stiffness K_D (bare: N*m/rad).")]
+DurationOpt = Annotated[Optional[str], typer.Option("--duration", help="Simulated time, e.g. '60 s' (bare: s).")]
+JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object (SI keys) instead of a table.")]
+
+
+def _fail(message: str, code: int) -> None:
+    typer.echo(f"error: {message}", err=True)
+    raise typer.Exit(code)
+
+
+@contextlib.contextmanager
+def _guard():
+    """Turn input errors into one line + exit 2, solver errors into exit 1; echo warnings."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", PhysicsWarning)
+        try:
+            yield
+        except InputError as exc:
+            _fail(str(exc), 2)
+        except SolverError as exc:
+            _fail(str(exc), 1)
+        finally:
+            seen = set()
+            for item in caught:
+                text = str(item.message)
+                if issubclass(item.category, PhysicsWarning) and text not in seen:
+                    seen.add(text)
+                    typer.echo(f"warning: {text}", err=True)
+
+
+_FLAGS = {
+    "wob": "--wob", "rotary_speed": "--rpm", "damping_ratio": "--damping-ratio",
+    "damping_model": "--damping-model", "mu_static": "--mu-static", "mu_kinetic": "--mu-kinetic",
+    "bit_radius": "--bit-radius", "inertia": "--inertia", "stiffness": "--stiffness", "duration": "--duration",
+}
+
+
+def _build_case(case, wob=None, rpm=None, damping_ratio=None, damping_model=None, mu_static=None,
+                mu_kinetic=None, bit_radius=None, inertia=None, stiffness=None, duration=None):
+    from .casefile import load_case
+
+    base = load_case(case)
+    changes = {}
+    if wob is not None:
+        changes["wob"] = parse_quantity("--wob", wob, "force")
+    if rpm is not None:
+        changes["rotary_speed"] = parse_quantity("--rpm", rpm, "angular_speed")
+    if damping_ratio is not None:
+        changes["damping_ratio"] = damping_ratio
+    if damping_model is not None:
+        changes["damping_model"] = damping_model
+    if mu_static is not None:
+        changes["mu_static"] = mu_static
+    if mu_kinetic is not None:
+        changes["mu_kinetic"] = mu_kinetic
+    if bit_radius is not None:
+        changes["bit_radius"] = parse_quantity("--bit-radius", bit_radius, "length")
+    if inertia is not None:
+        changes["inertia"] = parse_quantity("--inertia", inertia, "inertia")
+    if stiffness is not None:
+        changes["stiffness"] = parse_quantity("--stiffness", stiffness, "stiffness")
+    if duration is not None:
+        changes["duration"] = parse_quantity("--duration", duration, "time")
+    if changes:
+        try:
+            return base.replace(**changes)
+        except InputError as exc:
+            if exc.field in _FLAGS:  # the case file's own values were checked when loaded
+                raise type(exc)(_FLAGS[exc.field], exc.value, exc.allowed) from None
+            raise
+    return base
+
+
+def _fmt(value, unit: str = "", digits: int = 5) -> str:
+    if value is None:
+        return "—"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float) and math.isinf(value):
+        return "none (∞)" if value > 0 else "−∞"
+    return f"{value:.{digits}g} {unit}".strip()
+
+
+def _table(title: str, rows: list[tuple[str, str]]) -> Table:
+    table = Table(title=title, show_header=True, header_style="bold")
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    for name, value in rows:
+        table.add_row(name, value)
+    return table
+
+
+@app.command()
+def run(
+    case: CaseArg = "tang2017",
+    wob: WobOpt = None, rpm: RpmOpt = None, damping_ratio: ZetaOpt = None, damping_model: ModelOpt = None,
+    mu_static: MusOpt = None, mu_kinetic: MukOpt = None, bit_radius: RadiusOpt = None,
+    inertia: InertiaOpt = None, stiffness: StiffOpt = None, duration: DurationOpt = None,
+    plot: Annotated[Optional[Path], typer.Option("--plot", help="Write figures (PNG) into this folder.")] = None,
+    csv: Annotated[Optional[Path], typer.Option("--csv", help="Write the time series (CSV, SI columns).")] = None,
+    dt: Annotated[Optional[str], typer.Option("--dt", help="Sampling step of --csv/--plot (default min(5 ms, T_n/200)).")] = None,
+    json: JsonOpt = False,
+) -> None:
+    """Simulate the case exactly and print its stick-slip summary."""
+    with _guard():
+        from .analysis import analyse
+        from .io import atomic_write_text, csv_text, json_text
+        from .results import case_record, summary_record, timeseries_columns
+        from .solver import simulate
+
+        built = _build_case(case, wob, rpm, damping_ratio, damping_model, mu_static, mu_kinetic,
+                            bit_radius, inertia, stiffness, duration)
+        step = parse_quantity("--dt", dt, "time") if dt is not None else None
+        solution = simulate(built.pendulum(), built.duration, built.initial_state)
+        summary = analyse(solution)
+        record = {**case_record(built), **summary_record(summary), "critical_wob_N": built.critical_wob()}
+        written = []
+        if csv is not None or plot is not None:
+            samples = solution.sample(solution.time_grid(step))
+            if csv is not None:
+                written.append(atomic_write_text(csv, csv_text(timeseries_columns(samples))))
+            if plot is not None:
+                from .plots import run_figures, save_figures
+
+                written += save_figures(run_figures(built.name, samples, built.rotary_speed), plot)
+        if json:
+            record["files"] = [str(p) for p in written]
+            typer.echo(json_text(record))
+            return
+        rows = [
+            ("WOB", _fmt(built.wob / 1e3, "kN")),
+            ("rotary speed", f"{_fmt(built.rotary_speed / RPM, 'rpm')} ({_fmt(built.rotary_speed, 'rad/s')})"),
+            ("damping model", built.damping_model.name),
+            ("stick-slip", _fmt(summary.stick_slip) + f" ({summary.regime})"),
+            ("slip duration", _fmt(summary.slip_duration, "s")),
+            ("stick duration", _fmt(summary.stick_duration, "s")),
+            ("period", _fmt(summary.period, "s")),
+            ("first bit stop", _fmt(summary.first_stop_time, "s")),
+            ("max bit speed", _fmt(summary.max_bit_speed, "rad/s")),
+            ("max / table speed", _fmt(summary.speed_ratio)),
+            ("severity (ω_max−ω_min)/2ω", _fmt(summary.severity)),
+            ("steady lag", _fmt(summary.steady_lag, "rad")),
+            ("critical WOB", _fmt(record["critical_wob_N"] / 1e3, "kN")),
+        ]
+        console.print(_table(f"stickslip run: {built.name} ({built.duration:g} s simulated)", rows))
+        for path in written:
+            console.print(f"wrote {path}")
+
+
+@app.command()
+def critical(
+    case: CaseArg = "tang2017",
+    wob: WobOpt = None, rpm: RpmOpt = None, damping_ratio: ZetaOpt = None, damping_model: ModelOpt = None,
+    mu_static: MusOpt = None, mu_kinetic: MukOpt = None, bit_radius: RadiusOpt = None,
+    inertia: InertiaOpt = None, stiffness: StiffOpt = None,
+    json: JsonOpt = False,
+) -> None:
+    """Critical WOB at the case's rotary speed; with --wob, the critical rotary speed.
+
+    Computed exactly from the onset condition (see `stickslip.critical`).
+    """
+    with _guard():
+        from .critical import critical_friction_drop_number
+        from .io import json_text
+
+        built = _build_case(case, wob, rpm, damping_ratio, damping_model, mu_static, mu_kinetic,
+                            bit_radius, inertia, stiffness)
+        record = {
+            "case": built.name,
+            "damping_model": built.damping_model.name,
+            "damping_ratio": built.zeta,
+            "critical_friction_drop_number": critical_friction_drop_number(built.zeta),
+            "rotary_speed_rad_s": built.rotary_speed,
+            "critical_wob_N": None,
+            "critical_rotary_speed_rad_s": None,
+        }
+        if wob is None:
+            value = built.critical_wob()
+            record["critical_wob_N"] = value
+            text = f"critical WOB at {built.rotary_speed / RPM:.6g} rpm: " + (
+                "none — no WOB gives stick-slip" if math.isinf(value) else f"{value / 1e3:.7g} kN ({value:.9g} N)")
+            text += "; stick-slip above it"
+        else:
+            value = built.critical_rotary_speed()
+            record["wob_N"] = built.wob
+            record["critical_rotary_speed_rad_s"] = value
+            if math.isinf(value):
+                text = f"critical rotary speed at {built.wob / 1e3:.6g} kN: none — stick-slip at every speed"
+            else:
+                text = (f"critical rotary speed at {built.wob / 1e3:.6g} kN: {value / RPM:.7g} rpm "
+                        f"({value:.7g} rad/s); stick-slip below it")
+        if json:
+            typer.echo(json_text(record))
+        else:
+            console.print(text)
+
+
+@app.command()
+def show(
+    case: CaseArg = "tang2017",
+    wob: WobOpt = None, rpm: RpmOpt = None, damping_ratio: ZetaOpt = None, damping_model: ModelOpt = None,
+    mu_static: MusOpt = None, mu_kinetic: MukOpt = None, bit_radius: RadiusOpt = None,
+    inertia: InertiaOpt = None, stiffness: StiffOpt = None, duration: DurationOpt = None,
+    json: JsonOpt = False,
+) -> None:
+    """Show the case's parameters and the derived J, K_D, ω_n, c and torques."""
+    with _guard():
+        from .io import json_text
+        from .results import case_record
+
+        built = _build_case(case, wob, rpm, damping_ratio, damping_model, mu_static, mu_kinetic,
+                            bit_radius, inertia, stiffness, duration)
+        record = case_record(built)
+        if json:
+            typer.echo(json_text(record))
+            return
+        if built.string is not None:
+            sections = Table(title=f"{built.name}: string ({built.string.length:g} m)", header_style="bold")
+            for column in ("section", "length [m]", "OD [mm]", "ID [mm]", "ρ [kg/m³]", "G [GPa]", "K [N·m/rad]"):
+                sections.add_column(column, justify="right")
+            for s in built.string.sections:
+                sections.add_row(s.name, f"{s.length:g}", f"{s.outer_diameter * 1e3:g}", f"{s.inner_diameter * 1e3:g}",
+                                 f"{s.density:g}", f"{s.shear_modulus / 1e9:g}", f"{s.torsional_stiffness:.5g}")
+            console.print(sections)
+        rows = [
+            ("WOB", _fmt(built.wob / 1e3, "kN")),
+            ("rotary speed", f"{_fmt(built.rotary_speed / RPM, 'rpm')} ({_fmt(built.rotary_speed, 'rad/s')})"),
+            ("bit radius R_B / equivalent 2R_B/3", f"{built.bit_radius * 1e3:.5g} / {built.equivalent_radius * 1e3:.5g} mm"),
+            ("μ_s / μ_k", f"{built.mu_static:g} / {built.mu_kinetic:g}"),
+            ("equivalent inertia J", _fmt(record["inertia_kg_m2"], "kg·m²", 7)),
+            ("stiffness K_D", _fmt(record["stiffness_N_m_rad"], "N·m/rad", 7)),
+            ("natural frequency ω_n", _fmt(record["natural_frequency_rad_s"], "rad/s", 7)),
+            ("damping ratio ζ", _fmt(record["damping_ratio"])),
+            ("damping coefficient c", _fmt(record["damping_coefficient_N_m_s_rad"], "N·m·s/rad")),
+            ("damped frequency ω_d", _fmt(record["damped_frequency_rad_s"], "rad/s")),
+            ("decay rate ζω_n", _fmt(record["decay_rate_1_s"], "1/s")),
+            ("static torque μ_s W R̄", _fmt(record["static_torque_N_m"], "N·m")),
+            ("kinetic torque μ_k W R̄", _fmt(record["kinetic_torque_N_m"], "N·m")),
+            ("break-away angle θ_Br", _fmt(record["break_away_relative_angle_rad"], "rad")),
+            ("damping model", f"{built.damping_model.name}: {built.damping_model.description}"),
+        ]
+        console.print(_table(f"{built.name}: equivalent pendulum", rows))
+
+
+@app.command()
+def cases(json: JsonOpt = False) -> None:
+    """List the built-in cases."""
+    with _guard():
+        from .casefile import builtin_case_path, builtin_cases
+        from .io import json_text
+
+        found = builtin_cases()
+        if json:
+            typer.echo(json_text([{"name": k, "description": v, "path": str(builtin_case_path(k))}
+                                  for k, v in found.items()]))
+            return
+        for name, description in found.items():
+            console.print(f"{name}  {description}  [{builtin_case_path(name)}]")
+
+
+@app.command()
+def reproduce(
+    paper: Annotated[str, typer.Argument(help="The paper to reproduce: tang2017.")] = "tang2017",
+    out: Annotated[Path, typer.Option("--out", help="Report folder (replaced atomically).")] = Path("reproduction"),
+) -> None:
+    """Reproduce a paper's tables and figures with a side-by-side report."""
+    with _guard():
+        from .report import REPRODUCTIONS
+
+        if paper not in REPRODUCTIONS:
+            raise InputError("PAPER", paper, "one of " + ", ".join(REPRODUCTIONS))
+        written = REPRODUCTIONS[paper](out)
+        console.print(f"wrote {len(written)} files to {out}/ (report: {out / 'report.md'})")
+
+
+def main() -> None:
+    """Entry point of the ``stickslip`` command."""
+    try:
+        app()
+    except KeyboardInterrupt:
+        typer.echo("interrupted", err=True)
+        sys.exit(130)
