@@ -1,0 +1,117 @@
+"""Reference numerical integration of the pendulum with scipy's ``solve_ivp`` and events.
+
+An independent check of the closed-form solver (and the baseline of the benchmarks):
+the slip dynamics are integrated numerically from the equation of motion (eq. 5 with the
+damping variant), with terminal events on the bit speed crossing zero (slip -> stick)
+and on the stuck-bit torque reaching the static limit (stick -> slip), plus
+non-terminal events on zero bit acceleration to catch the speed peaks. The stick/slip
+decision at a stop uses the same friction law (:meth:`Pendulum.release_direction`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .errors import SolverError
+from .pendulum import Pendulum
+from .solver import InitialState
+
+
+@dataclass
+class IvpResult:
+    """Event times [s] and speed peaks [rad/s] found by numerical integration."""
+
+    stop_times: list[float] = field(default_factory=list)
+    break_times: list[float] = field(default_factory=list)
+    peak_times: list[float] = field(default_factory=list)
+    peak_speeds: list[float] = field(default_factory=list)
+    final_state: tuple[float, float] = (0.0, 0.0)
+    evaluations: int = 0
+    max_bit_speed: float = float("-inf")
+
+
+def integrate(
+    pendulum: Pendulum,
+    duration: float,
+    initial_state: InitialState | None = None,
+    *,
+    method: str = "DOP853",
+    rtol: float = 1e-10,
+    atol: float = 1e-10,
+    max_step: float = float("inf"),
+    max_phases: int = 1_000_000,
+) -> IvpResult:
+    """Integrate the stick-slip pendulum over [0, duration] with solve_ivp + events.
+
+    solve_ivp looks for events only by a sign change between steps, so a brief dip of
+    the bit speed below zero inside one step is missed; ``max_step`` [s] bounds that.
+    """
+    p = pendulum
+    phi, J, K, c = p.rotary_speed, p.inertia, p.stiffness, p.damping
+    relative = p.damping_model.slip_relative
+    if initial_state is None:
+        initial_state = InitialState(p.break_away_angle(), 0.0)
+    x, v = initial_state.relative_angle, initial_state.bit_speed
+    released = v == 0.0 and x == p.break_away_angle()
+    t = 0.0
+    result = IvpResult()
+    result.max_bit_speed = v
+
+    def slip_rhs(_t, y, s):
+        damper = y[1] - phi if relative else y[1]
+        return [y[1] - phi, (-K * y[0] - c * damper - s * p.kinetic_torque) / J]
+
+    for _ in range(max_phases):
+        if t >= duration:
+            break
+        if v == 0.0:
+            s = (1 if phi >= 0 else -1) if released else p.release_direction(x)
+            released = False
+            if s == 0:  # stick: x' = -phi until the stuck torque reaches the static limit
+                if phi == 0.0:
+                    break
+                s = 1 if phi > 0 else -1
+                gap = lambda _t, y: s * p.stuck_torque(y[0]) - p.static_torque  # noqa: E731
+                gap.terminal, gap.direction = True, 1
+                sol = solve_ivp(lambda _t, y: [-phi], (t, duration), [x], method=method,
+                                rtol=rtol, atol=atol, max_step=max_step, events=gap)
+                result.evaluations += sol.nfev
+                if not sol.t_events[0].size:
+                    x, t = float(sol.y[0, -1]), duration
+                    break
+                t, x = float(sol.t_events[0][0]), float(sol.y_events[0][0][0])
+                result.break_times.append(t)
+        else:
+            s = 1 if v > 0 else -1
+        if v == 0.0 and phi == 0.0 and slip_rhs(t, [x, v], s)[1] == 0.0:
+            break  # at rest in equilibrium with a still table: nothing moves
+
+        def stop(_t, y, s=s):
+            return y[1]
+
+        stop.terminal, stop.direction = True, -s
+
+        def peak(_t, y, s=s):
+            return slip_rhs(_t, y, s)[1]
+
+        peak.terminal, peak.direction = False, 0
+        sol = solve_ivp(slip_rhs, (t, duration), [x, v], method=method, rtol=rtol, atol=atol, max_step=max_step,
+                        events=[stop, peak], args=(s,))
+        result.evaluations += sol.nfev
+        if sol.status < 0:
+            raise SolverError(f"solve_ivp failed: {sol.message}")
+        for tp, yp in zip(sol.t_events[1], sol.y_events[1]):
+            result.peak_times.append(float(tp))
+            result.peak_speeds.append(float(yp[1]))
+        result.max_bit_speed = max(result.max_bit_speed, float(np.max(sol.y[1])),
+                                   max((float(y[1]) for y in sol.y_events[1]), default=-np.inf))
+        if sol.t_events[0].size:
+            t, x, v = float(sol.t_events[0][0]), float(sol.y_events[0][0][0]), 0.0
+            result.stop_times.append(t)
+        else:
+            t, x, v = duration, float(sol.y[0, -1]), float(sol.y[1, -1])
+    result.final_state = (x, v)
+    return result

@@ -1,0 +1,20 @@
+"""Shared fixtures: the Table 1 case of Tang et al. (2017)."""
+
+import warnings
+
+import pytest
+
+import stickslip as ss
+
+
+@pytest.fixture(scope="session")
+def tang():
+    """The built-in tang2017 case (Table 1, 160 kN, 100 rpm, zeta 0.1, paper damping)."""
+    return ss.load_case("tang2017")
+
+
+def make_pendulum(**kw):
+    """A Pendulum with warnings about unusual physics silenced (tests ask for corners)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ss.PhysicsWarning)
+        return ss.Pendulum(**kw)
