@@ -18,3 +18,13 @@ def make_pendulum(**kw):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ss.PhysicsWarning)
         return ss.Pendulum(**kw)
+
+
+# CI runs a fixed, reproducible set of examples; local runs explore new ones each time.
+import os  # noqa: E402
+
+from hypothesis import settings  # noqa: E402
+
+settings.register_profile("ci", derandomize=True, deadline=None, print_blob=True)
+settings.register_profile("dev", deadline=None)
+settings.load_profile("ci" if os.environ.get("CI") else "dev")

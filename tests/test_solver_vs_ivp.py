@@ -57,11 +57,16 @@ def _no_grazing(solution):
         interior = high if ph.direction < 0 else low
         if ph.outcome != "stop" and abs(interior) < 1e-4 * scale and interior != ph.bit_speed:
             return False
+        reach = high if ph.direction > 0 else -low  # how far the bit gets in its direction
+        if reach < 1e-4 * scale:
+            return False
         if ph.outcome == "stop":
-            # at a stop the acceleration must be clearly nonzero (not a tangency)
-            x_stop = float(solution.phase_state(ph, ph.end)[0])
-            accel = -p.stiffness * x_stop + p.slip_damping * p.rotary_speed - ph.direction * p.kinetic_torque
-            if abs(accel) < 1e-6 * (p.static_torque + p.stiffness + 1.0):
+            # how far the slip solution, continued past the stop, would dip through zero:
+            # a shallow dip is a near-tangency that a stepping integrator can step over
+            span = math.pi / (p.damped_frequency or p.natural_frequency)
+            continued = solution.phase_state(ph, np.linspace(ph.end, ph.end + span, 400))[1]
+            depth = -float(np.min(ph.direction * continued))
+            if depth < 1e-3 * scale:
                 return False
     return True
 

@@ -28,7 +28,8 @@ class InputError(ValueError):
         self.field = field
         self.value = value
         self.allowed = allowed
-        super().__init__(f"{field} = {value!r} is not allowed: {allowed}")
+        shown = f"{value:.10g}" if isinstance(value, float) else repr(value)
+        super().__init__(f"{field} = {shown} is not allowed: {allowed}")
 
 
 class UnitError(InputError):
