@@ -103,7 +103,13 @@ def analyse(solution: Solution) -> Summary:
         regime = "stick-slip"  # break-away always starts from one state: it repeats
     else:
         regime = "undetermined"
-    extrema = [solution.bit_speed_extrema(ph) for ph in phases]
+    memo: dict = {}  # periodic motion repeats identical phases: evaluate each shape once
+    extrema = []
+    for ph in phases:
+        key = (ph.kind, ph.relative_angle, ph.bit_speed, ph.direction, ph.end - ph.start, ph.outcome)
+        if key not in memo:
+            memo[key] = solution.bit_speed_extrema(ph)
+        extrema.append(memo[key])
     min_speed, max_speed = min(e[0] for e in extrema), max(e[1] for e in extrema)
 
     slip_d = stick_d = period = cycle_max = None

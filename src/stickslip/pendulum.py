@@ -111,8 +111,11 @@ class Pendulum:
         return self.damping if self.damping_model.stick_includes_damping else 0.0
 
     # -- phase laws --------------------------------------------------------------------
-    def slip_equilibrium(self, direction: int) -> float:
-        """Centre x_eq of the slip oscillation for bit direction +1/-1 [rad] (offset of eq. 6)."""
+    def slip_equilibrium(self, direction):
+        """Centre x_eq of the slip oscillation for bit direction +1/-1 [rad] (offset of eq. 6).
+
+        ``direction`` may be an array of +1/-1.
+        """
         return ((self.slip_damping - self.damping) * self.rotary_speed
                 - direction * self.kinetic_torque) / self.stiffness
 

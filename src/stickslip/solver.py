@@ -117,21 +117,23 @@ class Solution:
             raise InputError("t", t.shape, "a one-dimensional time grid")
         if t.size and (t.min() < 0.0 or t.max() > self.duration * (1 + 1e-12)):
             raise InputError("t", (float(t.min()), float(t.max())), f"times within [0, {self.duration}] s")
-        x = np.empty_like(t)
-        v = np.empty_like(t)
         starts = np.array([ph.start for ph in self.phases])
         index = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(self.phases) - 1)
-        kinds = np.array([ph.kind == "stick" for ph in self.phases])
-        directions = np.array([ph.direction for ph in self.phases])
-        for i in np.unique(index):
-            mask = index == i
-            x[mask], v[mask] = self.phase_state(self.phases[i], t[mask])
-        stuck = kinds[index]
+        stuck = np.array([ph.kind == "stick" for ph in self.phases])[index]
+        directions = np.array([ph.direction for ph in self.phases])[index]
+        x_start = np.array([ph.relative_angle for ph in self.phases])[index]
+        v_start = np.array([ph.bit_speed for ph in self.phases])[index]
+        tau = t - starts[index]
+        # all phases at once: stick is linear, slip the closed form about its centre
+        x_eq = np.where(stuck, 0.0, p.slip_equilibrium(directions))
+        z, dz = p.oscillator.response(x_start - x_eq, v_start - p.rotary_speed, tau)
+        x = np.where(stuck, x_start - p.rotary_speed * tau, x_eq + z)
+        v = np.where(stuck, 0.0, p.rotary_speed + dz)
         spring = -p.stiffness * x
         relative_speed = v - p.rotary_speed
         damper_speed = relative_speed if p.damping_model.slip_relative else v
         damping = np.where(stuck, p.stick_damping * p.rotary_speed, -p.damping * damper_speed)
-        friction = np.where(stuck, spring + damping, directions[index] * p.kinetic_torque)
+        friction = np.where(stuck, spring + damping, directions * p.kinetic_torque)
         table = p.rotary_speed * t
         return {
             "time": t,

@@ -1,0 +1,26 @@
+# Set-up and the two entry points of the README. Each target builds its own virtual
+# environment (.venv) from a fresh clone; nothing else needs to be installed first.
+PYTHON ?= python3
+VENV ?= .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: demo test bench clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test]'
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/stickslip run tang2017 --plot demo-output --csv demo-output/timeseries.csv
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -q
+
+bench: $(STAMP)
+	$(BIN)/python benchmarks/bench_simulate.py
+	$(BIN)/python benchmarks/bench_critical.py
+
+clean:
+	rm -rf $(VENV) demo-output reproduction .pytest_cache .hypothesis
