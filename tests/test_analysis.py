@@ -91,3 +91,20 @@ def test_undetermined_when_run_is_too_short(tang):
     s = ss.analyse(ss.simulate(tang.pendulum(), 1.0))
     assert s.regime == "undetermined" and not s.stick_slip
     assert math.isfinite(s.max_bit_speed)
+
+
+def test_limit_cycle_closes(tang):
+    # Figs. 10-11: the stick-slip phase-plane loop is closed; a steady run has none
+    loop = ss.limit_cycle(ss.simulate(tang.pendulum(), 60.0))
+    assert loop["relative_angle"][0] == pytest.approx(loop["relative_angle"][-1], abs=1e-9)
+    assert loop["relative_speed"][0] == pytest.approx(-tang.rotary_speed, abs=1e-12)
+    assert loop["stuck"].any() and (~loop["stuck"]).any()
+    assert ss.limit_cycle(ss.simulate(tang.replace(wob=100e3).pendulum(), 60.0)) is None
+
+
+def test_overdamped_string_with_table_at_rest_comes_to_rest(tang):
+    with pytest.warns(ss.PhysicsWarning):
+        case = tang.replace(damping_ratio=2.0, rotary_speed=0.0)
+    for start in (ss.InitialState(0.0, 5.0), ss.InitialState(-40.0, 0.0)):
+        s = ss.analyse(ss.simulate(case.pendulum(), 100.0, start))
+        assert s.regime == "stuck"

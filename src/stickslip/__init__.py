@@ -4,7 +4,7 @@ Exact event-driven solutions of the Tang et al. (2017) torsional pendulum, criti
 weight on bit and rotary speed from the analytic onset condition, analysis and reports.
 """
 
-from .analysis import SlipCoefficients, Summary, analyse, slip_coefficients
+from .analysis import SlipCoefficients, Summary, analyse, limit_cycle, slip_coefficients
 from .case import Case
 from .casefile import builtin_cases, load_case
 from .critical import critical_friction_drop_number, critical_rotary_speed, critical_wob
@@ -22,5 +22,5 @@ __all__ = [
     "DampingModel", "DrillString", "InitialState", "InputError", "Pendulum", "Phase", "PhysicsWarning",
     "Section", "SlipCoefficients", "Solution", "SolverError", "Summary", "UnitError", "analyse",
     "builtin_cases", "critical_friction_drop_number", "critical_rotary_speed", "critical_wob",
-    "equivalent_bit_radius", "load_case", "polar_moment_of_area", "simulate", "slip_coefficients",
+    "equivalent_bit_radius", "limit_cycle", "load_case", "polar_moment_of_area", "simulate", "slip_coefficients",
 ]

@@ -88,6 +88,19 @@ class Summary:
         return asdict(self)
 
 
+def limit_cycle(solution: Solution, points: int = 2001) -> dict[str, np.ndarray] | None:
+    """Sampled last complete stick-slip cycle (phase-plane loop of Figs. 10-11), or None.
+
+    Returns :meth:`Solution.sample` series on ``points`` times from the next-to-last to
+    the last break-away.
+    """
+    starts = solution.break_away_indices()
+    if len(starts) < 2:
+        return None
+    t0, t1 = solution.phases[starts[-2]].start, solution.phases[starts[-1]].start
+    return solution.sample(np.linspace(t0, t1, points))
+
+
 def analyse(solution: Solution) -> Summary:
     """Summarise a :class:`~stickslip.solver.Solution` (exact event data, no sampling)."""
     p = solution.pendulum
@@ -98,7 +111,8 @@ def analyse(solution: Solution) -> Summary:
     if last.kind == "stick" and last.outcome == "stuck":
         regime = "stuck"
     elif last.kind == "slip" and last.outcome == "settles":
-        regime = "steady"
+        # with the table at rest the bit creeps to rest at |torque| = T_k <= T_s: stuck
+        regime = "steady" if p.rotary_speed != 0.0 else "stuck"
     elif any(phases[k].outcome == "stop" for k in starts):
         regime = "stick-slip"  # break-away always starts from one state: it repeats
     else:

@@ -211,6 +211,12 @@ def _first_stop(pendulum: Pendulum, z0: float, dz0: float, horizon: float) -> tu
         return phi + float(osc.response(z0, dz0, tau)[1])
 
     cap, proved = horizon, False
+    if phi == 0.0 and osc.regime != "underdamped":
+        # the stops are the zeros of z' itself: at most one, in closed form
+        later = osc.zeros(dz0, osc.acceleration(z0, dz0), math.inf, limit=2)
+        if later.size and later[0] <= horizon:
+            return float(later[0]), False
+        return None, later.size == 0
     if phi != 0.0:
         bound, rate = osc.amplitude_bound(dz0, osc.acceleration(z0, dz0))
         if bound < abs(phi):
