@@ -178,3 +178,15 @@ def test_cli_warns_without_failing():
     result = _cli("run", "--mu-kinetic", "0.9", "--json")
     assert result.returncode == 0
     assert result.stderr.startswith("warning: mu_kinetic = 0.9 exceeds")
+
+
+@pytest.mark.parametrize("args,text", [
+    (["run", "--mu-static", "abc"], "--mu-static"),
+    (["run", "--bogus", "1"], "No such option: --bogus"),
+    (["runn"], "No such command 'runn'"),
+])
+def test_cli_usage_errors_are_one_line_too(args, text):
+    result = _cli(*args)
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ") and text in lines[0], result.stderr

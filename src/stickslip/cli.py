@@ -315,9 +315,31 @@ def reproduce(
 
 
 def main() -> None:
-    """Entry point of the ``stickslip`` command."""
+    """Entry point of the ``stickslip`` command.
+
+    Usage errors (unknown option or command, a value of the wrong type) are printed as one
+    ``error:`` line with exit status 2, like every other bad input.
+    """
     try:
-        app()
+        code = app(standalone_mode=False)
     except KeyboardInterrupt:
         typer.echo("interrupted", err=True)
         sys.exit(130)
+    except Exception as exc:  # click/typer usage errors carry these two attributes
+        if not (hasattr(exc, "format_message") and hasattr(exc, "exit_code")):
+            raise
+        if type(exc).__name__ == "NoArgsIsHelpError":
+            typer.echo(app_help_text(), err=False)
+            sys.exit(0)
+        context = getattr(exc, "ctx", None)
+        where = f" (see '{context.command_path} --help')" if context is not None else ""
+        typer.echo(f"error: {exc.format_message()}{where}", err=True)
+        sys.exit(exc.exit_code)
+    sys.exit(code if isinstance(code, int) else 0)
+
+
+def app_help_text() -> str:
+    """The top-level help, as ``stickslip --help`` prints it."""
+    command = typer.main.get_command(app)
+    with command.make_context("stickslip", ["--help"], resilient_parsing=True) as context:
+        return command.get_help(context)
