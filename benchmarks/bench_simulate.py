@@ -41,7 +41,8 @@ def main():
     t_sample, _ = best_time(lambda: ss.simulate(p, args.duration).sample(grid), args.repeat)
 
     for rtol in (1e-8, 1e-10):
-        t_ivp, ref = best_time(lambda: integrate(p, args.duration, rtol=rtol, atol=rtol), max(1, args.repeat // 2))
+        t_ivp, ref = best_time(lambda rtol=rtol: integrate(p, args.duration, rtol=rtol, atol=rtol),
+                               max(1, args.repeat // 2))
         n = min(len(ref.stop_times), len(solution.stop_times))
         dev_stop = np.max(np.abs(np.array(ref.stop_times[:n]) - solution.stop_times[:n]))
         exact_breaks = solution.break_away_times[1:]

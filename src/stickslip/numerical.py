@@ -74,7 +74,10 @@ def integrate(
                 if phi == 0.0:
                     break
                 s = 1 if phi > 0 else -1
-                gap = lambda _t, y: s * p.stuck_torque(y[0]) - p.static_torque  # noqa: E731
+
+                def gap(_t, y, s=s):
+                    return s * p.stuck_torque(y[0]) - p.static_torque
+
                 gap.terminal, gap.direction = True, 1
                 sol = solve_ivp(lambda _t, y: [-phi], (t, duration), [x], method=method,
                                 rtol=rtol, atol=atol, max_step=max_step, events=gap)

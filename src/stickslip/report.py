@@ -8,7 +8,6 @@ place in the paper, only to be compared with what stickslip computes.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
