@@ -89,3 +89,18 @@ def test_reproduce_writes_report(tmp_path):
     # rerun replaces the folder as a whole, leaving no staging folders behind
     _cli("reproduce", "tang2017", "--out", str(out))
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+
+
+def test_version():
+    import stickslip
+
+    assert _cli("--version").strip() == f"stickslip {stickslip.__version__}"
+
+
+def test_unwritable_output_is_one_line(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    result = subprocess.run([sys.executable, "-m", "stickslip", "run", "--plot", str(blocker)],
+                            capture_output=True, text=True)
+    assert result.returncode == 1
+    assert result.stderr.startswith("error: cannot write output") and "Traceback" not in result.stderr

@@ -30,6 +30,22 @@ app = typer.Typer(
 )
 console = Console(highlight=False, markup=False, soft_wrap=True)
 
+
+def _version(value: bool) -> None:
+    if value:
+        from . import __version__
+
+        typer.echo(f"stickslip {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: Annotated[bool, typer.Option("--version", callback=_version, is_eager=True,
+                                          help="Print the version and exit.")] = False,
+) -> None:
+    """Torsional stick-slip of drill strings."""
+
 CaseArg = Annotated[str, typer.Argument(help="Built-in case name or a TOML case file.")]
 WobOpt = Annotated[Optional[str], typer.Option("--wob", help="Weight on bit, e.g. '160 kN', '36 klbf' (bare: N).")]
 RpmOpt = Annotated[Optional[str], typer.Option("--rpm", help="Rotary speed, e.g. '100 rpm', '10.47 rad/s' (bare: rpm).")]
@@ -60,6 +76,9 @@ def _guard():
             _fail(str(exc), 2)
         except SolverError as exc:
             _fail(str(exc), 1)
+        except OSError as exc:  # e.g. --plot naming an existing file, a read-only folder
+            target = f": {exc.filename}" if exc.filename else ""
+            _fail(f"cannot write output{target} ({exc.strerror or exc})", 1)
         finally:
             seen = set()
             for item in caught:
