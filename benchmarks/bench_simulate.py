@@ -40,7 +40,7 @@ def main():
     grid = np.arange(0.0, args.duration, 0.01)
     t_sample, _ = best_time(lambda: ss.simulate(p, args.duration).sample(grid), args.repeat)
 
-    for rtol in (1e-8, 1e-10):
+    for rtol in (1e-8, 1e-10, 1e-12):
         t_ivp, ref = best_time(lambda rtol=rtol: integrate(p, args.duration, rtol=rtol, atol=rtol),
                                max(1, args.repeat // 2))
         n = min(len(ref.stop_times), len(solution.stop_times))

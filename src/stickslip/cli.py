@@ -173,6 +173,9 @@ def run(
         step = parse_quantity("--dt", dt, "time") if dt is not None else None
         solution = simulate(built.pendulum(), built.duration, built.initial_state)
         summary = analyse(solution)
+        if summary.regime == "undetermined":
+            typer.echo(f"warning: the run ended before the motion settled or repeated; lengthen --duration "
+                       f"(now {built.duration:g} s)", err=True)
         record = {**case_record(built), **summary_record(summary), "critical_wob_N": built.critical_wob()}
         written = []
         if csv is not None or plot is not None:
