@@ -295,7 +295,7 @@ def simulate(
     phi = pendulum.rotary_speed
     t, x, v = 0.0, initial_state.relative_angle, initial_state.bit_speed
     released = initial_state.bit_speed == 0.0 and initial_state.relative_angle == pendulum.break_away_angle()
-    memo: dict[tuple[float, int], tuple[float | None, bool, float]] = {}
+    memo: dict[tuple[float, float, int], tuple[float | None, bool, float]] = {}  # slip phases from rest
     zero_run = 0
     while t < duration:
         if len(phases) >= max_phases:
