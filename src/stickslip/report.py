@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .analysis import analyse, slip_coefficients
+from .analysis import analyse, limit_cycle, slip_coefficients
 from .casefile import load_case
 from .io import atomic_directory, csv_text
 from .plots import (bit_speed_figure, phase_plane_figure, relative_angle_figure, save_figure,
@@ -118,7 +118,8 @@ def reproduce_tang2017(out: str | Path) -> list[Path]:
         for name, figure in _figures(cases, solutions, base.rotary_speed).items():
             save_figure(figure, folder / f"{name}.png")
             files.append(Path(out) / f"{name}.png")
-        put("report.md", _markdown(base, pendulum, table_rows, coefficient_rows, critical, trials, s160, sol160))
+        put("report.md", _markdown(base, pendulum, table_rows, coefficient_rows, critical, trials, s160, sol160,
+                                   _figure_checks(base, solutions, summaries)))
     return files
 
 
@@ -130,7 +131,52 @@ def _num(value, digits=4):
     return "NA" if value is None else f"{value:.{digits}f}"
 
 
-def _markdown(base, pendulum, table_rows, coefficient_rows, critical, trials, s160, sol160) -> str:
+FIGURE_CAPTIONS = {
+    "fig03": "Fig. 3: bit speed from the derivative of eq. 15 (the slip solution continued past M)",
+    "fig04": "Fig. 4: relative angle at 160 kN with the stop M and break-away N",
+    "fig05": "Fig. 5: bit speed at 160 kN (stick-slip)",
+    "fig06": "Fig. 6: relative angle for the five WOB",
+    "fig07": "Fig. 7: bit speed for the five WOB against the table speed",
+    "fig08": "Fig. 8: driving torque -K_D th_Br for the five WOB",
+    "fig09": "Fig. 9: friction torque on the bit for the five WOB",
+    "fig10": "Fig. 10: phase plane, 180/160/140 kN (limit cycles)",
+    "fig11": "Fig. 11: phase plane, 120/100 kN (spirals to a focus)",
+}
+
+
+def _figure_checks(base, solutions, summaries) -> list[str]:
+    """One table row per figure: the paper's statement about it and the computed value."""
+    p160 = solutions[160].pendulum
+    stuck = [ph for ph in solutions[160].phases if ph.kind == "stick"][0]
+    loops = {w: limit_cycle(solutions[w]) for w in (180, 160, 140)}
+    centres = ", ".join(f"{w} kN: {0.5 * (loops[w]['relative_angle'].min() + loops[w]['relative_angle'].max()):.2f}"
+                        for w in loops)
+    widths = ", ".join(f"{np.ptp(loops[w]['relative_angle']):.2f}" for w in loops)
+    series = solutions[160].sample(np.linspace(0.0, 30.0, 3001))
+    held = series["stuck"]
+    balance = float(np.max(np.abs(series["friction_torque"][held] - series["driving_torque"][held])))
+    foci = ", ".join(f"{w} kN: {summaries[w].steady_relative_angle:.2f} rad" for w in (120, 100))
+    return [
+        f"| 3 | the bit speed from eq. 15 reaches 0 at M, 2.81 s | {summaries[160].first_stop_time:.4f} s |",
+        f"| 4 | MN is a straight line (stick), \\|th_Br\\| 11.7 -> 27.5 rad | slope -{base.rotary_speed:.4f} rad/s, "
+        f"{-summaries[160].first_stop_relative_angle:.3f} -> {-p160.break_away_angle():.3f} rad |",
+        f"| 5 | peak bit speed about 28 rad/s, table 10.47 rad/s | {summaries[160].max_bit_speed:.3f} rad/s "
+        f"({summaries[160].speed_ratio:.3f} x table) |",
+        f"| 6-7 | stick-slip only for 180, 160, 140 kN | stick-slip: "
+        + ", ".join(f"{w} kN {'yes' if summaries[w].stick_slip else 'no'}" for w in PAPER_WOB_kN) + " |",
+        f"| 7 | relative speed -10.47 rad/s while stuck | {-base.rotary_speed:.4f} rad/s |",
+        f"| 8 | in stick the driving torque equals the friction torque | max difference while stuck "
+        f"{balance:.1e} N m (both grow at K_D phi = {p160.stiffness * base.rotary_speed:.1f} N m/s from "
+        f"{-p160.stiffness * stuck.relative_angle:.0f} N m) |",
+        f"| 9 | friction: kinetic mu_k W R in slip, up to mu_s W R at break-away | 160 kN: {p160.kinetic_torque:.0f} N m "
+        f"in slip, {p160.static_torque:.0f} N m at break-away |",
+        f"| 10 | limit cycle enlarges and its centre moves left with WOB | centres {centres} rad; widths {widths} rad |",
+        f"| 11 | spirals into foci that move left with WOB | foci (steady th_Br) {foci} |",
+    ]
+
+
+def _markdown(base, pendulum, table_rows, coefficient_rows, critical, trials, s160, sol160,
+              figure_checks) -> str:
     lines = [
         "# Reproduction of Tang, Zhu, Qian & Shi (2017)",
         "",
@@ -196,19 +242,12 @@ def _markdown(base, pendulum, table_rows, coefficient_rows, critical, trials, s1
         lines.append(f"| {w_kN:g} | {'yes' if printed else 'no'} | {'yes' if ours else 'no'} |")
     lines += [
         "",
-        "## Figures",
+        "## Figures, and what the paper says each one shows",
         "",
-        "| file | paper figure |", "|---|---|",
-        "| fig03.png | Fig. 3: bit speed from the derivative of eq. 15 (the slip solution continued past M) |",
-        "| fig04.png | Fig. 4: relative angle at 160 kN with the stop M and break-away N |",
-        "| fig05.png | Fig. 5: bit speed at 160 kN (stick-slip) |",
-        "| fig06.png | Fig. 6: relative angle for the five WOB |",
-        "| fig07.png | Fig. 7: bit speed for the five WOB against the table speed |",
-        "| fig08.png | Fig. 8: driving torque -K_D th_Br for the five WOB |",
-        "| fig09.png | Fig. 9: friction torque on the bit for the five WOB |",
-        "| fig10.png | Fig. 10: phase plane, 180/160/140 kN (limit cycles) |",
-        "| fig11.png | Fig. 11: phase plane, 120/100 kN (spirals to a focus) |",
+        "| figure | the paper says | stickslip computes |", "|---|---|---|",
+        *figure_checks,
         "",
+        *[f"![{caption}]({name}.png)\n\n*{caption}*\n" for name, caption in FIGURE_CAPTIONS.items()],
         NOTES,
     ]
     return "\n".join(lines) + "\n"
