@@ -108,3 +108,33 @@ def test_overdamped_string_with_table_at_rest_comes_to_rest(tang):
     for start in (ss.InitialState(0.0, 5.0), ss.InitialState(-40.0, 0.0)):
         s = ss.analyse(ss.simulate(case.pendulum(), 100.0, start))
         assert s.regime == "stuck"
+
+
+@pytest.mark.parametrize("model", ["absolute", "relative"])
+def test_energy_balance_of_self_consistent_variants(tang, model):
+    # work of the table - friction and damping losses = change of kinetic + spring energy,
+    # integrated by Simpson's rule, phase by phase, from the sampled closed form (quadrature
+    # error < 1e-9 of the energy throughput with 4001 points per phase)
+    from scipy.integrate import simpson
+
+    case = tang.replace(damping_model=model, wob=170e3)
+    p = case.pendulum()
+    solution = ss.simulate(p, 20.0, ss.InitialState(-5.0, 25.0))
+    # integrate phase by phase: the integrands jump at the events
+    table_work = losses = 0.0
+    for ph in solution.phases:
+        t = np.linspace(ph.start, ph.end, 4001)
+        s = solution.sample(t)
+        # the massless string passes its torque to the table: spring, plus the damper if it is in the string
+        table_torque = s["driving_torque"] + (s["damping_torque"] if model == "relative" else 0.0)
+        damper_speed = s["relative_speed"] if model == "relative" else s["bit_speed"]
+        table_work += simpson(table_torque * p.rotary_speed, x=t)
+        losses += simpson(p.damping * damper_speed**2 + s["friction_torque"] * s["bit_speed"], x=t)
+    start = solution.sample(np.array([0.0]))
+    end = solution.sample(np.array([20.0]))
+
+    def energy(s):
+        return 0.5 * p.inertia * s["bit_speed"][0] ** 2 + 0.5 * p.stiffness * s["relative_angle"][0] ** 2
+
+    stored = energy(end) - energy(start)
+    assert table_work - losses == pytest.approx(stored, rel=1e-9, abs=1e-9 * (abs(table_work) + losses))
