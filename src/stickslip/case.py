@@ -14,7 +14,8 @@ from dataclasses import dataclass
 
 from . import critical
 from .damping import DampingModel, damping_coefficient, damping_model
-from .errors import InputError, PhysicsWarning, require_finite, require_nonnegative, require_positive
+from .errors import (InputError, PhysicsWarning, friction_rise_note, overdamped_note, require_finite,
+                     require_nonnegative, require_positive)
 from .friction import CoulombFriction
 from .geometry import DrillString, equivalent_bit_radius
 from .pendulum import Pendulum
@@ -104,11 +105,9 @@ class Case:
         """Legal but unusual physics, one line each (the CLI prints them)."""
         notes = []
         if self.mu_kinetic > self.mu_static:
-            notes.append(f"mu_kinetic = {self.mu_kinetic} exceeds mu_static = {self.mu_static}: "
-                         "no friction drop, so no stick-slip from this mechanism")
+            notes.append(friction_rise_note(self.mu_static, self.mu_kinetic))
         if self.zeta >= 1.0:
-            notes.append(f"damping ratio {self.zeta:.4g} >= 1: the string is critically or over-damped "
-                         "and cannot sustain stick-slip under a prescribed table speed")
+            notes.append(overdamped_note(self.zeta))
         if self.wob == 0.0:
             notes.append("wob = 0: no bit friction, the bit cannot stick")
         return notes

@@ -10,7 +10,7 @@ from __future__ import annotations
 import warnings
 from dataclasses import dataclass
 
-from .errors import PhysicsWarning, require_nonnegative
+from .errors import PhysicsWarning, friction_rise_note, require_nonnegative
 
 
 @dataclass(frozen=True)
@@ -32,12 +32,7 @@ class CoulombFriction:
         object.__setattr__(self, "mu_static", require_nonnegative("mu_static", self.mu_static))
         object.__setattr__(self, "mu_kinetic", require_nonnegative("mu_kinetic", self.mu_kinetic))
         if self.mu_kinetic > self.mu_static:
-            warnings.warn(
-                f"mu_kinetic = {self.mu_kinetic} exceeds mu_static = {self.mu_static}: no "
-                "friction drop, so no stick-slip from this model's mechanism",
-                PhysicsWarning,
-                stacklevel=3,
-            )
+            warnings.warn(friction_rise_note(self.mu_static, self.mu_kinetic), PhysicsWarning, stacklevel=3)
 
     def static_torque(self, wob: float, equivalent_radius: float) -> float:
         """Static (break-away) limit mu_s W_B R_B_bar [N m]."""

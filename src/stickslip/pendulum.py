@@ -23,7 +23,7 @@ import warnings
 from dataclasses import dataclass
 
 from .damping import PAPER, DampingModel, damping_model
-from .errors import PhysicsWarning, require_finite, require_nonnegative, require_positive
+from .errors import PhysicsWarning, overdamped_note, require_finite, require_nonnegative, require_positive
 from .oscillator import FreeOscillator
 
 
@@ -67,12 +67,7 @@ class Pendulum:
         setf(self, "kinetic_torque", require_nonnegative("kinetic_torque", self.kinetic_torque))
         setf(self, "damping_model", damping_model(self.damping_model))
         if self.damping_ratio >= 1.0:
-            warnings.warn(
-                f"damping ratio {self.damping_ratio:.4g} >= 1: the string is critically or "
-                "over-damped and cannot sustain stick-slip under a prescribed table speed",
-                PhysicsWarning,
-                stacklevel=3,
-            )
+            warnings.warn(overdamped_note(self.damping_ratio), PhysicsWarning, stacklevel=3)
 
     # -- derived constants -------------------------------------------------------------
     @property

@@ -162,7 +162,7 @@ def _figure_checks(base, solutions, summaries) -> list[str]:
         f"{-summaries[160].first_stop_relative_angle:.3f} -> {-p160.break_away_angle():.3f} rad |",
         f"| 5 | peak bit speed about 28 rad/s, table 10.47 rad/s | {summaries[160].max_bit_speed:.3f} rad/s "
         f"({summaries[160].speed_ratio:.3f} x table) |",
-        f"| 6-7 | stick-slip only for 180, 160, 140 kN | stick-slip: "
+        "| 6-7 | stick-slip only for 180, 160, 140 kN | stick-slip: "
         + ", ".join(f"{w} kN {'yes' if summaries[w].stick_slip else 'no'}" for w in PAPER_WOB_kN) + " |",
         f"| 7 | relative speed -10.47 rad/s while stuck | {-base.rotary_speed:.4f} rad/s |",
         f"| 8 | in stick the driving torque equals the friction torque | max difference while stuck "
@@ -222,7 +222,7 @@ def _markdown(base, pendulum, table_rows, coefficient_rows, critical, trials, s1
         f"| bit stops (point M) | {PAPER_STOP['time_s']} s | {s160.first_stop_time:.6f} s |",
         f"| th_Br at the stop | {PAPER_STOP['relative_angle_rad']} rad | {stop_angle:.6f} rad |",
         f"| break-away threshold K_D|th_Br| = mu_s W R | {PAPER_STOP['threshold_rad']} rad | "
-        f"{-pendulum_break(base):.6f} rad |",
+        f"{-pendulum.break_away_angle():.6f} rad |",
         f"| stick duration | {PAPER_STOP['stick_s']} s | {s160.stick_duration:.6f} s |",
         f"| peak bit speed | about {PAPER_STOP['peak_speed_rad_s']:g} rad/s | {s160.max_bit_speed:.4f} rad/s |",
         f"| table speed | 10.47 rad/s | {base.rotary_speed:.6f} rad/s |",
@@ -251,11 +251,6 @@ def _markdown(base, pendulum, table_rows, coefficient_rows, critical, trials, s1
         NOTES,
     ]
     return "\n".join(lines) + "\n"
-
-
-def pendulum_break(base) -> float:
-    """Break-away relative angle of the base case [rad]."""
-    return base.pendulum().break_away_angle()
 
 
 def _figures(cases, solutions, table_speed):
