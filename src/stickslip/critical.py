@@ -59,8 +59,7 @@ def first_minimum_speed(friction_drop_number: float, damping_ratio: float) -> fl
     """
     osc = FreeOscillator(damping_ratio, 1.0)
     z0, dz0 = -friction_drop_number, -1.0
-    ddz0 = osc.acceleration(z0, dz0)
-    extrema = osc.zeros(ddz0, -2.0 * damping_ratio * ddz0 - dz0, math.inf, limit=2)
+    extrema = osc.speed_extremum_times(z0, dz0, math.inf, limit=2)
     return 1.0 + float(osc.response(z0, dz0, extrema[1])[1])
 
 

@@ -140,3 +140,12 @@ class FreeOscillator:
             arg = -w0 * b / p if p != 0.0 else math.inf
             times = np.array([math.atanh(arg) / b]) if 0.0 < arg < 1.0 else np.empty(0)
         return times[times <= t_max]
+
+    def speed_extremum_times(self, z0: float, dz0: float, t_max: float, limit: int = 64) -> np.ndarray:
+        """Times in (0, t_max] where z' is extremal (z'' = 0), for z(0) = z0, z'(0) = dz0.
+
+        z'' is itself a free response, with initial value a0 = z''(0) and slope
+        -2 sigma a0 - omega_n^2 z'(0); its zeros come from :meth:`zeros`.
+        """
+        ddz0 = self.acceleration(z0, dz0)
+        return self.zeros(ddz0, -2.0 * self.decay_rate * ddz0 - self.natural_frequency**2 * dz0, t_max, limit)

@@ -163,11 +163,9 @@ class Solution:
         if start == phase.start:
             x0, v0 = phase.relative_angle, phase.bit_speed
         z0, dz0 = x0 - p.slip_equilibrium(phase.direction), v0 - p.rotary_speed
-        ddz0 = osc.acceleration(z0, dz0)
         span = phase.end - start
         count = int(span * osc.damped_frequency / math.pi) + 3
-        times = np.concatenate(([0.0, span], osc.zeros(
-            ddz0, -2 * osc.decay_rate * ddz0 - osc.natural_frequency**2 * dz0, span, limit=count)))
+        times = np.concatenate(([0.0, span], osc.speed_extremum_times(z0, dz0, span, limit=count)))
         speeds = p.rotary_speed + osc.response(z0, dz0, times)[1]
         speeds[0] = v0
         if phase.outcome == "stop":
@@ -205,7 +203,6 @@ def _first_stop(pendulum: Pendulum, z0: float, dz0: float, horizon: float) -> tu
     """
     osc = pendulum.oscillator
     phi = pendulum.rotary_speed
-    sigma, w2 = osc.decay_rate, osc.natural_frequency**2
 
     def speed(tau: float) -> float:
         return phi + float(osc.response(z0, dz0, tau)[1])
@@ -229,8 +226,7 @@ def _first_stop(pendulum: Pendulum, z0: float, dz0: float, horizon: float) -> tu
     z_o, dz_o = z0, dz0
     skip_first = v_origin == 0.0
     while True:
-        ddz = osc.acceleration(z_o, dz_o)
-        extrema = osc.zeros(ddz, -2 * sigma * ddz - w2 * dz_o, cap - origin, limit=_BATCH) + origin
+        extrema = osc.speed_extremum_times(z_o, dz_o, cap - origin, limit=_BATCH) + origin
         last_batch = len(extrema) < _BATCH
         points = np.concatenate(([origin], extrema, [cap] if last_batch else []))
         _, dz = osc.response(z0, dz0, points)
