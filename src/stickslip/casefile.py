@@ -61,7 +61,7 @@ _TABLES = {
     "operation": {"wob": "force", "rotary_speed": "angular_speed"},
     "damping": {"ratio": None, "coefficient": "damping", "model": "text"},
     "simulation": {"duration": "time"},
-    "initial": {"relative_angle": "angle", "bit_speed": "angular_speed_si"},
+    "initial": {"relative_angle": "angle", "bit_speed": "bit_speed"},
 }
 _SECTION_KEYS = {
     "name": "text", "length": "length", "outer_diameter": "length", "inner_diameter": "length",
@@ -125,8 +125,6 @@ def _value(table: str, key: str, raw, kind):
         if not isinstance(raw, str):
             raise CaseFileError(field, raw, "a string")
         return raw
-    if kind == "angular_speed_si":  # bit speed: bare numbers are rad/s
-        return parse_quantity(field, raw, "angular_speed") if isinstance(raw, str) else _value(table, key, raw, None)
     return parse_quantity(field, raw, kind)
 
 
