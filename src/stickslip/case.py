@@ -13,13 +13,21 @@ import warnings
 from dataclasses import dataclass
 
 from . import critical
+from .boundary import PRESCRIBED, TopDrive
+from .chain import Chain, Discretisation
 from .damping import DampingModel, damping_coefficient, damping_model
 from .errors import (InputError, PhysicsWarning, friction_rise_note, overdamped_note, require_finite,
                      require_nonnegative, require_positive)
-from .friction import CoulombFriction
+from .friction import CoulombFriction, FrictionLaw
 from .geometry import DrillString, equivalent_bit_radius
 from .pendulum import Pendulum
 from .solver import InitialState
+
+
+MODELS = ("pendulum", "lumped", "distributed")
+EQUIVALENTS = ("tang2017", "rigid-bha", "first-mode")
+PLACEMENTS = ("bit", "string")
+STARTS = ("release", "rest")
 
 
 @dataclass(frozen=True)
@@ -54,6 +62,31 @@ class Case:
         Default: release from break-away at t = 0 (eq. 9).
     description : str
         Free text.
+    model : str
+        ``pendulum`` (default), ``lumped`` or ``distributed`` (:mod:`stickslip.models`).
+    equivalent : str
+        Pendulum from a string: ``tang2017`` (J_r/3, eq. 1), ``rigid-bha`` (J_BHA +
+        J_pipe/3, K of the pipe) or ``first-mode`` (K_D, J = K_D / omega_1^2 of the
+        distributed string).
+    elements, element_length, bha
+        Discretisation of the string for ``lumped`` (element count or length [m]) and
+        ``distributed`` (cell length [m], default 10 m); ``bha`` ``discretised`` or ``rigid``.
+    chain : Chain, optional
+        A lumped chain given directly (inertias, stiffnesses, dampings).
+    top : TopDrive
+        Top boundary (default: prescribed speed).
+    friction_law, friction_decay, friction_reference_speed, friction_regularisation
+        Bit friction law (:class:`~stickslip.friction.FrictionLaw`).
+    damping_placement : str
+        For ``lumped``/``distributed`` built from a damping ratio: ``bit`` (default; the
+        pendulum's c as a damper on the bit) or ``string`` (stiffness-proportional
+        material damping giving zeta on the first mode; ``lumped`` only).
+    bit_inertia : float
+        Extra lumped inertia at the bit [kg m^2] (``lumped``, ``distributed``).
+    start : str
+        ``release`` (default: bit stuck at break-away, string winding steadily) or
+        ``rest`` (everything at rest, table starting at phi) for ``lumped``/``distributed``
+        and the pendulum run through the chain solver.
     """
 
     name: str
@@ -71,9 +104,37 @@ class Case:
     duration: float = 60.0
     initial_state: InitialState | None = None
     description: str = ""
+    model: str = "pendulum"
+    equivalent: str = "tang2017"
+    elements: int | None = None
+    element_length: float | None = None
+    bha: str = "discretised"
+    chain: Chain | None = None
+    top: TopDrive = PRESCRIBED
+    friction_law: str = "coulomb"
+    friction_decay: float = 1.0
+    friction_reference_speed: float = 1.0
+    friction_regularisation: float = 0.0
+    damping_placement: str = "bit"
+    bit_inertia: float = 0.0
+    start: str = "release"
 
     def __post_init__(self) -> None:
         setf = object.__setattr__
+        for field, allowed in (("model", MODELS), ("equivalent", EQUIVALENTS), ("damping_placement", PLACEMENTS),
+                               ("start", STARTS)):
+            value = str(getattr(self, field)).strip().lower()
+            if value not in allowed:
+                raise InputError(field, getattr(self, field), "one of " + ", ".join(allowed))
+            setf(self, field, value)
+        Discretisation(self.elements, self.element_length, self.bha)  # validates
+        setf(self, "bha", str(self.bha).strip().lower())
+        if self.elements is not None:
+            setf(self, "elements", int(self.elements))
+        setf(self, "bit_inertia", require_nonnegative("bit_inertia", self.bit_inertia))
+        if not isinstance(self.top, TopDrive):
+            raise InputError("top", self.top, "a TopDrive")
+        _ = self.law  # validates the friction law parameters
         setf(self, "wob", require_nonnegative("wob", self.wob))
         setf(self, "rotary_speed", require_finite("rotary_speed", self.rotary_speed))
         setf(self, "bit_radius", require_positive("bit_radius", self.bit_radius))
@@ -87,8 +148,10 @@ class Case:
         for field in ("inertia", "stiffness"):
             if getattr(self, field) is not None:
                 setf(self, field, require_positive(field, getattr(self, field)))
-        if self.string is None and (self.inertia is None or self.stiffness is None):
+        if self.string is None and self.chain is None and (self.inertia is None or self.stiffness is None):
             raise InputError("string", None, "a list of sections, or both inertia and stiffness")
+        if self.chain is not None and self.damping_ratio is None and self.damping_coefficient is None:
+            setf(self, "damping_ratio", 0.0)  # a direct chain carries its own dampers
         if (self.damping_ratio is None) == (self.damping_coefficient is None):
             raise InputError(
                 "damping", (self.damping_ratio, self.damping_coefficient),
@@ -115,13 +178,42 @@ class Case:
     # -- derived ---------------------------------------------------------------------
     @property
     def equivalent_inertia(self) -> float:
-        """J [kg m^2]: given, or J_r/3 of the string (eq. 1)."""
-        return self.inertia if self.inertia is not None else self.string.equivalent_inertia
+        """J [kg m^2]: given, or from the string by the ``equivalent`` rule (eq. 1 default)."""
+        if self.inertia is not None:
+            return self.inertia
+        return self.equivalent_pendulum(self.equivalent)[0]
 
     @property
     def equivalent_stiffness(self) -> float:
-        """K_D [N m/rad]: given, or the series stiffness of the string (eqs. 2-4)."""
-        return self.stiffness if self.stiffness is not None else self.string.stiffness
+        """K_D [N m/rad]: given, or from the string by the ``equivalent`` rule (eqs. 2-4)."""
+        if self.stiffness is not None:
+            return self.stiffness
+        return self.equivalent_pendulum(self.equivalent)[1]
+
+    def equivalent_pendulum(self, rule: str) -> tuple[float, float]:
+        """(J, K) of the 1-DOF equivalent of the string (or direct chain) by ``rule``."""
+        from .modes import distributed_frequencies
+
+        if self.string is None:
+            if self.chain is None:
+                raise InputError("equivalent", rule, "a string of sections (J and K are given directly)")
+            stiffness = 1.0 / sum(1.0 / k for k in self.chain.stiffnesses)
+            omega = self.chain.natural_frequencies(1)[0][0]
+            return float(stiffness / omega**2), stiffness
+        if rule == "tang2017":
+            return self.string.equivalent_inertia, self.string.stiffness
+        if rule == "rigid-bha":
+            return self.string.rigid_bha_pendulum
+        if rule == "first-mode":
+            omega = distributed_frequencies(self.string.sections, 1, self.bit_inertia)[0]
+            return float(self.string.stiffness / omega**2), self.string.stiffness
+        raise InputError("equivalent", rule, "one of " + ", ".join(EQUIVALENTS))
+
+    @property
+    def law(self) -> FrictionLaw:
+        """The bit friction law with this case's coefficients."""
+        return FrictionLaw(self.friction_law, self.mu_static, self.mu_kinetic, self.friction_decay,
+                           self.friction_reference_speed, self.friction_regularisation)
 
     @property
     def equivalent_radius(self) -> float:

@@ -58,6 +58,12 @@ InertiaOpt = Annotated[Optional[str], typer.Option("--inertia", help="Equivalent
 StiffOpt = Annotated[Optional[str], typer.Option("--stiffness", help="Torsional stiffness K_D (bare: N*m/rad).")]
 DurationOpt = Annotated[Optional[str], typer.Option("--duration", help="Simulated time, e.g. '60 s' (bare: s).")]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object (SI keys) instead of a table.")]
+StringModelOpt = Annotated[Optional[str], typer.Option("--model", help="String model: pendulum | lumped | distributed.")]
+ElementsOpt = Annotated[Optional[int], typer.Option("--elements", help="Lumped elements (or distributed cells) over the string.")]
+ElementLengthOpt = Annotated[Optional[str], typer.Option("--element-length", help="Lumped element / distributed cell length (bare: m).")]
+SetOpt = Annotated[Optional[list[str]], typer.Option(
+    "--set", help="Override a case-file value, TABLE.KEY=VALUE, e.g. friction.law=stribeck, "
+    "top.kind=pi, top.tuning=soft-torque, model.bha=rigid (repeatable).")]
 
 
 def _fail(message: str, code: int) -> None:
@@ -92,15 +98,25 @@ _FLAGS = {
     "wob": "--wob", "rotary_speed": "--rpm", "damping_ratio": "--damping-ratio",
     "damping_model": "--damping-model", "mu_static": "--mu-static", "mu_kinetic": "--mu-kinetic",
     "bit_radius": "--bit-radius", "inertia": "--inertia", "stiffness": "--stiffness", "duration": "--duration",
+    "model": "--model", "elements": "--elements", "element_length": "--element-length",
 }
 
 
 def _build_case(case, wob=None, rpm=None, damping_ratio=None, damping_model=None, mu_static=None,
-                mu_kinetic=None, bit_radius=None, inertia=None, stiffness=None, duration=None):
+                mu_kinetic=None, bit_radius=None, inertia=None, stiffness=None, duration=None,
+                model=None, elements=None, element_length=None, sets=None):
     from .casefile import load_case
 
-    base = load_case(case)
+    base = load_case(case, sets)
     changes = {}
+    if model is not None:
+        changes["model"] = model
+    if elements is not None:
+        changes["elements"] = elements
+        changes["element_length"] = None
+    if element_length is not None:
+        changes["element_length"] = parse_quantity("--element-length", element_length, "length")
+        changes["elements"] = None
     if wob is not None:
         changes["wob"] = parse_quantity("--wob", wob, "force")
     if rpm is not None:
@@ -156,58 +172,119 @@ def run(
     wob: WobOpt = None, rpm: RpmOpt = None, damping_ratio: ZetaOpt = None, damping_model: ModelOpt = None,
     mu_static: MusOpt = None, mu_kinetic: MukOpt = None, bit_radius: RadiusOpt = None,
     inertia: InertiaOpt = None, stiffness: StiffOpt = None, duration: DurationOpt = None,
+    model: StringModelOpt = None, elements: ElementsOpt = None, element_length: ElementLengthOpt = None,
+    set_: SetOpt = None,
     plot: Annotated[Optional[Path], typer.Option("--plot", help="Write figures (PNG) into this folder.")] = None,
     csv: Annotated[Optional[Path], typer.Option("--csv", help="Write the time series (CSV, SI columns).")] = None,
     dt: Annotated[Optional[str], typer.Option("--dt", help="Sampling step of --csv/--plot (default min(5 ms, T_n/200)).")] = None,
     json: JsonOpt = False,
 ) -> None:
-    """Simulate the case exactly and print its stick-slip summary."""
+    """Simulate the case and print its stick-slip summary (exact where the physics allows)."""
     with _guard():
-        from .analysis import analyse
-        from .io import atomic_write_text, csv_text, json_text
-        from .results import case_record, summary_record, timeseries_columns
-        from .solver import simulate
+        from .models import build_model
 
         built = _build_case(case, wob, rpm, damping_ratio, damping_model, mu_static, mu_kinetic,
-                            bit_radius, inertia, stiffness, duration)
+                            bit_radius, inertia, stiffness, duration, model, elements, element_length, set_)
         step = parse_quantity("--dt", dt, "time") if dt is not None else None
-        solution = simulate(built.pendulum(), built.duration, built.initial_state)
-        summary = analyse(solution)
-        if summary.regime == "undetermined":
-            typer.echo(f"warning: the run ended before the motion settled or repeated; lengthen --duration "
-                       f"(now {built.duration:g} s)", err=True)
-        record = {**case_record(built), **summary_record(summary), "critical_wob_N": built.critical_wob()}
-        written = []
-        if csv is not None or plot is not None:
-            samples = solution.sample(solution.time_grid(step))
-            if csv is not None:
-                written.append(atomic_write_text(csv, csv_text(timeseries_columns(samples))))
-            if plot is not None:
-                from .plots import run_figures, save_figures
+        chosen = build_model(built)
+        if chosen.name == "pendulum" and chosen.closed_form:
+            _run_pendulum(built, step, plot, csv, json)
+        else:
+            _run_model(chosen, step, plot, csv, json)
 
-                written += save_figures(run_figures(built.name, samples, built.rotary_speed), plot)
-        if json:
-            record["files"] = [str(p) for p in written]
-            typer.echo(json_text(record))
-            return
-        rows = [
-            ("WOB", _fmt(built.wob / 1e3, "kN")),
-            ("rotary speed", f"{_fmt(built.rotary_speed / RPM, 'rpm')} ({_fmt(built.rotary_speed, 'rad/s')})"),
-            ("damping model", built.damping_model.name),
-            ("stick-slip", _fmt(summary.stick_slip) + f" ({summary.regime})"),
-            ("slip duration", _fmt(summary.slip_duration, "s")),
-            ("stick duration", _fmt(summary.stick_duration, "s")),
-            ("period", _fmt(summary.period, "s")),
-            ("first bit stop", _fmt(summary.first_stop_time, "s")),
-            ("max bit speed", _fmt(summary.max_bit_speed, "rad/s")),
-            ("max / table speed", _fmt(summary.speed_ratio)),
-            ("severity (ω_max−ω_min)/2ω", _fmt(summary.severity)),
-            ("steady lag", _fmt(summary.steady_lag, "rad")),
-            ("critical WOB", _fmt(record["critical_wob_N"] / 1e3, "kN")),
-        ]
-        console.print(_table(f"stickslip run: {built.name} ({built.duration:g} s simulated)", rows))
-        for path in written:
-            console.print(f"wrote {path}")
+
+def _run_pendulum(built, step, plot, csv, json) -> None:
+    from .analysis import analyse
+    from .io import atomic_write_text, csv_text, json_text
+    from .results import case_record, summary_record, timeseries_columns
+    from .solver import simulate
+
+    solution = simulate(built.pendulum(), built.duration, built.initial_state)
+    summary = analyse(solution)
+    if summary.regime == "undetermined":
+        typer.echo(f"warning: the run ended before the motion settled or repeated; lengthen --duration "
+                   f"(now {built.duration:g} s)", err=True)
+    record = {**case_record(built), **summary_record(summary), "critical_wob_N": built.critical_wob()}
+    written = []
+    if csv is not None or plot is not None:
+        samples = solution.sample(solution.time_grid(step))
+        if csv is not None:
+            written.append(atomic_write_text(csv, csv_text(timeseries_columns(samples))))
+        if plot is not None:
+            from .plots import run_figures, save_figures
+
+            written += save_figures(run_figures(built.name, samples, built.rotary_speed), plot)
+    if json:
+        record["files"] = [str(p) for p in written]
+        typer.echo(json_text(record))
+        return
+    rows = [
+        ("WOB", _fmt(built.wob / 1e3, "kN")),
+        ("rotary speed", f"{_fmt(built.rotary_speed / RPM, 'rpm')} ({_fmt(built.rotary_speed, 'rad/s')})"),
+        ("damping model", built.damping_model.name),
+        ("stick-slip", _fmt(summary.stick_slip) + f" ({summary.regime})"),
+        ("slip duration", _fmt(summary.slip_duration, "s")),
+        ("stick duration", _fmt(summary.stick_duration, "s")),
+        ("period", _fmt(summary.period, "s")),
+        ("first bit stop", _fmt(summary.first_stop_time, "s")),
+        ("max bit speed", _fmt(summary.max_bit_speed, "rad/s")),
+        ("max / table speed", _fmt(summary.speed_ratio)),
+        ("severity (ω_max−ω_min)/2ω", _fmt(summary.severity)),
+        ("steady lag", _fmt(summary.steady_lag, "rad")),
+        ("critical WOB", _fmt(record["critical_wob_N"] / 1e3, "kN")),
+    ]
+    console.print(_table(f"stickslip run: {built.name} ({built.duration:g} s simulated)", rows))
+    for path in written:
+        console.print(f"wrote {path}")
+
+
+def _run_model(chosen, step, plot, csv, json) -> None:
+    import numpy as np
+
+    from .io import atomic_write_text, csv_text, json_text
+    from .results import case_record, model_record, model_timeseries_columns, run_summary_record
+
+    built = chosen.case
+    result = chosen.simulate()
+    summary = chosen.summary(result)
+    record = {**case_record(built), **model_record(chosen), **run_summary_record(summary)}
+    written = []
+    if csv is not None or plot is not None:
+        if step is None:
+            step = min(0.005, chosen.first_period / 200.0)
+        step = parse_quantity("--dt", step, "time") if isinstance(step, str) else step
+        count = int(math.ceil(built.duration / step)) + 1
+        if count > 20_000_001:
+            raise InputError("--dt", step, f"a step giving at most 2e7 samples over {built.duration} s")
+        samples = result.sample(np.linspace(0.0, result.duration, count))
+        if csv is not None:
+            written.append(atomic_write_text(csv, csv_text(model_timeseries_columns(samples))))
+        if plot is not None:
+            from .plots import model_run_figures, save_figures
+
+            written += save_figures(model_run_figures(f"{built.name} ({chosen.name})", samples, built.rotary_speed), plot)
+    if json:
+        record["files"] = [str(p) for p in written]
+        typer.echo(json_text(record))
+        return
+    omegas = ", ".join(f"{w:.5g}" for w in record["natural_frequencies_rad_s"])
+    rows = [
+        ("model", f"{chosen.name} (friction {built.law.name}, top {built.top.kind}, start {built.start})"),
+        ("WOB", _fmt(built.wob / 1e3, "kN")),
+        ("rotary speed", f"{_fmt(built.rotary_speed / RPM, 'rpm')} ({_fmt(built.rotary_speed, 'rad/s')})"),
+        ("natural frequencies", f"{omegas} rad/s"),
+        ("stick-slip (after transient)", _fmt(summary.stick_slip) + f" ({summary.regime})"),
+        ("period (mean)", _fmt(summary.period, "s")),
+        ("slip / stick of last cycle", f"{_fmt(summary.slip_duration, 's')} / {_fmt(summary.stick_duration, 's')}"),
+        ("stick fraction", _fmt(summary.stick_fraction)),
+        ("max bit speed", _fmt(summary.max_bit_speed, "rad/s")),
+        ("max / table speed", _fmt(summary.speed_ratio)),
+        ("severity (ω_max−ω_min)/2ω", _fmt(summary.severity)),
+    ]
+    title = f"stickslip run: {built.name} ({built.duration:g} s simulated, window from {summary.window_start:.4g} s)"
+    console.print(_table(title, rows))
+    for path in written:
+        console.print(f"wrote {path}")
 
 
 @app.command()
@@ -216,18 +293,40 @@ def critical(
     wob: WobOpt = None, rpm: RpmOpt = None, damping_ratio: ZetaOpt = None, damping_model: ModelOpt = None,
     mu_static: MusOpt = None, mu_kinetic: MukOpt = None, bit_radius: RadiusOpt = None,
     inertia: InertiaOpt = None, stiffness: StiffOpt = None,
+    model: StringModelOpt = None, elements: ElementsOpt = None, element_length: ElementLengthOpt = None,
+    set_: SetOpt = None, duration: DurationOpt = None,
     json: JsonOpt = False,
 ) -> None:
     """Critical WOB at the case's rotary speed; with --wob, the critical rotary speed.
 
-    Computed exactly from the onset condition (see `stickslip.critical`).
+    Exact from the onset condition for the Coulomb pendulum under a prescribed speed (see
+    `stickslip.critical`); for any other model, friction law or top boundary, found by
+    bracketing and bisection on the simulated outcome after the transient (relative
+    tolerance 2e-3; --duration sets the run length).
     """
     with _guard():
         from .critical import critical_friction_drop_number
         from .io import json_text
+        from .models import build_model
 
         built = _build_case(case, wob, rpm, damping_ratio, damping_model, mu_static, mu_kinetic,
-                            bit_radius, inertia, stiffness)
+                            bit_radius, inertia, stiffness, duration, model, elements, element_length, set_)
+        chosen = build_model(built)
+        if not (chosen.name == "pendulum" and chosen.closed_form):
+            if wob is not None:
+                raise InputError("--wob", wob, "no --wob with this model (the critical rotary speed is exact "
+                                 "only for the Coulomb pendulum); use `stickslip map` over rpm")
+            value = chosen.critical_wob(duration=built.duration if duration is not None else None)
+            record = {"case": built.name, "model": chosen.name, "friction_law": built.law.name,
+                      "top": built.top.kind, "rotary_speed_rad_s": built.rotary_speed,
+                      "critical_wob_N": value, "method": "bisection on simulated outcome", "rtol": 2e-3}
+            if json:
+                typer.echo(json_text(record))
+            else:
+                shown = "none up to 1e8 N" if math.isinf(value) else f"{value / 1e3:.5g} kN (bisection, ±0.2 %)"
+                console.print(f"critical WOB at {built.rotary_speed / RPM:.6g} rpm ({chosen.name} model): {shown}; "
+                              "stick-slip after the transient above it")
+            return
         record = {
             "case": built.name,
             "damping_model": built.damping_model.name,
@@ -264,16 +363,23 @@ def show(
     wob: WobOpt = None, rpm: RpmOpt = None, damping_ratio: ZetaOpt = None, damping_model: ModelOpt = None,
     mu_static: MusOpt = None, mu_kinetic: MukOpt = None, bit_radius: RadiusOpt = None,
     inertia: InertiaOpt = None, stiffness: StiffOpt = None, duration: DurationOpt = None,
+    model: StringModelOpt = None, elements: ElementsOpt = None, element_length: ElementLengthOpt = None,
+    set_: SetOpt = None,
     json: JsonOpt = False,
 ) -> None:
-    """Show the case's parameters and the derived J, K_D, ω_n, c and torques."""
+    """Show the case's parameters, the derived J, K_D, ω_n, c and torques, and the model."""
     with _guard():
         from .io import json_text
-        from .results import case_record
+        from .models import build_model
+        from .results import case_record, equivalents_record, model_record
 
         built = _build_case(case, wob, rpm, damping_ratio, damping_model, mu_static, mu_kinetic,
-                            bit_radius, inertia, stiffness, duration)
+                            bit_radius, inertia, stiffness, duration, model, elements, element_length, set_)
         record = case_record(built)
+        chosen = build_model(built)
+        record.update(model_record(chosen))
+        if built.string is not None:
+            record["equivalents"] = equivalents_record(built)
         if json:
             typer.echo(json_text(record))
             return
@@ -303,6 +409,109 @@ def show(
             ("damping model", f"{built.damping_model.name}: {built.damping_model.description}"),
         ]
         console.print(_table(f"{built.name}: equivalent pendulum", rows))
+        omegas = ", ".join(f"{w:.5g}" for w in record["natural_frequencies_rad_s"])
+        console.print(f"model: {chosen.name}; friction law {built.law.name}; top {built.top.kind}; "
+                      f"first natural frequencies {omegas} rad/s")
+        if "equivalents" in record:
+            console.print(_equivalents_table(record["equivalents"]))
+
+
+def _equivalents_table(rows: list[dict]) -> Table:
+    table = Table(title="equivalent pendulums of the string", header_style="bold")
+    for column in ("rule", "J [kg·m²]", "K [N·m/rad]", "ω_n [rad/s]", "critical WOB [kN]"):
+        table.add_column(column, justify="right")
+    for row in rows:
+        table.add_row(row["equivalent"], f"{row['inertia_kg_m2']:.5g}", f"{row['stiffness_N_m_rad']:.5g}",
+                      f"{row['natural_frequency_rad_s']:.5g}", _fmt(row["critical_wob_N"] / 1e3))
+    return table
+
+
+@app.command()
+def modes(
+    case: CaseArg = "tang2017",
+    model: StringModelOpt = None, elements: ElementsOpt = None, element_length: ElementLengthOpt = None,
+    set_: SetOpt = None,
+    count: Annotated[int, typer.Option("--count", help="Number of modes.")] = 5,
+    plot: Annotated[Optional[Path], typer.Option("--plot", help="Write the mode-shape figure (PNG) here.")] = None,
+    json: JsonOpt = False,
+) -> None:
+    """Natural frequencies and mode shapes, string fixed at the table, bit free."""
+    with _guard():
+        from .io import json_text
+        from .modes import mode_shapes
+
+        built = _build_case(case, model=model, elements=elements, element_length=element_length, sets=set_)
+        if count < 1:
+            raise InputError("--count", count, "a whole number >= 1")
+        omegas, shapes = mode_shapes(built, count)
+        record = {"case": built.name, "model": built.model,
+                  "natural_frequencies_rad_s": [float(w) for w in omegas],
+                  "natural_frequencies_Hz": [float(w) / (2 * math.pi) for w in omegas]}
+        written = []
+        if plot is not None:
+            from .plots import mode_shape_figure, save_figure
+
+            labels = {f"mode {i + 1}: {w:.4g} rad/s": shape for i, (w, shape) in enumerate(zip(omegas, shapes))}
+            written.append(save_figure(mode_shape_figure(labels), Path(plot) / "mode_shapes.png"))
+        if json:
+            record["files"] = [str(p) for p in written]
+            typer.echo(json_text(record))
+            return
+        table = Table(title=f"{built.name}: torsional modes ({built.model} model)", header_style="bold")
+        for column in ("mode", "ω [rad/s]", "f [Hz]", "period [s]"):
+            table.add_column(column, justify="right")
+        for i, w in enumerate(omegas, start=1):
+            table.add_row(str(i), f"{w:.7g}", f"{w / (2 * math.pi):.6g}", f"{2 * math.pi / w:.5g}")
+        console.print(table)
+        for path in written:
+            console.print(f"wrote {path}")
+
+
+@app.command()
+def compare(
+    case: CaseArg = "tang2017",
+    wob: WobOpt = None, rpm: RpmOpt = None, damping_ratio: ZetaOpt = None,
+    elements: ElementsOpt = None, element_length: ElementLengthOpt = None, set_: SetOpt = None,
+    duration: DurationOpt = None,
+    critical_wob: Annotated[bool, typer.Option("--critical/--no-critical",
+                                               help="Also find each model's critical WOB (bisection).")] = True,
+    plot: Annotated[Optional[Path], typer.Option("--plot", help="Write overlaid figures (PNG) into this folder.")] = None,
+    json: JsonOpt = False,
+) -> None:
+    """Run every model (each pendulum equivalent, lumped, distributed) on one operating point."""
+    with _guard():
+        from .compare import compare_models
+        from .io import json_text
+
+        built = _build_case(case, wob, rpm, damping_ratio, duration=duration, elements=elements,
+                            element_length=element_length, sets=set_)
+        rows, curves = compare_models(built, critical=critical_wob)
+        written = []
+        if plot is not None:
+            from .plots import bit_speed_figure, save_figure, torque_figure
+
+            written.append(save_figure(bit_speed_figure(curves, built.rotary_speed, "Bit speed, all models"),
+                                       Path(plot) / "compare_bit_speed.png"))
+            written.append(save_figure(torque_figure(curves, "driving_torque", "String torque on the bit, all models"),
+                                       Path(plot) / "compare_driving_torque.png"))
+        if json:
+            typer.echo(json_text({"case": built.name, "models": rows, "files": [str(p) for p in written]}))
+            return
+        table = Table(title=f"{built.name}: models compared at {built.wob / 1e3:g} kN, "
+                            f"{built.rotary_speed / RPM:.4g} rpm", header_style="bold")
+        for column in ("model", "ω_1 [rad/s]", "critical WOB [kN]", "stick-slip", "period [s]",
+                       "peak bit speed [rad/s]", "severity"):
+            table.add_column(column, justify="right")
+        for row in rows:
+            wc = row["critical_wob_N"]
+            table.add_row(row["label"], f"{row['natural_frequency_rad_s']:.5g}",
+                          "—" if wc is None else _fmt(wc / 1e3), _fmt(row["stick_slip"]) + f" ({row['regime']})",
+                          _fmt(row["period_s"]), _fmt(row["max_bit_speed_rad_s"]), _fmt(row["severity"]))
+        console.print(table)
+        console.print("damping: pendulum rows use the case's damping model; lumped and distributed put the "
+                      "pendulum's c on the bit (see README, 'Models')")
+        for path in written:
+            console.print(f"wrote {path}")
 
 
 @app.command()

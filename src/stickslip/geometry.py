@@ -43,6 +43,9 @@ class Section:
         Material density [kg/m^3], > 0 (steel 7850).
     shear_modulus : float
         Shear modulus G [Pa], > 0 (steel 8.0e10).
+    bha : bool, optional
+        True if the section belongs to the bottom-hole assembly (for the rigid-BHA
+        models). If no section of a string says, every section below the first is BHA.
     """
 
     name: str
@@ -51,6 +54,7 @@ class Section:
     inner_diameter: float
     density: float = 7850.0
     shear_modulus: float = 8.0e10
+    bha: bool | None = None
 
     def __post_init__(self) -> None:
         label = f"section '{self.name}'"
@@ -118,6 +122,23 @@ class DrillString:
     def stiffness(self) -> float:
         """Series torsional stiffness K_D [N m/rad] (eqs. 2-4, n sections)."""
         return series_stiffness(self.sections)
+
+    @property
+    def bha_flags(self) -> list[bool]:
+        """Which sections are BHA: as flagged, else every section below the first."""
+        if any(s.bha is not None for s in self.sections):
+            return [bool(s.bha) for s in self.sections]
+        return [i > 0 for i in range(len(self.sections))]
+
+    @property
+    def rigid_bha_pendulum(self) -> tuple[float, float]:
+        """(J, K) with a rigid BHA: J = J_BHA + J_pipe / 3, K = series stiffness of the pipe."""
+        flags = self.bha_flags
+        pipe = [s for s, f in zip(self.sections, flags) if not f]
+        if not pipe:
+            raise InputError("equivalent", "rigid-bha", "a string with at least one non-BHA section")
+        bha_inertia = sum(s.mass_moment_of_inertia for s, f in zip(self.sections, flags) if f)
+        return bha_inertia + equivalent_inertia(pipe), series_stiffness(pipe)
 
 
 def equivalent_inertia(sections) -> float:

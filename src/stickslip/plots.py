@@ -94,3 +94,29 @@ def save_figures(figures: dict[str, Figure], folder: str | Path) -> list[Path]:
     """Save each figure as ``folder/<stem>.png``; returns the paths."""
     folder = Path(folder)
     return [save_figure(figure, folder / f"{stem}.png") for stem, figure in figures.items()]
+
+
+def model_run_figures(label: str, samples: dict, table_speed: float) -> dict[str, Figure]:
+    """Figures of a run of any model: bit speed, torques on the bit, torque at the top."""
+    curves = {label: samples}
+    figures = {
+        "bit_speed": bit_speed_figure(curves, table_speed),
+        "driving_torque": torque_figure(curves, "driving_torque", "string torque on the bit"),
+        "friction_torque": torque_figure(curves, "friction_torque"),
+    }
+    if "top_torque" in samples:
+        figures["top_torque"] = torque_figure(curves, "top_torque", "torque at the top of the string")
+    return figures
+
+
+def mode_shape_figure(shapes: dict, title: str = "Torsional mode shapes (table fixed, bit free)") -> Figure:
+    """Twist amplitude (1 at the bit) versus depth [m] for each labelled mode."""
+    figure, axes = new_figure(6.0, 5.0)
+    for label, (depth, shape) in shapes.items():
+        axes.plot(shape, depth, label=label, lw=1.2)
+    axes.invert_yaxis()
+    axes.axvline(0.0, color="grey", lw=0.5)
+    axes.legend(fontsize=8)
+    axes.grid(alpha=0.3)
+    axes.set(xlabel="twist amplitude (bit = 1)", ylabel="depth [m]", title=title)
+    return figure

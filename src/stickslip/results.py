@@ -96,3 +96,77 @@ def summary_record(summary: Summary) -> dict:
 def timeseries_columns(samples: dict) -> dict:
     """Sampled solution renamed to unit-suffixed CSV columns."""
     return {TIMESERIES_COLUMNS[key]: samples[key] for key in TIMESERIES_COLUMNS}
+
+
+MODEL_TIMESERIES_COLUMNS = {
+    "time": "time_s",
+    "bit_speed": "bit_speed_rad_s",
+    "table_speed": "table_speed_rad_s",
+    "driving_torque": "driving_torque_Nm",
+    "friction_torque": "friction_torque_Nm",
+    "top_torque": "top_torque_Nm",
+    "stuck": "stuck",
+}
+
+
+def model_record(model) -> dict:
+    """The model, its discretisation, boundaries, friction law and first frequencies."""
+    case = model.case
+    record = {
+        "model": model.name,
+        "friction_law": case.law.name,
+        "top": case.top.kind,
+        "start": case.start,
+        "natural_frequencies_rad_s": [float(w) for w in model.natural_frequencies(3)],
+    }
+    if model.name == "pendulum":
+        record["equivalent"] = case.equivalent if case.inertia is None else "given"
+        record["solver"] = "closed form" if model.closed_form else "chain (exact stick, event-driven)"
+    if model.name == "lumped":
+        chain = model.chain()
+        record["elements"] = len(chain.inertias)
+        record["bha"] = case.bha
+        record["damping_placement"] = "given" if case.chain is not None else case.damping_placement
+    if model.name == "distributed":
+        ws = model.wave_string()
+        record["cells"] = ws.cells
+        record["time_step_s"] = ws.time_step
+        record["section_length_errors_m"] = ws.length_errors
+        record["bha"] = case.bha
+    return record
+
+
+def run_summary_record(summary) -> dict:
+    """A :class:`~stickslip.outcome.RunSummary` with unit-suffixed keys."""
+    return {
+        "stick_slip": summary.stick_slip,
+        "regime": summary.regime,
+        "period_s": summary.period,
+        "slip_duration_s": summary.slip_duration,
+        "stick_duration_s": summary.stick_duration,
+        "stick_fraction": summary.stick_fraction,
+        "cycles": summary.cycles,
+        "max_bit_speed_rad_s": summary.max_bit_speed,
+        "min_bit_speed_rad_s": summary.min_bit_speed,
+        "speed_ratio": summary.speed_ratio,
+        "severity": summary.severity,
+        "window_start_s": summary.window_start,
+    }
+
+
+def model_timeseries_columns(samples: dict) -> dict:
+    """Sampled run of any model renamed to unit-suffixed CSV columns."""
+    return {MODEL_TIMESERIES_COLUMNS[k]: samples[k] for k in MODEL_TIMESERIES_COLUMNS if k in samples}
+
+
+def equivalents_record(case) -> list[dict]:
+    """J, K, omega_n and the exact critical WOB of each equivalent-pendulum rule."""
+    from .case import EQUIVALENTS
+
+    rows = []
+    for rule in EQUIVALENTS:
+        variant = case.replace(equivalent=rule, inertia=None, stiffness=None, model="pendulum")
+        J, K = variant.equivalent_inertia, variant.equivalent_stiffness
+        rows.append({"equivalent": rule, "inertia_kg_m2": J, "stiffness_N_m_rad": K,
+                     "natural_frequency_rad_s": math.sqrt(K / J), "critical_wob_N": variant.critical_wob()})
+    return rows

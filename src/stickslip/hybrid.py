@@ -1,0 +1,333 @@
+"""Event-driven stick/slip solution of a lumped chain with bit friction.
+
+The run is a sequence of phases. A stick phase (bit speed held at 0) is linear for every
+friction law and is propagated exactly (:class:`~stickslip.linear.AffineFlow`); it ends
+when the reaction torque |T_r| reaches the break-away limit max(T_s, T(0+)), located by
+:func:`~stickslip.linear.first_root`. A slip phase is
+
+* exact for Coulomb friction (constant -s T_k): the bit-speed zero is the first root of
+  an exponential sum, to ~1e-13 s;
+* integrated for speed-dependent laws (Stribeck, tanh) by ``scipy.integrate.solve_ivp``
+  (DOP853, or Radau with the analytic Jacobian for stiff chains; ``rtol`` = 1e-9 and
+  ``atol`` = 1e-9 x the state scale by default) with a terminal event on the bit speed; the event is located by solve_ivp's
+  root finder on the dense output to ~1e-12 of the state scale.
+
+At a stop the bit is set exactly at rest; it sticks if |T_r| is below the limit and
+otherwise slips on in the direction of T_r (reversal). With ``regularisation`` > 0 the
+friction is smooth and the whole run is one integrated phase, with no sticking.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .chain import Chain
+from .errors import InputError, SolverError, require_positive
+from .friction import FrictionLaw
+from .linear import AffineFlow, ExpSum, first_root
+
+
+@dataclass(frozen=True)
+class BitFriction:
+    """Friction law at the bit with its normal torque W_B R_B_bar [N m]."""
+
+    law: FrictionLaw
+    normal_torque: float
+
+    @property
+    def static_torque(self) -> float:
+        """mu_s W R [N m]."""
+        return self.law.mu_static * self.normal_torque
+
+    @property
+    def break_away_torque(self) -> float:
+        """Reaction torque at which a stuck bit starts to slip: max(T_s, T(0+)) [N m]."""
+        return self.normal_torque * max(self.law.mu_static, float(self.law.coefficient(0.0)))
+
+    def kinetic_torque(self, speed):
+        """T(|w|) = mu(|w|) W R while slipping [N m]."""
+        return self.normal_torque * self.law.coefficient(speed)
+
+
+@dataclass
+class ChainPhase:
+    """One phase: ``kind`` stick/slip/smooth, [start, end] [s], start state ``state``,
+    bit ``direction`` (slip), ``outcome`` (stop, break-away, settles, stuck, horizon)."""
+
+    kind: str
+    start: float
+    end: float
+    state: np.ndarray
+    direction: int
+    outcome: str
+    dense: object = None  # OdeSolution for integrated phases
+
+    @property
+    def duration(self) -> float:
+        return self.end - self.start
+
+
+@dataclass
+class ChainSolution:
+    """Phases of a chain run, with exact (or dense-output) evaluation at any time."""
+
+    chain: Chain
+    friction: BitFriction
+    duration: float
+    phases: list = field(default_factory=list)
+    flows: dict = field(default_factory=dict)
+
+    def states(self, t) -> np.ndarray:
+        """State rows y(t) for the times t [s] (1-D array)."""
+        t = np.asarray(t, dtype=float)
+        out = np.empty((t.size, 2 * self.chain.size))
+        starts = np.array([ph.start for ph in self.phases])
+        index = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(self.phases) - 1)
+        for k in np.unique(index):
+            ph = self.phases[k]
+            mask = index == k
+            if ph.dense is not None:
+                out[mask] = ph.dense(t[mask]).T
+            else:
+                out[mask] = self.flows[(ph.kind, ph.direction)].state(ph.state, t[mask] - ph.start)
+            if ph.kind == "stick":
+                out[mask, self.chain.size + self.chain.bit] = 0.0
+        return out
+
+    def sample(self, t) -> dict[str, np.ndarray]:
+        """Series on the times t [s]: ``time``, ``bit_speed``, ``table_speed`` [rad/s],
+        ``relative_angle`` (bit minus reference rotation), ``bit_angle`` [rad],
+        ``driving_torque`` (string torque on the bit), ``friction_torque`` (positive
+        opposing forward motion), ``top_torque`` (torque into the string at the top) [N m],
+        ``stuck`` (bool)."""
+        c = self.chain
+        t = np.asarray(t, dtype=float)
+        y = self.states(t)
+        m = c.size
+        row, const = c.reaction()
+        driving = y @ row + const
+        bit_speed = y[:, m + c.bit]
+        starts = np.array([ph.start for ph in self.phases])
+        index = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(self.phases) - 1)
+        stuck = np.array([ph.kind == "stick" for ph in self.phases])[index]
+        slip_friction = np.sign(bit_speed) * self.friction.kinetic_torque(bit_speed)
+        if not self.friction.law.sticks:
+            slip_friction = self.friction.law.regularised_torque(bit_speed, self.friction.normal_torque)
+        friction = np.where(stuck, driving, slip_friction)
+        phi = c.rotary_speed
+        upper, lower, k, d = c.springs()[0]
+        x_top = 0.0 if upper < 0 else y[:, upper]
+        w_top = phi if upper < 0 else y[:, m + upper]
+        top_torque = k * (x_top - y[:, lower]) + d * (w_top - y[:, m + lower])
+        return {
+            "time": t,
+            "table_speed": np.broadcast_to(w_top, t.shape).astype(float),
+            "bit_speed": bit_speed,
+            "relative_angle": y[:, c.bit],
+            "bit_angle": y[:, c.bit] + phi * t,
+            "driving_torque": driving,
+            "friction_torque": friction,
+            "top_torque": top_torque,
+            "stuck": stuck,
+        }
+
+    def stored_energy(self, t) -> np.ndarray:
+        """Kinetic + spring energy at t [J] (absolute speeds)."""
+        return self.chain.energy(self.states(t))
+
+
+def _scan_step(chain: Chain) -> float:
+    omega = chain.natural_frequencies(1)[0][0]
+    return 2.0 * math.pi / omega / 16.0
+
+
+def simulate_chain(
+    chain: Chain,
+    friction: BitFriction,
+    duration: float,
+    initial_state=None,
+    *,
+    rtol: float = 1e-9,
+    atol: float | None = None,
+    method: str = "auto",
+    max_phases: int = 200_000,
+) -> ChainSolution:
+    """Solve a chain with bit friction over [0, duration] (module doc).
+
+    Parameters
+    ----------
+    chain : Chain
+    friction : BitFriction
+    duration : float
+        Simulated time [s], > 0.
+    initial_state : array, optional
+        y(0) (see :mod:`stickslip.chain`); default: start-up from rest, every node at
+        rest and untwisted, the bit stuck (the table at phi for a prescribed speed).
+    rtol, atol, method
+        Error control of the integrated slip phases (speed-dependent friction only);
+        ``auto`` picks DOP853, or Radau with the analytic Jacobian when the chain is stiff
+        (fastest decay rate above 500 x the first natural frequency).
+    """
+    duration = require_positive("duration", duration)
+    m = chain.size
+    y = np.zeros(2 * m) if initial_state is None else np.array(initial_state, dtype=float)
+    if y.shape != (2 * m,):
+        raise InputError("initial_state", list(y), f"{2 * m} values (angles then speeds of {m} nodes)")
+    solution = ChainSolution(chain, friction, duration)
+    law = friction.law
+    scale = max(1.0, abs(chain.rotary_speed))
+    atol = 1e-9 * scale if atol is None else atol
+    step = _scan_step(chain)
+    row, const = chain.reaction()
+    speed_row = np.zeros(2 * m)
+    speed_row[m + chain.bit] = 1.0
+    flows = solution.flows
+
+    def flow(kind, direction):
+        key = (kind, direction)
+        if key not in flows:
+            T_k = friction.kinetic_torque(1.0) if law.piecewise_linear else 0.0
+            flows[key] = AffineFlow(*chain.matrices(kind, direction, T_k))
+        return flows[key]
+
+    if method == "auto":
+        method = "DOP853"
+        if not law.piecewise_linear:
+            rates = np.linalg.eigvals(chain.matrices("slip", 0, 0.0)[0])
+            if np.max(-rates.real) > 500.0 * (2.0 * math.pi / (16.0 * step)):
+                method = "Radau"
+    if not law.sticks:
+        dense, _ = _integrate(chain, friction, y, 0.0, duration, 0, rtol, atol, method, terminal=False)
+        solution.phases.append(ChainPhase("smooth", 0.0, duration, y, 0, "horizon", dense))
+        return solution
+
+    t = 0.0
+    limit = friction.break_away_torque
+    stuck = y[m + chain.bit] == 0.0
+    pending = 0
+    while t < duration:
+        if len(solution.phases) >= max_phases:
+            raise SolverError(f"more than max_phases = {max_phases} phases before t = {duration} s")
+        if stuck:
+            y[m + chain.bit] = 0.0
+            torque = float(row @ y + const)
+            if abs(torque) >= limit * (1 - 1e-12) and abs(torque) > 0.0:
+                stuck, direction = False, (1 if torque > 0 else -1)
+            else:
+                f = flow("stick", 0)
+                g = f.functional(y, row, const)
+                tau, proved = _first_threshold(g, limit, duration - t, step)
+                if tau is None:
+                    outcome = "stuck" if proved else "horizon"
+                    solution.phases.append(ChainPhase("stick", t, duration, y.copy(), 0, outcome))
+                    break
+                solution.phases.append(ChainPhase("stick", t, t + tau, y.copy(), 0, "break-away"))
+                y = f.state(y, tau)
+                y[m + chain.bit] = 0.0
+                t += tau
+                torque = float(row @ y + const)
+                stuck, direction = False, (1 if torque > 0 else -1)
+        else:
+            direction = pending or (1 if y[m + chain.bit] > 0 else -1)
+        pending = 0
+        # slip phase in `direction` from (t, y)
+        if law.piecewise_linear:
+            f = flow("slip", direction)
+            g = f.functional(y, speed_row)
+            horizon = duration - t
+            proved = False
+            settle = g.envelope_time(abs(g.limit)) if g.limit * direction > 0 else math.inf
+            if settle < horizon:
+                horizon, proved = settle, True
+            tau = first_root(g, horizon, step) if horizon > 0 else None
+            if tau is None:
+                outcome = "settles" if proved else "horizon"
+                solution.phases.append(ChainPhase("slip", t, duration, y.copy(), direction, outcome))
+                break
+            solution.phases.append(ChainPhase("slip", t, t + tau, y.copy(), direction, "stop"))
+            y = f.state(y, tau)
+            t += tau
+        else:
+            dense, end = _integrate(chain, friction, y, t, duration, direction, rtol, atol, method, terminal=True)
+            if end is None:
+                solution.phases.append(ChainPhase("slip", t, duration, y.copy(), direction, "horizon", dense))
+                break
+            solution.phases.append(ChainPhase("slip", t, end, y.copy(), direction, "stop", dense))
+            y = dense(end)
+            t = end
+        y[m + chain.bit] = 0.0
+        torque = float(row @ y + const)
+        stuck = abs(torque) < limit
+        if not stuck:  # the string torque exceeds the static limit at once: slip on
+            pending = 1 if torque > 0 else -1
+    return solution
+
+
+def _first_threshold(g: ExpSum, limit: float, horizon: float, step: float) -> tuple[float | None, bool]:
+    """First time |g| reaches ``limit``; (None, proved-never) if not within horizon."""
+    upper, lower = g.shifted(limit), g.shifted(limit, -1.0)
+    proved = False
+    if g.a1 == 0.0 and abs(g.limit) < limit:
+        settle = g.envelope_time(limit - abs(g.limit))
+        if settle < horizon:
+            horizon, proved = settle, True
+    roots = [r for r in (first_root(upper, horizon, step, skip_start=False),
+                         first_root(lower, horizon, step, skip_start=False)) if r is not None]
+    if not roots:
+        return None, proved
+    return min(roots), False
+
+
+def _integrate(chain, friction, y0, t0, duration, direction, rtol, atol, method, terminal):
+    """Integrate a slip phase with speed-dependent friction (or the regularised law)."""
+    m = chain.size
+    bit = m + chain.bit
+    A, b = chain.matrices("slip", 0, 0.0)
+    J_bit = chain.node_inertias()[chain.bit]
+    law, normal = friction.law, friction.normal_torque
+    eps = law.regularisation
+
+    def torque(w):
+        if eps > 0:
+            return law.regularised_torque(w, normal)
+        return direction * normal * law.coefficient(w)
+
+    def dtorque(w):
+        if eps > 0:
+            mu = law.coefficient(w)
+            return normal * (law.slope(w) * np.sign(w) * np.tanh(w / eps) + mu / eps / np.cosh(w / eps) ** 2)
+        return normal * law.slope(w) * np.sign(w) * direction if w != 0 else normal * law.slope(w)
+
+    def rhs(_t, y):
+        dy = A @ y + b
+        dy[bit] -= torque(y[bit]) / J_bit
+        return dy
+
+    def jac(_t, y):
+        jm = A.copy()
+        jm[bit, bit] -= dtorque(y[bit]) / J_bit
+        return jm
+
+    events = None
+    if terminal:
+        offset = 1e-12 * max(1.0, abs(chain.rotary_speed))
+
+        def stop(_t, y):
+            return direction * y[bit] + offset
+
+        stop.terminal = True
+        stop.direction = -1
+        events = stop
+    kwargs = {"jac": jac} if method in ("Radau", "BDF", "LSODA") else {}
+    result = solve_ivp(rhs, (t0, duration), y0, method=method, rtol=rtol, atol=atol,
+                       dense_output=True, events=events, **kwargs)
+    if not result.success:
+        raise SolverError(f"integration failed at t = {result.t[-1]:.6g} s: {result.message}")
+    end = None
+    if terminal and result.t_events[0].size:
+        end = float(result.t_events[0][0])
+    return result.sol, end
