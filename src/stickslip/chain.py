@@ -210,8 +210,6 @@ class Chain:
         for upper, lower, k, _d in self.springs():
             stretch = x[:, lower] - (0.0 if upper < 0 else x[:, upper])
             spring += 0.5 * k * stretch**2
-        if self.top.kind == "pi":
-            spring += 0.5 * self.top.ki * x[:, 0] ** 2  # the integrator acts as a spring
         return kinetic + spring
 
 

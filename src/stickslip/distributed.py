@@ -167,13 +167,13 @@ class WaveSolution:
         t = np.asarray(t, dtype=float)
         out = {"time": t}
         for key, values in series.items():
-            if key == "time":
-                continue
-            if key == "stuck":
-                idx = np.clip(np.searchsorted(self.time, t, side="right") - 1, 0, len(self.time) - 1)
-                out[key] = values[idx]
-            else:
+            if key not in ("time", "stuck"):
                 out[key] = np.interp(t, self.time, values)
+        # stuck from the event times (step resolution), so a stuck bit reads exactly 0
+        starts = np.array([ph.start for ph in self.phases])
+        index = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(self.phases) - 1)
+        out["stuck"] = np.array([ph.kind == "stick" for ph in self.phases])[index]
+        out["bit_speed"] = np.where(out["stuck"], 0.0, out["bit_speed"])
         return out
 
 
@@ -306,6 +306,8 @@ def _run(model: WaveString, steps: int, every: int, release: bool) -> WaveSoluti
         if update is None:
             w_top = phi
         elif k == 0:
+            if top.inertia == 0.0:
+                table = update(table, u_top, u_top)  # massless motor: algebraic at once
             w_top = table[0]
         else:
             table = update(table, u_top_old, u_top)

@@ -214,9 +214,9 @@ def simulate_chain(
             raise SolverError(f"more than max_phases = {max_phases} phases before t = {duration} s")
         if stuck:
             y[m + chain.bit] = 0.0
-            torque = float(row @ y + const)
-            if abs(torque) >= limit * (1 - 1e-12) and abs(torque) > 0.0:
-                stuck, direction = False, (1 if torque > 0 else -1)
+            start_direction = rest_direction(chain, friction, y)
+            if start_direction:
+                stuck, direction = False, start_direction
             else:
                 f = flow("stick", 0)
                 g = f.functional(y, row, const)
@@ -260,15 +260,37 @@ def simulate_chain(
             y = dense(end)
             t = end
         y[m + chain.bit] = 0.0
-        torque = float(row @ y + const)
-        stuck = abs(torque) < limit
-        if not stuck:  # the string torque exceeds the static limit at once: slip on
-            pending = 1 if torque > 0 else -1
+        pending = rest_direction(chain, friction, y)
+        stuck = pending == 0  # otherwise the string torque exceeds the static limit at once: slip on
     return solution
 
 
+def rest_direction(chain: Chain, friction: BitFriction, y) -> int:
+    """Direction (+1/-1) in which a bit at rest in state y starts to slip, 0 if it stays stuck.
+
+    It slips when the reaction torque |T_r| exceeds the break-away limit; exactly at the
+    limit it slips only if it would accelerate (|T_r| > T(0+)) or the reaction is still
+    growing (d|T_r|/dt > 0 with the bit held), so friction never drives the bit.
+    """
+    row, const = chain.reaction()
+    y = np.array(y, dtype=float)
+    y[chain.size + chain.bit] = 0.0
+    torque = float(row @ y + const)
+    limit = friction.break_away_torque
+    if torque == 0.0 or abs(torque) < limit * (1 - 1e-12):
+        return 0
+    s = 1 if torque > 0 else -1
+    if abs(torque) > limit * (1 + 1e-12):
+        return s
+    A, b = chain.matrices("stick")
+    growing = s * float(row @ (A @ y + b)) > 0.0
+    accelerates = abs(torque) - float(friction.kinetic_torque(0.0)) > 1e-12 * max(limit, 1.0)
+    return s if (growing or accelerates) else 0
+
+
 def _first_threshold(g: ExpSum, limit: float, horizon: float, step: float) -> tuple[float | None, bool]:
-    """First time |g| reaches ``limit``; (None, proved-never) if not within horizon."""
+    """First time |g| exceeds ``limit``; (None, proved-never) if not within horizon."""
+    limit = limit * (1 + 1e-12) + 1e-300  # strictly beyond the limit, as rest_direction()
     upper, lower = g.shifted(limit), g.shifted(limit, -1.0)
     proved = False
     if g.a1 == 0.0 and abs(g.limit) < limit:

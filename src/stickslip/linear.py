@@ -27,7 +27,6 @@ from scipy.optimize import brentq
 from .errors import SolverError
 
 ROOT_XTOL = 1e-13  # absolute tolerance on event times [s]
-_MAX_SPLITS = 60
 
 
 @dataclass(frozen=True)
@@ -49,6 +48,12 @@ class ExpSum:
         return self.g0 + self.a1 * t + terms.real
 
     @property
+    def noise(self) -> float:
+        """Round-off level of an evaluation, 64 eps (|g0| + |a1| + sum |a_j|): sign changes
+        below it (an asymptotic approach to zero) are not events."""
+        return 64 * np.finfo(float).eps * (abs(self.g0) + abs(self.a1) + float(np.sum(np.abs(self.amplitudes))))
+
+    @property
     def limit(self) -> float:
         """The constant part a0 = g0 - Re(sum a_j) (the value approached if all modes decay)."""
         return self.g0 - float(np.sum(self.amplitudes).real)
@@ -60,7 +65,7 @@ class ExpSum:
     def derivative(self) -> "ExpSum":
         """g'(t) as an ExpSum."""
         weights = self.amplitudes * self.rates
-        return ExpSum(self.a1 + float(np.sum(weights).real), 0.0, weights * self.rates, self.rates)
+        return ExpSum(self.a1 + float(np.sum(weights).real), 0.0, weights, self.rates)
 
     def slope_bound(self, a, b):
         """Upper bound of |g'| on each interval [a, b] (arrays)."""
@@ -87,59 +92,120 @@ class ExpSum:
 def first_root(g: ExpSum, horizon: float, step: float, skip_start: bool = True) -> float | None:
     """First t in (0, horizon] where g changes sign (or is exactly 0); None if none.
 
-    ``step`` [s] is the initial scan spacing; intervals that the slope bound cannot
-    clear are bisected, so no root is missed however small ``step``'s resolution.
+    ``step`` [s] is the scan spacing. Intervals are first cleared in bulk (vectorised
+    bounds); the first interval that is not cleared is searched by :func:`_search`,
+    which bisects until the bounds decide, so no root is missed whatever ``step``.
     """
     if horizon <= 0.0:
         return None
     step = min(step, horizon)
+    slope = g.derivative()
+    curvature = slope.derivative()
     t0 = 0.0
-    g_start = g.g0
     while t0 < horizon:
-        count = min(256, int(math.ceil((horizon - t0) / step)))
+        count = min(512, int(math.ceil((horizon - t0) / step)))
         grid = np.minimum(t0 + step * np.arange(count + 1), horizon)
         values = g(grid)
-        for i in range(count):
-            a, b = grid[i], grid[i + 1]
-            ga, gb = values[i], values[i + 1]
-            if i == 0 and t0 == 0.0 and skip_start and g_start == 0.0:
-                root = _search_from_zero(g, a, b)
+        ga, gb = values[:-1], values[1:]
+        a, b = grid[:-1], grid[1:]
+        h = b - a
+        first = abs(ga) + abs(gb) > g.slope_bound(a, b) * h
+        d = slope(grid)
+        da, db = d[:-1], d[1:]
+        bend = 0.5 * _abs_bounds(curvature, a, b) * h * h
+        away_a = np.abs(ga) + np.where(da * ga > 0, np.abs(da), -np.abs(da)) * h
+        away_b = np.abs(gb) + np.where(db * gb < 0, np.abs(db), -np.abs(db)) * h
+        second = ((ga != 0) & (away_a > bend)) | ((gb != 0) & (away_b > bend))
+        quiet = np.maximum(np.abs(ga), np.abs(gb)) <= g.noise
+        crossing = (ga * gb < 0) | ((gb == 0) & (ga != 0))
+        open_ = crossing | ~(first | second | quiet)
+        if t0 == 0.0 and skip_start and g.g0 == 0.0:
+            open_[0] = True
+        for i in np.flatnonzero(open_):
+            if i == 0 and t0 == 0.0 and skip_start and g.g0 == 0.0:
+                root = _search_from_zero(g, a[0], b[0])
             else:
-                root = _search(g, a, b, ga, gb)
+                root = _search(g, a[i], b[i], ga[i], gb[i])
             if root is not None:
-                return root
+                return float(root)
         t0 = float(grid[-1])
     return None
 
 
-def _search(g: ExpSum, a: float, b: float, ga: float, gb: float, depth: int = 0) -> float | None:
-    """First root of g in (a, b] given g(a) = ga, g(b) = gb; None if provably none."""
-    if gb == 0.0:
-        return b
-    if ga * gb < 0.0:
-        return brentq(g, a, b, xtol=ROOT_XTOL, rtol=4 * np.finfo(float).eps)
-    if abs(ga) + abs(gb) > float(g.slope_bound(a, b)) * (b - a):
-        return None
-    if depth >= _MAX_SPLITS or b - a < ROOT_XTOL:
-        return None  # a tangential touch below the root tolerance: not a crossing
-    m = 0.5 * (a + b)
-    gm = float(g(m))
-    left = _search(g, a, m, ga, gm, depth + 1)
-    if left is not None:
-        return left
-    return _search(g, m, b, gm, gb, depth + 1)
+def _abs_bounds(g: ExpSum, a, b):
+    """Upper bounds of |g| on each interval [a, b] (arrays)."""
+    growth = g.rates.real
+    at = np.where(growth > 0, np.multiply.outer(b, growth), np.multiply.outer(a, growth))
+    return (abs(g.g0 - float(np.sum(g.amplitudes).real)) + abs(g.a1) * np.maximum(np.abs(a), np.abs(b))
+            + np.exp(at) @ np.abs(g.amplitudes))
+
+
+def _search(g: ExpSum, a: float, b: float, ga: float, gb: float) -> float | None:
+    """First root of g in (a, b] given g(a) = ga, g(b) = gb; None if provably none.
+
+    An interval is cleared by either bound: first order, |g(a)| + |g(b)| > max|g'| (b - a);
+    or second order from an end e with its exact slope, |g(e)| + s |g'(e)| h > max|g''| h^2 / 2
+    (s = +1 if g moves away from zero, -1 towards it). Otherwise it is halved, left first.
+    A sign change is polished by Brent's method only once g is proved monotonic on the
+    bracket (|g'(a)| + |g'(b)| > max|g''| h, same signs), so the root found is the first.
+    """
+    slope = g.derivative()
+    curvature = slope.derivative()
+    noise = g.noise
+    stack = [(a, b, ga, gb)]
+    evaluations = 0
+    while stack:
+        a, b, ga, gb = stack.pop()
+        if max(abs(ga), abs(gb)) <= noise:
+            continue  # within round-off of zero: an asymptotic approach, not a crossing
+        h = b - a
+        da, db = float(slope(a)), float(slope(b))
+        if (gb == 0.0 and ga != 0.0) or ga * gb < 0.0:
+            # a sign change: the root is the first one only if g is monotonic on [a, b]
+            monotonic = da * db > 0.0 and abs(da) + abs(db) > _abs_bound(curvature, a, b) * h
+            if monotonic or h < ROOT_XTOL:
+                return b if gb == 0.0 else brentq(g, a, b, xtol=ROOT_XTOL, rtol=4 * np.finfo(float).eps)
+            evaluations += 1
+            m = 0.5 * (a + b)
+            gm = float(g(m))
+            stack.append((m, b, gm, gb))
+            stack.append((a, m, ga, gm))
+            continue
+        if abs(ga) + abs(gb) > float(g.slope_bound(a, b)) * h:
+            continue
+        bend = 0.5 * _abs_bound(curvature, a, b) * h * h
+        away_a = abs(ga) + (abs(da) if da * ga > 0 else -abs(da)) * h
+        away_b = abs(gb) + (abs(db) if db * gb < 0 else -abs(db)) * h
+        if (ga != 0.0 and away_a > bend) or (gb != 0.0 and away_b > bend):
+            continue
+        evaluations += 1
+        if h < ROOT_XTOL or evaluations > 100_000:
+            continue  # a tangential touch below the root tolerance: not a crossing
+        m = 0.5 * (a + b)
+        gm = float(g(m))
+        stack.append((m, b, gm, gb))
+        stack.append((a, m, ga, gm))
+    return None
+
+
+def _abs_bound(g: ExpSum, a: float, b: float) -> float:
+    """Upper bound of |g| on [a, b]."""
+    weights = np.abs(g.amplitudes)
+    growth = g.rates.real
+    at = np.where(growth > 0, b * growth, a * growth)
+    return abs(g.g0 - float(np.sum(g.amplitudes).real)) + abs(g.a1) * max(abs(a), abs(b)) + float(np.exp(at) @ weights)
 
 
 def _search_from_zero(g: ExpSum, a: float, b: float) -> float | None:
     """Like :func:`_search` on (a, b] when g(a) = 0 exactly (a phase that starts on its event)."""
-    lengths = (b - a) * 0.5 ** np.arange(1, 50)
-    # move away from the starting zero until g is non-zero, then search normally
+    lengths = (b - a) * 0.5 ** np.arange(0, 60)
+    # move away from the starting zero until g is clear of round-off, then search normally
+    level = 16.0 * g.noise
     for h in lengths[::-1]:
-        if float(g(a + h)) != 0.0:
+        if abs(float(g(a + h))) > level:
             break
     start = a + h
-    found = _search(g, start, b, float(g(start)), float(g(b)))
-    return found
+    return _search(g, start, b, float(g(start)), float(g(b)))
 
 
 class AffineFlow:

@@ -118,3 +118,104 @@ def integrate(
             t, x, v = duration, float(sol.y[0, -1]), float(sol.y[1, -1])
     result.final_state = (x, v)
     return result
+
+
+@dataclass
+class ChainIvpResult:
+    """Events of a chain run found by numerical integration [s, rad/s]."""
+
+    stop_times: list[float] = field(default_factory=list)
+    break_times: list[float] = field(default_factory=list)
+    peak_times: list[float] = field(default_factory=list)
+    peak_speeds: list[float] = field(default_factory=list)
+    final_state: np.ndarray | None = None
+    evaluations: int = 0
+
+
+def integrate_chain(chain, friction, duration: float, initial_state=None, *, method: str = "LSODA",
+                    rtol: float = 1e-10, atol: float = 1e-10, max_step: float = float("inf"),
+                    max_phases: int = 100_000) -> ChainIvpResult:
+    """Integrate a chain with bit friction by solve_ivp + events (reference and baseline).
+
+    Slip: the full equations with the friction torque s T(|w_b|); terminal event on the
+    bit speed reaching zero, non-terminal events on zero bit acceleration (the peaks).
+    Stick: the bit held at rest; terminal event on |T_r| reaching the break-away limit.
+    The same stick/slip decisions as :func:`stickslip.hybrid.simulate_chain`, but every
+    phase is integrated numerically.
+    """
+    from .hybrid import rest_direction
+
+    m = chain.size
+    bit = m + chain.bit
+    A_slip, b_slip = chain.matrices("slip", 0, 0.0)
+    A_stick, b_stick = chain.matrices("stick")
+    row, const = chain.reaction()
+    J_bit = chain.node_inertias()[chain.bit]
+    limit = friction.break_away_torque
+    y = np.zeros(2 * m) if initial_state is None else np.array(initial_state, dtype=float)
+    t = 0.0
+    result = ChainIvpResult()
+    stuck = y[bit] == 0.0
+    pending = 0
+    for _ in range(max_phases):
+        if t >= duration:
+            break
+        if stuck:
+            y[bit] = 0.0
+            start = rest_direction(chain, friction, y)
+            if start:
+                stuck, pending = False, start
+                continue
+
+            def up(_t, z):
+                return row @ z + const - limit
+
+            def down(_t, z):
+                return -(row @ z + const) - limit
+
+            for event in (up, down):
+                event.terminal, event.direction = True, 1
+            sol = solve_ivp(lambda _t, z: A_stick @ z + b_stick, (t, duration), y, method=method, rtol=rtol,
+                            atol=atol, max_step=max_step, events=(up, down))
+            result.evaluations += sol.nfev
+            if not sol.success:
+                raise SolverError(sol.message)
+            y, t = sol.y[:, -1].copy(), float(sol.t[-1])
+            hits = [e[0] for e in sol.t_events if e.size]
+            if not hits:
+                break
+            result.break_times.append(t)
+            torque = row @ y + const
+            stuck, pending = False, (1 if torque > 0 else -1)
+            continue
+        direction = pending or (1 if y[bit] > 0 else -1)
+        pending = 0
+
+        def rhs(_t, z, s=direction):
+            dz = A_slip @ z + b_slip
+            dz[bit] -= s * friction.kinetic_torque(z[bit]) / J_bit
+            return dz
+
+        def stop(_t, z, s=direction):
+            return s * z[bit]
+
+        def peak(_t, z, s=direction):
+            return rhs(_t, z)[bit]
+
+        stop.terminal, stop.direction = True, -1
+        sol = solve_ivp(rhs, (t, duration), y, method=method, rtol=rtol, atol=atol, max_step=max_step,
+                        events=(stop, peak))
+        result.evaluations += sol.nfev
+        if not sol.success:
+            raise SolverError(sol.message)
+        result.peak_times += list(sol.t_events[1])
+        result.peak_speeds += [float(z[bit]) for z in sol.y_events[1]]
+        y, t = sol.y[:, -1].copy(), float(sol.t[-1])
+        if not sol.t_events[0].size:
+            break
+        result.stop_times.append(t)
+        y[bit] = 0.0
+        pending = rest_direction(chain, friction, y)
+        stuck = pending == 0
+    result.final_state = y
+    return result
