@@ -39,7 +39,8 @@ def events(run):
     return np.array(stops), np.array(breaks)
 
 
-def compare(label, case_overrides, sizes, duration, rtols, methods):
+def compare(label, case_overrides, sizes, duration, plan):
+    """``plan``: {N: [(method, rtol), ...]} baseline runs per size."""
     print(f"\n## {label} ({duration:g} s simulated)")
     print("| N | ours [s] | baseline | rtol | baseline [s] | event error [s] | speed-up |")
     print("|---|---|---|---|---|---|---|")
@@ -51,15 +52,14 @@ def compare(label, case_overrides, sizes, duration, rtols, methods):
         y0 = release_state(chain, friction.break_away_torque)
         ours_time, ours = timed(lambda: simulate_chain(chain, friction, duration, y0))
         stops, breaks = events(ours)
-        for method in methods:
-            for rtol in rtols:
-                base_time, base = timed(lambda: integrate_chain(chain, friction, duration, y0, method=method,
-                                                                rtol=rtol, atol=rtol))
-                same = len(base.stop_times) == len(stops) and len(base.break_times) == len(breaks)
-                error = (max(np.max(np.abs(np.array(base.stop_times) - stops), initial=0.0),
-                             np.max(np.abs(np.array(base.break_times) - breaks), initial=0.0)) if same else float("nan"))
-                print(f"| {n} | {ours_time:.3f} | {method} | {rtol:g} | {base_time:.2f} | "
-                      f"{error:.1e}{'' if same else ' (event count differs)'} | {base_time / ours_time:.0f}x |")
+        for method, rtol in plan[n]:
+            base_time, base = timed(lambda: integrate_chain(chain, friction, duration, y0, method=method,
+                                                            rtol=rtol, atol=rtol))
+            same = len(base.stop_times) == len(stops) and len(base.break_times) == len(breaks)
+            error = (max(np.max(np.abs(np.array(base.stop_times) - stops), initial=0.0),
+                         np.max(np.abs(np.array(base.break_times) - breaks), initial=0.0)) if same else float("nan"))
+            print(f"| {n} | {ours_time:.3f} | {method} | {rtol:g} | {base_time:.2f} | "
+                  f"{error:.1e}{'' if same else ' (event count differs)'} | {base_time / ours_time:.0f}x |")
 
 
 def real_time(label, overrides, duration):
@@ -86,11 +86,15 @@ def main():
     args = parser.parse_args()
     sizes = [10, 50] if args.quick else [10, 50, 200]
     duration = 20.0 if args.quick else 60.0
-    compare("Exact N-DOF solver, Coulomb bit, bit damping", [], sizes, duration, [1e-6, 1e-8, 1e-10],
-            ["LSODA", "Radau"])
+    lsoda = [("LSODA", r) for r in (1e-8, 1e-10, 1e-12)]
+    exact_plan = {10: lsoda + [("Radau", 1e-8), ("Radau", 1e-10)], 50: lsoda + [("Radau", 1e-8)],
+                  200: lsoda + [("Radau", 1e-6)]}
+    compare("Exact N-DOF solver, Coulomb bit, bit damping", [], sizes, duration, exact_plan)
     stribeck = ["friction.law=stribeck", "friction.reference_speed=2", "model.bha=rigid"]
-    compare("Nonlinear integrator, Stribeck bit, rigid BHA", stribeck, sizes, duration, [1e-6, 1e-8],
-            ["LSODA", "Radau"])
+    nonlinear_plan = {10: [("LSODA", 1e-8), ("LSODA", 1e-10), ("Radau", 1e-8)],
+                      50: [("LSODA", 1e-8), ("LSODA", 1e-10)], 200: [("LSODA", 1e-8)]}
+    compare("Nonlinear integrator (Stribeck bit, rigid BHA; ours at rtol 1e-9)", stribeck, sizes, duration,
+            nonlinear_plan)
     long = 120.0 if args.quick else 600.0
     print("\n## Real-time factors (one core)")
     print("| run | simulated [s] | wall [s] | real-time factor | regime |")

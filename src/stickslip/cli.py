@@ -28,7 +28,7 @@ app = typer.Typer(
     "Bare numbers are SI (N, m, s, kg*m^2, N*m/rad), except rotary speed (rpm). "
     "Any value may carry a unit: '160 kN', '36 klbf', '100 rpm', '10.47 rad/s', '8.5 in'.",
 )
-console = Console(highlight=False, markup=False, soft_wrap=True)
+console = Console(highlight=False, markup=False, soft_wrap=True, width=None if sys.stdout.isatty() else 140)
 
 
 def _version(value: bool) -> None:
