@@ -295,6 +295,7 @@ def release_state(chain: Chain, torque: float) -> np.ndarray:
     """
     m = chain.size
     phi = chain.rotary_speed
+    torque = abs(torque) * (-1.0 if phi < 0 else 1.0)  # wound up in the table's direction
     compliance = np.cumsum([1.0 / k for k in chain.stiffnesses])
     total = compliance[-1]
     speeds = phi * (1.0 - compliance / total)

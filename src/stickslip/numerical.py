@@ -22,13 +22,14 @@ from .solver import InitialState
 
 @dataclass
 class IvpResult:
-    """Event times [s] and speed peaks [rad/s] found by numerical integration."""
+    """Event times [s] and speed peaks [rad/s] found by numerical integration
+    (``final_state``: (x, v) for the pendulum, the state vector for a chain)."""
 
     stop_times: list[float] = field(default_factory=list)
     break_times: list[float] = field(default_factory=list)
     peak_times: list[float] = field(default_factory=list)
     peak_speeds: list[float] = field(default_factory=list)
-    final_state: tuple[float, float] = (0.0, 0.0)
+    final_state: tuple | np.ndarray = (0.0, 0.0)
     evaluations: int = 0
     max_bit_speed: float = float("-inf")
 
@@ -120,21 +121,9 @@ def integrate(
     return result
 
 
-@dataclass
-class ChainIvpResult:
-    """Events of a chain run found by numerical integration [s, rad/s]."""
-
-    stop_times: list[float] = field(default_factory=list)
-    break_times: list[float] = field(default_factory=list)
-    peak_times: list[float] = field(default_factory=list)
-    peak_speeds: list[float] = field(default_factory=list)
-    final_state: np.ndarray | None = None
-    evaluations: int = 0
-
-
 def integrate_chain(chain, friction, duration: float, initial_state=None, *, method: str = "LSODA",
                     rtol: float = 1e-10, atol: float = 1e-10, max_step: float = float("inf"),
-                    max_phases: int = 100_000) -> ChainIvpResult:
+                    max_phases: int = 100_000) -> IvpResult:
     """Integrate a chain with bit friction by solve_ivp + events (reference and baseline).
 
     Slip: the full equations with the friction torque s T(|w_b|); terminal event on the
@@ -154,7 +143,7 @@ def integrate_chain(chain, friction, duration: float, initial_state=None, *, met
     limit = friction.break_away_torque
     y = np.zeros(2 * m) if initial_state is None else np.array(initial_state, dtype=float)
     t = 0.0
-    result = ChainIvpResult()
+    result = IvpResult()
     stuck = y[bit] == 0.0
     pending = 0
     for _ in range(max_phases):
