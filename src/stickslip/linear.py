@@ -222,13 +222,18 @@ class AffineFlow:
         self.matrix = A
         self.offset = np.asarray(offset, dtype=float)
         rates, vectors = np.linalg.eig(A)
-        condition = np.linalg.cond(vectors)
+        try:
+            inverse = np.linalg.inv(vectors)
+        except np.linalg.LinAlgError:
+            inverse = None
+        # 1-norm condition number of the eigenvector matrix (cheap: the inverse is needed anyway)
+        condition = math.inf if inverse is None else np.linalg.norm(vectors, 1) * np.linalg.norm(inverse, 1)
         if not np.isfinite(condition) or condition > 1e11:
             raise SolverError("the phase matrix is (nearly) defective, e.g. a mode exactly at critical "
                               "damping or a free string without any damping; perturb a damping value slightly")
         self.rates = rates
         self.vectors = vectors
-        self.inverse = np.linalg.inv(vectors)
+        self.inverse = inverse
         scale = max(1.0, float(np.max(np.abs(rates)))) if rates.size else 1.0
         self.zero = np.abs(rates) < 1e-12 * scale
         self.beta = self.inverse @ self.offset
