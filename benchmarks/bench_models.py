@@ -83,32 +83,49 @@ def memory(label, overrides, duration):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="smaller sizes, shorter runs")
+    parser.add_argument("--part", choices=["all", "exact", "nonlinear", "realtime", "memory"], default="all")
     args = parser.parse_args()
+    part = args.part
     sizes = [10, 50] if args.quick else [10, 50, 200]
     duration = 20.0 if args.quick else 60.0
     lsoda = [("LSODA", r) for r in (1e-8, 1e-10, 1e-12)]
     exact_plan = {10: lsoda + [("Radau", 1e-8), ("Radau", 1e-10)], 50: lsoda + [("Radau", 1e-8)],
-                  200: lsoda + [("Radau", 1e-6)]}
-    compare("Exact N-DOF solver, Coulomb bit, bit damping", [], sizes, duration, exact_plan)
+                  200: lsoda[:2] + [("Radau", 1e-6)]}
+    if part in ("all", "exact"):
+        compare("Exact N-DOF solver, Coulomb bit, bit damping", [], sizes, duration, exact_plan)
     stribeck = ["friction.law=stribeck", "friction.reference_speed=2", "model.bha=rigid"]
     nonlinear_plan = {10: [("LSODA", 1e-8), ("LSODA", 1e-10), ("Radau", 1e-8)],
                       50: [("LSODA", 1e-8), ("LSODA", 1e-10)], 200: [("LSODA", 1e-8)]}
-    compare("Nonlinear integrator (Stribeck bit, rigid BHA; ours at rtol 1e-9)", stribeck, sizes, duration,
-            nonlinear_plan)
+    if part in ("all", "nonlinear"):
+        compare("Nonlinear integrator (Stribeck bit, rigid BHA; ours at rtol 1e-9)", stribeck, sizes, duration,
+                nonlinear_plan)
     long = 120.0 if args.quick else 600.0
+    if part in ("all", "realtime"):
+        real_times(stribeck, long)
+    if part in ("all", "memory"):
+        memories(stribeck, long)
+
+
+def real_times(stribeck, long):
     print("\n## Real-time factors (one core)")
     print("| run | simulated [s] | wall [s] | real-time factor | regime |")
     print("|---|---|---|---|---|")
-    real_time("lumped 75 elements, Coulomb (exact)", ["model.kind=lumped", "model.elements=75"], long)
+    sticky = ["model.kind=lumped", "model.elements=75", "damping.ratio=0.05", "damping.placement=string"]
+    real_time("lumped 75 elements, Coulomb (exact), string damping 0.05", sticky, long)
+    real_time("lumped 75 elements, Coulomb (exact), bit damping", ["model.kind=lumped", "model.elements=75"], long)
     real_time("lumped 75 elements, Stribeck, rigid BHA", ["model.kind=lumped", "model.elements=75"] + stribeck, long)
     real_time("distributed 10 m cells", ["model.kind=distributed", "model.element_length=10 m"], long)
     real_time("distributed 1 m cells", ["model.kind=distributed", "model.element_length=1 m"], long)
     real_time("distributed 10 m, Stribeck, rigid BHA", ["model.kind=distributed"] + stribeck, long)
+
+
+def memories(stribeck, long):
     print("\n## Peak memory of a run (tracemalloc)")
     print("| run | simulated [s] | peak |")
     print("|---|---|---|")
     memory("pendulum (closed form)", [], long)
-    memory("lumped 75, Coulomb", ["model.kind=lumped", "model.elements=75"], long)
+    memory("lumped 75, Coulomb, string damping 0.05",
+           ["model.kind=lumped", "model.elements=75", "damping.ratio=0.05", "damping.placement=string"], long)
     memory("lumped 75, Stribeck", ["model.kind=lumped", "model.elements=75"] + stribeck, long)
     memory("distributed 1 m", ["model.kind=distributed", "model.element_length=1 m"], long)
 

@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.integrate import solve_ivp
+from scipy.interpolate import CubicHermiteSpline
 
 from .chain import Chain
 from .errors import InputError, SolverError, require_positive
@@ -64,7 +65,7 @@ class ChainPhase:
     state: np.ndarray
     direction: int
     outcome: str
-    dense: object = None  # OdeSolution for integrated phases
+    dense: object = None  # step samples of integrated phases (cubic Hermite)
 
     @property
     def duration(self) -> float:
@@ -182,6 +183,7 @@ def simulate_chain(
     scale = max(1.0, abs(chain.rotary_speed))
     atol = 1e-9 * scale if atol is None else atol
     step = _scan_step(chain)
+    record = step * 16.0 / 200.0  # integrated phases are kept every T_1 / 200
     row, const = chain.reaction()
     speed_row = np.zeros(2 * m)
     speed_row[m + chain.bit] = 1.0
@@ -201,7 +203,7 @@ def simulate_chain(
             if np.max(-rates.real) > 500.0 * (2.0 * math.pi / (16.0 * step)):
                 method = "Radau"
     if not law.sticks:
-        dense, _ = _integrate(chain, friction, y, 0.0, duration, 0, rtol, atol, method, terminal=False)
+        dense, _ = _integrate(chain, friction, y, 0.0, duration, 0, rtol, atol, method, False, record)
         solution.phases.append(ChainPhase("smooth", 0.0, duration, y, 0, "horizon", dense))
         return solution
 
@@ -252,7 +254,7 @@ def simulate_chain(
             y = f.state(y, tau)
             t += tau
         else:
-            dense, end = _integrate(chain, friction, y, t, duration, direction, rtol, atol, method, terminal=True)
+            dense, end = _integrate(chain, friction, y, t, duration, direction, rtol, atol, method, True, record)
             if end is None:
                 solution.phases.append(ChainPhase("slip", t, duration, y.copy(), direction, "horizon", dense))
                 break
@@ -304,11 +306,11 @@ def _first_threshold(g: ExpSum, limit: float, horizon: float, step: float) -> tu
     return min(roots), False
 
 
-def _integrate(chain, friction, y0, t0, duration, direction, rtol, atol, method, terminal):
+def _integrate(chain, friction, y0, t0, duration, direction, rtol, atol, method, terminal, record_step):
     """Integrate a slip phase with speed-dependent friction (or the regularised law)."""
     m = chain.size
     bit = m + chain.bit
-    A, b = chain.matrices("slip", 0, 0.0)
+    A, b = _free_matrices(chain)
     J_bit = chain.node_inertias()[chain.bit]
     law, normal = friction.law, friction.normal_torque
     eps = law.regularisation
@@ -345,11 +347,52 @@ def _integrate(chain, friction, y0, t0, duration, direction, rtol, atol, method,
         stop.direction = -1
         events = stop
     kwargs = {"jac": jac} if method in ("Radau", "BDF", "LSODA") else {}
-    result = solve_ivp(rhs, (t0, duration), y0, method=method, rtol=rtol, atol=atol,
-                       dense_output=True, events=events, **kwargs)
+    # keep the state every record_step (and at the event), not every solver step
+    grid = np.append(np.arange(t0, duration, record_step), duration)
+    result = solve_ivp(rhs, (t0, duration), y0, method=method, rtol=rtol, atol=atol, t_eval=grid,
+                       dense_output=False, events=events, **kwargs)
     if not result.success:
         raise SolverError(f"integration failed at t = {result.t[-1]:.6g} s: {result.message}")
     end = None
+    times, states = result.t, result.y
     if terminal and result.t_events[0].size:
         end = float(result.t_events[0][0])
-    return result.sol, end
+        keep = times < end
+        times = np.append(times[keep], end)
+        states = np.column_stack([states[:, keep], result.y_events[0][0]])
+    return _StepSamples(times, states, rhs), end
+
+
+_MATRICES: dict = {}
+
+
+def _free_matrices(chain: Chain):
+    """Friction-free slip matrices, shared by all integrated phases of a chain."""
+    key = id(chain)
+    cached = _MATRICES.get(key)
+    if cached is None or cached[0] is not chain:
+        _MATRICES.clear()
+        cached = (chain, *chain.matrices("slip", 0, 0.0))
+        _MATRICES[key] = cached
+    return cached[1], cached[2]
+
+
+class _StepSamples:
+    """Integrated phase kept every T_1/200 (the integrator's own accuracy at those
+    points) and evaluated in between by cubic Hermite interpolation with the exact
+    derivative (fourth order). Keeping solve_ivp's dense output instead took ~800 MB for
+    a 600 s run of a 75-element chain; event times and states are not affected."""
+
+    def __init__(self, times, states, rhs):
+        self.times = np.asarray(times, dtype=float)
+        self.states = np.asarray(states, dtype=float)
+        self.rhs = rhs
+        self._spline = None
+
+    def __call__(self, t):
+        if self._spline is None:
+            derivatives = np.column_stack([self.rhs(tk, yk) for tk, yk in zip(self.times, self.states.T)])
+            if len(self.times) < 2:
+                return np.repeat(self.states[:, :1], np.size(t), axis=1) if np.ndim(t) else self.states[:, 0]
+            self._spline = CubicHermiteSpline(self.times, self.states, derivatives, axis=1)
+        return self._spline(t)

@@ -109,8 +109,8 @@ class PendulumModel(_Model):
         friction = _friction(c)
         if c.initial_state is not None:
             y0 = [c.initial_state.relative_angle, c.initial_state.bit_speed]
-            if chain.top.is_dof:
-                y0 = [0.0, c.rotary_speed] if False else [0.0, y0[0], c.rotary_speed, y0[1]]
+            if chain.top.is_dof:  # [x_table, x_bit, w_table, w_bit], the table at phi
+                y0 = [0.0, y0[0], c.rotary_speed, y0[1]]
         else:
             y0 = release_state(chain, friction.break_away_torque) if c.start == "release" else None
         return simulate_chain(chain, friction, duration, y0)

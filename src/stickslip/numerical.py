@@ -156,11 +156,13 @@ def integrate_chain(chain, friction, duration: float, initial_state=None, *, met
                 stuck, pending = False, start
                 continue
 
+            beyond = limit * (1 + 1e-12) + 1e-300  # strictly past the limit, as the exact solver
+
             def up(_t, z):
-                return row @ z + const - limit
+                return row @ z + const - beyond
 
             def down(_t, z):
-                return -(row @ z + const) - limit
+                return -(row @ z + const) - beyond
 
             for event in (up, down):
                 event.terminal, event.direction = True, 1
@@ -185,8 +187,10 @@ def integrate_chain(chain, friction, duration: float, initial_state=None, *, met
             dz[bit] -= s * friction.kinetic_torque(z[bit]) / J_bit
             return dz
 
+        offset = 1e-12 * max(1.0, abs(chain.rotary_speed))  # a release starts at w_b = 0 exactly
+
         def stop(_t, z, s=direction):
-            return s * z[bit]
+            return s * z[bit] + offset
 
         def peak(_t, z, s=direction):
             return rhs(_t, z)[bit]
