@@ -40,7 +40,7 @@ string with a unit, e.g. ``"160 kN"``, ``"100 rpm"``, ``"8.5 in"``)::
     relative_angle = "-27.46 rad"
     bit_speed = "0 rad/s"
 
-Higher-fidelity models (#3; every table optional)::
+Higher-fidelity models (every table optional)::
 
     [model]
     kind = "lumped"                   # pendulum | lumped | distributed

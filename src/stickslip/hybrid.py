@@ -183,7 +183,9 @@ def simulate_chain(
     scale = max(1.0, abs(chain.rotary_speed))
     atol = 1e-9 * scale if atol is None else atol
     step = _scan_step(chain)
-    record = step * 16.0 / 200.0  # integrated phases are kept every T_1 / 200
+    # integrated phases keep their state every T_1/2000, coarser only to stay within a
+    # budget of 4e6 stored numbers (peak ~130 MB with the integrator's copies) for big runs
+    record = max(step * 16.0 / 2000.0, duration * 2 * m / 4e6)
     row, const = chain.reaction()
     speed_row = np.zeros(2 * m)
     speed_row[m + chain.bit] = 1.0
@@ -348,7 +350,8 @@ def _integrate(chain, friction, y0, t0, duration, direction, rtol, atol, method,
         events = stop
     kwargs = {"jac": jac} if method in ("Radau", "BDF", "LSODA") else {}
     # keep the state every record_step (and at the event), not every solver step
-    grid = np.append(np.arange(t0, duration, record_step), duration)
+    grid = np.arange(t0, duration, record_step)
+    grid = np.append(grid[grid < duration], duration)
     result = solve_ivp(rhs, (t0, duration), y0, method=method, rtol=rtol, atol=atol, t_eval=grid,
                        dense_output=False, events=events, **kwargs)
     if not result.success:
@@ -378,10 +381,11 @@ def _free_matrices(chain: Chain):
 
 
 class _StepSamples:
-    """Integrated phase kept every T_1/200 (the integrator's own accuracy at those
-    points) and evaluated in between by cubic Hermite interpolation with the exact
-    derivative (fourth order). Keeping solve_ivp's dense output instead took ~800 MB for
-    a 600 s run of a 75-element chain; event times and states are not affected."""
+    """Integrated phase kept on a record grid (T_1/2000, coarser for very big runs; the
+    integrator's own accuracy at those points) and evaluated in between by cubic Hermite
+    interpolation with the exact derivative (fourth order). Keeping solve_ivp's dense
+    output instead took ~800 MB for a 600 s run of a 75-element chain; event times and
+    event states are not affected."""
 
     def __init__(self, times, states, rhs):
         self.times = np.asarray(times, dtype=float)

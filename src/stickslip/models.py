@@ -9,13 +9,16 @@
   otherwise bisection on the simulated outcome (:func:`bisect_critical_wob`).
 
 Pendulum runs with Coulomb friction and a prescribed speed use the closed-form solver
-of #2 (:mod:`stickslip.solver`); any other friction law or top boundary runs the same
+of :mod:`stickslip.solver`; any other friction law or top boundary runs the same
 1-DOF system through the chain solver (:mod:`stickslip.hybrid`), which agrees with the
 closed form where both apply. Damping for ``lumped``/``distributed`` built from a
 damping ratio: ``damping_placement = "bit"`` puts the pendulum's c = 2 zeta sqrt(K J) on
-the bit (so a 1-element chain is #2's ``absolute`` variant); ``"string"`` (lumped only)
+the bit (so a 1-element chain is the ``absolute`` pendulum); ``"string"`` (lumped only)
 uses stiffness-proportional dampers d_i = (2 zeta / omega_1) k_i, giving ratio zeta on
-the first mode (a 1-element chain is #2's ``relative`` variant).
+the first mode (a 1-element chain is the ``relative`` pendulum). A pendulum run through
+the chain solver treats the ``paper`` variant as ``relative``: the paper's stick rule
+(break-away on the spring torque alone, ignoring the damper) is not a force law a chain
+can carry.
 """
 
 from __future__ import annotations
