@@ -9,6 +9,7 @@ quadrature on the exact solution.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -18,6 +19,7 @@ from hypothesis import strategies as st
 from stickslip.boundary import TopDrive
 from stickslip.casefile import load_case
 from stickslip.chain import Chain, release_state
+from stickslip.errors import PhysicsWarning
 from stickslip.friction import FrictionLaw
 from stickslip.hybrid import BitFriction, simulate_chain
 from stickslip.numerical import integrate_chain
@@ -64,7 +66,9 @@ def test_one_node_chain_matches_closed_form_randomly(J, K, zeta, phi, mus, drop,
     # undamped with no friction drop: the bit speed touches zero tangentially every period,
     # an exact graze whose outcome (touch or stop) is decided by round-off in either solver
     assume(not (zeta < 1e-3 and drop < 1e-3))
-    p = Pendulum(J, K, c, phi, mus * load, mus * (1 - drop) * load, "relative" if relative else "absolute")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PhysicsWarning)  # overdamped draws are intended
+        p = Pendulum(J, K, c, phi, mus * load, mus * (1 - drop) * load, "relative" if relative else "absolute")
     duration = 12 * 2 * math.pi / p.natural_frequency
     exact = simulate(p, duration)
     friction = BitFriction(FrictionLaw("coulomb", mus, mus * (1 - drop)), load)
