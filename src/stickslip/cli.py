@@ -315,7 +315,7 @@ def critical(
         if not (chosen.name == "pendulum" and chosen.closed_form):
             if wob is not None:
                 raise InputError("--wob", wob, "no --wob with this model (the critical rotary speed is exact "
-                                 "only for the Coulomb pendulum); use `stickslip map` over rpm")
+                                 "only for the Coulomb pendulum); run the model at several --rpm values")
             value = chosen.critical_wob(duration=built.duration if duration is not None else None)
             record = {"case": built.name, "model": chosen.name, "friction_law": built.law.name,
                       "top": built.top.kind, "rotary_speed_rad_s": built.rotary_speed,
