@@ -67,14 +67,16 @@ class ExpSum:
         weights = self.amplitudes * self.rates
         return ExpSum(self.a1 + float(np.sum(weights).real), 0.0, weights, self.rates)
 
-    def slope_bound(self, a, b):
-        """Upper bound of |g'| on each interval [a, b] (arrays)."""
+    def bound(self, a, b):
+        """Upper bound of |g| on each interval [a, b] (scalars or arrays):
+        |limit| + |a1| max(|a|, |b|) + sum |a_j| exp(Re lambda_j t*), t* the end where
+        the mode is largest."""
         a = np.asarray(a, dtype=float)
         b = np.asarray(b, dtype=float)
-        weights = np.abs(self.amplitudes * self.rates)
         growth = self.rates.real
         at = np.where(growth > 0, np.multiply.outer(b, growth), np.multiply.outer(a, growth))
-        return abs(self.a1) + np.exp(at) @ weights
+        return (abs(self.limit) + abs(self.a1) * np.maximum(np.abs(a), np.abs(b))
+                + np.exp(at) @ np.abs(self.amplitudes))
 
     def envelope_time(self, level: float) -> float:
         """A time after which |g - limit| < level for ever (inf if none is proved)."""
@@ -109,10 +111,10 @@ def first_root(g: ExpSum, horizon: float, step: float, skip_start: bool = True) 
         ga, gb = values[:-1], values[1:]
         a, b = grid[:-1], grid[1:]
         h = b - a
-        first = abs(ga) + abs(gb) > g.slope_bound(a, b) * h
+        first = abs(ga) + abs(gb) > slope.bound(a, b) * h
         d = slope(grid)
         da, db = d[:-1], d[1:]
-        bend = 0.5 * _abs_bounds(curvature, a, b) * h * h
+        bend = 0.5 * curvature.bound(a, b) * h * h
         away_a = np.abs(ga) + np.where(da * ga > 0, np.abs(da), -np.abs(da)) * h
         away_b = np.abs(gb) + np.where(db * gb < 0, np.abs(db), -np.abs(db)) * h
         second = ((ga != 0) & (away_a > bend)) | ((gb != 0) & (away_b > bend))
@@ -123,24 +125,17 @@ def first_root(g: ExpSum, horizon: float, step: float, skip_start: bool = True) 
             open_[0] = True
         for i in np.flatnonzero(open_):
             if i == 0 and t0 == 0.0 and skip_start and g.g0 == 0.0:
-                root = _search_from_zero(g, a[0], b[0])
+                root = _search_from_zero(g, a[0], b[0], slope, curvature)
             else:
-                root = _search(g, a[i], b[i], ga[i], gb[i])
+                root = _search(g, a[i], b[i], ga[i], gb[i], slope, curvature)
             if root is not None:
                 return float(root)
         t0 = float(grid[-1])
     return None
 
 
-def _abs_bounds(g: ExpSum, a, b):
-    """Upper bounds of |g| on each interval [a, b] (arrays)."""
-    growth = g.rates.real
-    at = np.where(growth > 0, np.multiply.outer(b, growth), np.multiply.outer(a, growth))
-    return (abs(g.g0 - float(np.sum(g.amplitudes).real)) + abs(g.a1) * np.maximum(np.abs(a), np.abs(b))
-            + np.exp(at) @ np.abs(g.amplitudes))
-
-
-def _search(g: ExpSum, a: float, b: float, ga: float, gb: float) -> float | None:
+def _search(g: ExpSum, a: float, b: float, ga: float, gb: float, slope: ExpSum,
+            curvature: ExpSum) -> float | None:
     """First root of g in (a, b] given g(a) = ga, g(b) = gb; None if provably none.
 
     An interval is cleared by either bound: first order, |g(a)| + |g(b)| > max|g'| (b - a);
@@ -149,8 +144,6 @@ def _search(g: ExpSum, a: float, b: float, ga: float, gb: float) -> float | None
     A sign change is polished by Brent's method only once g is proved monotonic on the
     bracket (|g'(a)| + |g'(b)| > max|g''| h, same signs), so the root found is the first.
     """
-    slope = g.derivative()
-    curvature = slope.derivative()
     noise = g.noise
     stack = [(a, b, ga, gb)]
     evaluations = 0
@@ -162,7 +155,7 @@ def _search(g: ExpSum, a: float, b: float, ga: float, gb: float) -> float | None
         da, db = float(slope(a)), float(slope(b))
         if (gb == 0.0 and ga != 0.0) or ga * gb < 0.0:
             # a sign change: the root is the first one only if g is monotonic on [a, b]
-            monotonic = da * db > 0.0 and abs(da) + abs(db) > _abs_bound(curvature, a, b) * h
+            monotonic = da * db > 0.0 and abs(da) + abs(db) > float(curvature.bound(a, b)) * h
             if monotonic or h < ROOT_XTOL:
                 return b if gb == 0.0 else brentq(g, a, b, xtol=ROOT_XTOL, rtol=4 * np.finfo(float).eps)
             evaluations += 1
@@ -171,9 +164,9 @@ def _search(g: ExpSum, a: float, b: float, ga: float, gb: float) -> float | None
             stack.append((m, b, gm, gb))
             stack.append((a, m, ga, gm))
             continue
-        if abs(ga) + abs(gb) > float(g.slope_bound(a, b)) * h:
+        if abs(ga) + abs(gb) > float(slope.bound(a, b)) * h:
             continue
-        bend = 0.5 * _abs_bound(curvature, a, b) * h * h
+        bend = 0.5 * float(curvature.bound(a, b)) * h * h
         away_a = abs(ga) + (abs(da) if da * ga > 0 else -abs(da)) * h
         away_b = abs(gb) + (abs(db) if db * gb < 0 else -abs(db)) * h
         if (ga != 0.0 and away_a > bend) or (gb != 0.0 and away_b > bend):
@@ -188,15 +181,7 @@ def _search(g: ExpSum, a: float, b: float, ga: float, gb: float) -> float | None
     return None
 
 
-def _abs_bound(g: ExpSum, a: float, b: float) -> float:
-    """Upper bound of |g| on [a, b]."""
-    weights = np.abs(g.amplitudes)
-    growth = g.rates.real
-    at = np.where(growth > 0, b * growth, a * growth)
-    return abs(g.g0 - float(np.sum(g.amplitudes).real)) + abs(g.a1) * max(abs(a), abs(b)) + float(np.exp(at) @ weights)
-
-
-def _search_from_zero(g: ExpSum, a: float, b: float) -> float | None:
+def _search_from_zero(g: ExpSum, a: float, b: float, slope: ExpSum, curvature: ExpSum) -> float | None:
     """Like :func:`_search` on (a, b] when g(a) = 0 exactly (a phase that starts on its event)."""
     lengths = (b - a) * 0.5 ** np.arange(0, 60)
     # move away from the starting zero until g is clear of round-off, then search normally
@@ -205,7 +190,7 @@ def _search_from_zero(g: ExpSum, a: float, b: float) -> float | None:
         if abs(float(g(a + h))) > level:
             break
     start = a + h
-    return _search(g, start, b, float(g(start)), float(g(b)))
+    return _search(g, start, b, float(g(start)), float(g(b)), slope, curvature)
 
 
 class AffineFlow:
