@@ -102,3 +102,9 @@ class TopDrive:
 
 
 PRESCRIBED = TopDrive()
+
+
+def pi_release_integral(top: TopDrive, torque: float, speed: float) -> float:
+    """int(phi - w_t) dt [rad] of a PI drive holding the table at ``speed`` while it
+    delivers ``torque`` into the string: k_i e = torque + c_t phi (the release state)."""
+    return (torque + top.damping * speed) / top.ki

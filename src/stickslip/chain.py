@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.linalg import eigh
 
-from .boundary import PRESCRIBED, TopDrive
+from .boundary import PRESCRIBED, TopDrive, pi_release_integral
 from .errors import InputError, require_nonnegative, require_positive
 
 
@@ -291,7 +291,8 @@ def release_state(chain: Chain, torque: float) -> np.ndarray:
     the table (phi) to the stuck bit (0): the chain form of the paper's release from
     break-away (eq. 9). With relative dampers the spring part is reduced by the damper
     torque d_i (w_{i-1} - w_i) so the total reaction equals ``torque``; the table of a
-    motor/PI drive starts at phi.
+    motor/PI drive starts at phi, a PI drive with its integral already delivering the
+    torque (x_t = -e, :func:`~stickslip.boundary.pi_release_integral`).
     """
     m = chain.size
     phi = chain.rotary_speed
@@ -301,9 +302,11 @@ def release_state(chain: Chain, torque: float) -> np.ndarray:
     speeds = phi * (1.0 - compliance / total)
     y = np.zeros(2 * m)
     shift = 1 if chain.top.is_dof else 0
+    x_prev, w_prev = 0.0, phi
     if shift:
         y[m] = phi
-    x_prev, w_prev = 0.0, phi
+        if chain.top.kind == "pi" and chain.top.ki:  # the integrator already delivers the torque
+            x_prev = y[0] = -pi_release_integral(chain.top, torque, phi)
     for i, (k, d) in enumerate(zip(chain.stiffnesses, chain.spring_damping)):
         w = 0.0 if i == len(chain.stiffnesses) - 1 else speeds[i]
         x = x_prev - (torque - d * (w_prev - w)) / k

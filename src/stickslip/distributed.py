@@ -40,7 +40,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .boundary import PRESCRIBED, TopDrive
+from .boundary import PRESCRIBED, TopDrive, pi_release_integral
 from .errors import InputError, SolverError, require_nonnegative, require_positive
 from .hybrid import BitFriction
 
@@ -265,8 +265,8 @@ def _run(model: WaveString, steps: int, every: int, release: bool) -> WaveSoluti
                 w_up = speeds[i] + (ends[i] - speeds[i]) * j / n[i]        # j cells below the top
                 down[i][j] = torque + Z[i] * w_down
                 up[i][j] = torque - Z[i] * w_up
-        if top.kind == "pi":
-            table[1] = (torque - top.kp * 0.0 + top.damping * phi + Z[0] * 0.0 - torque) / top.ki if top.ki else 0.0
+        if top.kind == "pi" and top.ki:
+            table[1] = pi_release_integral(top, torque, phi)
         u_top_old = up[0][0]
     records = steps // every + 2
     time = np.empty(records)
