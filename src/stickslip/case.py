@@ -192,7 +192,7 @@ class Case:
 
     def equivalent_pendulum(self, rule: str) -> tuple[float, float]:
         """(J, K) of the 1-DOF equivalent of the string (or direct chain) by ``rule``."""
-        from .modes import distributed_frequencies
+        from .modes import first_frequency
 
         if self.string is None:
             if self.chain is None:
@@ -205,8 +205,8 @@ class Case:
         if rule == "rigid-bha":
             return self.string.rigid_bha_pendulum
         if rule == "first-mode":
-            omega = distributed_frequencies(self.string.sections, 1, self.bit_inertia)[0]
-            return float(self.string.stiffness / omega**2), self.string.stiffness
+            omega = first_frequency(self.string.sections, self.bit_inertia)
+            return self.string.stiffness / omega**2, self.string.stiffness
         raise InputError("equivalent", rule, "one of " + ", ".join(EQUIVALENTS))
 
     @property

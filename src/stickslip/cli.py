@@ -239,10 +239,9 @@ def _run_pendulum(built, step, plot, csv, json) -> None:
 
 
 def _run_model(chosen, step, plot, csv, json) -> None:
-    import numpy as np
-
     from .io import atomic_write_text, csv_text, json_text
     from .results import case_record, model_record, model_timeseries_columns, run_summary_record
+    from .solver import uniform_grid
 
     built = chosen.case
     result = chosen.simulate()
@@ -252,11 +251,7 @@ def _run_model(chosen, step, plot, csv, json) -> None:
     if csv is not None or plot is not None:
         if step is None:
             step = min(0.005, chosen.first_period / 200.0)
-        step = parse_quantity("--dt", step, "time") if isinstance(step, str) else step
-        count = int(math.ceil(built.duration / step)) + 1
-        if count > 20_000_001:
-            raise InputError("--dt", step, f"a step giving at most 2e7 samples over {built.duration} s")
-        samples = result.sample(np.linspace(0.0, result.duration, count))
+        samples = result.sample(uniform_grid(result.duration, step, "--dt"))
         if csv is not None:
             written.append(atomic_write_text(csv, csv_text(model_timeseries_columns(samples))))
         if plot is not None:

@@ -10,7 +10,6 @@ model.
 
 from __future__ import annotations
 
-import math
 import warnings
 
 import numpy as np
@@ -44,8 +43,6 @@ def compare_models(case: Case, critical: bool = True, points: int = 6001) -> tup
                    "natural_frequency_rad_s": float(model.natural_frequencies(1)[0]),
                    **run_summary_record(summary),
                    "critical_wob_N": model.critical_wob() if critical else None}
-            if row["critical_wob_N"] is not None and math.isinf(row["critical_wob_N"]):
-                row["critical_wob_N"] = math.inf
             rows.append(row)
             curves[label] = result.sample(grid)
     return rows, curves

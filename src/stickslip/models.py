@@ -35,7 +35,7 @@ from .chain import Chain, Discretisation, chain_from_sections, release_state
 from .distributed import WaveString
 from .errors import InputError, PhysicsWarning, require_positive
 from .hybrid import BitFriction, simulate_chain
-from .modes import distributed_frequencies
+from .modes import distributed_frequencies, first_frequency
 from .outcome import RunSummary, summarise
 from .solver import simulate
 
@@ -201,7 +201,7 @@ class DistributedModel(_Model):
         if not sections:
             raise InputError("bha", "rigid", "at least one section above the BHA")
         lumped = sum(s.mass_moment_of_inertia for s, f in zip(c.string.sections, flags) if rigid and f)
-        omega_1 = float(distributed_frequencies(sections, 1, lumped + c.bit_inertia)[0])
+        omega_1 = first_frequency(tuple(sections), lumped + c.bit_inertia)
         top = _top(c, _top_impedance(c), omega_1)
         if c.elements is not None:
             cell = sum(s.length for s in sections) / c.elements

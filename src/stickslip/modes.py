@@ -21,6 +21,7 @@ converge to the distributed values as the element length l -> 0 (second order in
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 from scipy.optimize import brentq
@@ -69,6 +70,13 @@ def distributed_frequencies(sections, count: int = 5, bit_inertia: float = 0.0) 
             roots.append(brentq(f, lo, hi, xtol=1e-13, rtol=4 * np.finfo(float).eps))
         lo, f_lo = hi, f_hi
     return np.array(roots[:count])
+
+
+@lru_cache(maxsize=256)
+def first_frequency(sections: tuple, bit_inertia: float = 0.0) -> float:
+    """omega_1 [rad/s] of the sectioned string (cached: the first-mode equivalent pendulum
+    asks for it at every use of J, K or c)."""
+    return float(distributed_frequencies(sections, 1, bit_inertia)[0])
 
 
 def distributed_mode_shape(sections, omega: float, points: int = 201) -> tuple[np.ndarray, np.ndarray]:

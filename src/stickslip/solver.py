@@ -27,6 +27,16 @@ ROOT_XTOL = 1e-14  # absolute tolerance on event times within a phase [s]
 _BATCH = 64  # bit-speed extrema examined per batch
 
 
+def uniform_grid(duration: float, step: float, field: str = "dt") -> np.ndarray:
+    """Uniform time grid over [0, duration] with spacing at most ``step`` [s] (at most
+    2e7 samples; ``field`` names the input in the error)."""
+    step = require_positive(field, step)
+    count = int(math.ceil(duration / step)) + 1
+    if count > 20_000_001:
+        raise InputError(field, step, f"a step giving at most 2e7 samples over {duration} s")
+    return np.linspace(0.0, duration, count)
+
+
 @dataclass(frozen=True)
 class InitialState:
     """State of the bit at t = 0 (table angle 0).
@@ -86,11 +96,7 @@ class Solution:
         """Uniform grid over [0, duration]; default step min(5 ms, T_n / 200) [s]."""
         if step is None:
             step = min(0.005, 2.0 * math.pi / self.pendulum.natural_frequency / 200.0)
-        step = require_positive("dt", step)
-        count = int(math.ceil(self.duration / step)) + 1
-        if count > 20_000_001:
-            raise InputError("dt", step, f"a step giving at most 2e7 samples over {self.duration} s")
-        return np.linspace(0.0, self.duration, count)
+        return uniform_grid(self.duration, step)
 
     def phase_state(self, phase: Phase, t):
         """Exact (relative angle [rad], bit speed [rad/s]) at times t inside ``phase``."""
