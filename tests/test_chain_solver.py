@@ -13,7 +13,7 @@ import warnings
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 
 from stickslip.boundary import TopDrive
@@ -52,10 +52,14 @@ def test_one_node_chain_is_the_closed_form_pendulum(model):
 
 
 @SLOW
+@example(J=16.0, K=135.4375, zeta=1.25, phi=0.0, mus=1.0, drop=0.00390625, load=1000.0, relative=False)
 @given(
     J=st.floats(10.0, 500.0), K=st.floats(50.0, 2000.0), zeta=st.floats(0.0, 1.5),
     phi=st.one_of(st.just(0.0), st.floats(0.01, 15.0), st.floats(-15.0, -0.01)),
-    mus=st.floats(0.1, 1.0), drop=st.floats(0.0, 0.9), load=st.floats(1e3, 2e4), relative=st.booleans(),
+    # a friction drop within ~1e-12 of zero sits on the break-away decision's round-off
+    # threshold (1e-12 relative), where either outcome is right: exactly 0 or >= 1e-6
+    mus=st.floats(0.1, 1.0), drop=st.one_of(st.just(0.0), st.floats(1e-6, 0.9)), load=st.floats(1e3, 2e4),
+    relative=st.booleans(),
 )
 def test_one_node_chain_matches_closed_form_randomly(J, K, zeta, phi, mus, drop, load, relative):
     """Random pendulums, under/critically/over-damped, reversed and zero table speed."""

@@ -41,6 +41,7 @@ class ExpSum:
     a1: float
     amplitudes: np.ndarray
     rates: np.ndarray
+    error_scale: float = 1.0  # condition number of the modal basis the amplitudes came from
 
     def __call__(self, t):
         t = np.asarray(t, dtype=float)
@@ -49,9 +50,11 @@ class ExpSum:
 
     @property
     def noise(self) -> float:
-        """Round-off level of an evaluation, 64 eps (|g0| + |a1| + sum |a_j|): sign changes
+        """Round-off level of an evaluation, 64 eps kappa (|g0| + |a1| + sum |a_j|), kappa the
+        condition number of the modal basis (the amplitudes carry its error): sign changes
         below it (an asymptotic approach to zero) are not events."""
-        return 64 * np.finfo(float).eps * (abs(self.g0) + abs(self.a1) + float(np.sum(np.abs(self.amplitudes))))
+        scale = abs(self.g0) + abs(self.a1) + float(np.sum(np.abs(self.amplitudes)))
+        return 64 * np.finfo(float).eps * max(1.0, self.error_scale) * scale
 
     @property
     def limit(self) -> float:
@@ -60,12 +63,12 @@ class ExpSum:
 
     def shifted(self, level: float, sign: float = 1.0) -> "ExpSum":
         """sign * g - level."""
-        return ExpSum(sign * self.g0 - level, sign * self.a1, sign * self.amplitudes, self.rates)
+        return ExpSum(sign * self.g0 - level, sign * self.a1, sign * self.amplitudes, self.rates, self.error_scale)
 
     def derivative(self) -> "ExpSum":
         """g'(t) as an ExpSum."""
         weights = self.amplitudes * self.rates
-        return ExpSum(self.a1 + float(np.sum(weights).real), 0.0, weights, self.rates)
+        return ExpSum(self.a1 + float(np.sum(weights).real), 0.0, weights, self.rates, self.error_scale)
 
     def bound(self, a, b):
         """Upper bound of |g| on each interval [a, b] (scalars or arrays):
@@ -219,6 +222,7 @@ class AffineFlow:
         self.rates = rates
         self.vectors = vectors
         self.inverse = inverse
+        self.condition = float(condition)
         scale = max(1.0, float(np.max(np.abs(rates)))) if rates.size else 1.0
         self.zero = np.abs(rates) < 1e-12 * scale
         self.beta = self.inverse @ self.offset
@@ -249,4 +253,4 @@ class AffineFlow:
         a1 = float((weights @ linear).real)
         amplitudes = weights * moving
         keep = amplitudes != 0
-        return ExpSum(g0, a1, amplitudes[keep], self.rates[keep])
+        return ExpSum(g0, a1, amplitudes[keep], self.rates[keep], self.condition)
