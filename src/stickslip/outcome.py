@@ -14,7 +14,10 @@ so that models can be compared on equal terms. Definitions (SI):
 * ``stick_fraction``: time stuck / window length;
 * ``max_bit_speed`` / ``min_bit_speed``: over the window, from samples at most
   T_1 / 400 apart (T_1 the first natural period) -- relative error below ~3e-5 of the
-  swing for a smooth peak; ``severity`` = (max - min) / (2 |phi|) over the window.
+  swing for a smooth peak; ``severity`` = (max - min) / (2 |phi|) over the window;
+* ``peak_bit_speed``: the highest speed in the table's direction over the window
+  (= ``max_bit_speed`` for forward rotation, ``-min_bit_speed`` in reverse);
+  ``speed_ratio`` = peak / |phi|.
 """
 
 from __future__ import annotations
@@ -38,6 +41,7 @@ class RunSummary:
     cycles: int
     max_bit_speed: float
     min_bit_speed: float
+    peak_bit_speed: float
     speed_ratio: float | None
     severity: float | None
     window_start: float
@@ -68,8 +72,11 @@ def summarise(run, rotary_speed: float, first_period: float, window_fraction: fl
     speed = np.asarray(run.sample(t)["bit_speed"], dtype=float)
     high, low = float(speed.max()), float(speed.min())
     phi = abs(rotary_speed)
+    forward = rotary_speed >= 0.0
     if phi == 0.0:  # no prescribed speed (motor drive): scale by the mean bit speed
-        phi = abs(float(np.mean(speed)))
+        mean = float(np.mean(speed))
+        phi, forward = abs(mean), mean >= 0.0
+    peak = high if forward else -low
     if regime == "unknown":
         regime = "steady" if phi > 0 and (high - low) < 0.05 * phi else "oscillating"
         if phi == 0 and high - low == 0:
@@ -92,7 +99,8 @@ def summarise(run, rotary_speed: float, first_period: float, window_fraction: fl
         cycles=len(breaks),
         max_bit_speed=high,
         min_bit_speed=low,
-        speed_ratio=high / phi if phi > 0 else None,
+        peak_bit_speed=peak,
+        speed_ratio=peak / phi if phi > 0 else None,
         severity=(high - low) / (2.0 * phi) if phi > 0 else None,
         window_start=t_w,
     )

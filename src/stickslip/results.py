@@ -148,6 +148,7 @@ def run_summary_record(summary) -> dict:
         "cycles": summary.cycles,
         "max_bit_speed_rad_s": summary.max_bit_speed,
         "min_bit_speed_rad_s": summary.min_bit_speed,
+        "peak_bit_speed_rad_s": summary.peak_bit_speed,
         "speed_ratio": summary.speed_ratio,
         "severity": summary.severity,
         "window_start_s": summary.window_start,

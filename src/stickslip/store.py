@@ -1,0 +1,95 @@
+"""A resumable store of finished sweep chunks: nothing lost, nothing mixed.
+
+A store is a folder holding ``manifest.json`` (the sweep's fingerprint: case, model,
+grid, chunking and stickslip version) and one ``chunk-NNNNNN.npz`` per finished chunk,
+each written to a temporary file and renamed (:mod:`stickslip.io`), so a killed sweep
+leaves only whole chunks. Rerunning the same sweep on the store computes only the
+missing chunks; a sweep with another fingerprint is refused (or, with ``fresh``, the
+old store is discarded first).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io as _io
+import json
+import shutil
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InputError
+from .io import atomic_write_bytes, atomic_write_text
+
+
+def fingerprint(description: dict) -> str:
+    """SHA-256 of the canonical JSON of ``description``."""
+    text = json.dumps(description, sort_keys=True, default=repr, separators=(",", ":"))
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+class ChunkStore:
+    """Finished chunks of one sweep in ``path`` (module doc).
+
+    Parameters
+    ----------
+    path : Path
+        Store folder (created if missing).
+    description : dict
+        What the sweep is (JSON-serialisable); its fingerprint guards resumption.
+    fresh : bool
+        Discard an existing store of another sweep instead of refusing it.
+    """
+
+    def __init__(self, path: str | Path, description: dict, fresh: bool = False):
+        self.path = Path(path)
+        self.key = fingerprint(description)
+        manifest = self.path / "manifest.json"
+        if self.path.exists() and not manifest.is_file() and any(self.path.iterdir()):
+            raise InputError("store", str(self.path), "an empty folder or a stickslip sweep store")
+        if manifest.is_file():
+            try:
+                old = json.loads(manifest.read_text(encoding="utf-8")).get("fingerprint")
+            except (OSError, ValueError):
+                old = None
+            if old != self.key:
+                if not fresh:
+                    raise InputError("store", str(self.path),
+                                     "a store of this same case, model and grid (it holds another sweep: "
+                                     "use another output folder, or --fresh to discard it)")
+                shutil.rmtree(self.path)
+        if not manifest.is_file():
+            self.path.mkdir(parents=True, exist_ok=True)
+            atomic_write_text(manifest, json.dumps({"fingerprint": self.key, "sweep": description},
+                                                   indent=1, sort_keys=True, default=repr))
+
+    def _chunk(self, index: int) -> Path:
+        return self.path / f"chunk-{index:06d}.npz"
+
+    def finished(self, count: int) -> set[int]:
+        """Indices below ``count`` whose chunk file is complete and readable."""
+        done = set()
+        for index in range(count):
+            path = self._chunk(index)
+            if path.is_file():
+                try:
+                    with np.load(path) as data:
+                        data.files  # noqa: B018 -- opens the zip directory
+                    done.add(index)
+                except (OSError, ValueError, zipfile.BadZipFile):
+                    path.unlink(missing_ok=True)  # cannot happen with atomic writes; recompute
+        return done
+
+    def write(self, index: int, arrays: dict[str, np.ndarray], failures: list[str]) -> None:
+        """Store one finished chunk atomically."""
+        buffer = _io.BytesIO()
+        np.savez(buffer, **arrays, _failures=np.array(json.dumps(failures)))
+        atomic_write_bytes(self._chunk(index), buffer.getvalue())
+
+    def read(self, index: int) -> tuple[dict[str, np.ndarray], list[str]]:
+        """(arrays, failure messages) of a finished chunk."""
+        with np.load(self._chunk(index)) as data:
+            arrays = {k: data[k] for k in data.files if k != "_failures"}
+            failures = json.loads(str(data["_failures"]))
+        return arrays, failures

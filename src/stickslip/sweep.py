@@ -1,0 +1,585 @@
+"""Operating maps and parameter sweeps of any model, in parallel and resumable.
+
+:func:`sweep` evaluates a case over a grid of one or two parameters
+(:mod:`stickslip.parameters`) and returns an :class:`xarray.Dataset` with, per point,
+what :func:`stickslip.outcome.summarise` reports after the transient (second half of a
+run of the case's duration): ``stick_slip`` (1 / 0, -1 if the point failed),
+``regime``, ``severity``, ``period``, slip/stick durations, ``stick_fraction``,
+``cycles``, bit-speed extremes, ``peak_bit_speed``, ``speed_ratio``,
+``critical_wob`` and a ``status`` (0 ok, 1 input error, 2 solver error, 3 other
+error; a failed point never stops the sweep, its message is kept in the attributes).
+
+How points are evaluated:
+
+* the Coulomb pendulum under a prescribed speed, released from break-away, is evaluated
+  for whole chunks at once in closed form (:mod:`stickslip.pendulum_map`), with the
+  exact critical WOB per point; its rare corners (zeta >= 1, phi = 0) run the exact
+  event solver one by one;
+* every other model, friction law or top boundary runs ``build_model(case).simulate()``
+  per point (:mod:`stickslip.models`), with the critical WOB by bisection if asked.
+
+Points are cut into fixed chunks (independent of the worker count), which run serially,
+in local worker processes (``workers``) or on a Dask cluster (``scheduler`` address,
+client or cluster, or ``dask_local`` workers started here). Every chunk runs the same
+deterministic code, so the dataset is bit for bit the same on every backend. With a
+``store`` folder each finished chunk is saved as it completes (:mod:`stickslip.store`);
+rerunning the same sweep computes only the missing chunks.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import time
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .case import Case
+from .errors import InputError, PhysicsWarning, SolverError
+from .parameters import Parameter, apply_values, parameter
+from .units import KINDS
+
+#: Output variables: name -> (dtype, units, long name).
+VARIABLES = {
+    "stick_slip": ("int8", "1", "stick-slip after the transient (1 yes, 0 no, -1 failed point)"),
+    "regime": ("int8", "1", "regime after the transient"),
+    "status": ("int8", "1", "point status"),
+    "severity": ("float64", "1", "bit-speed swing / (2 |rotary speed|) after the transient"),
+    "period": ("float64", "s", "mean stick-slip period"),
+    "slip_duration": ("float64", "s", "slip time of the last complete cycle"),
+    "stick_duration": ("float64", "s", "stick time of the last complete cycle"),
+    "stick_fraction": ("float64", "1", "fraction of the window the bit is stuck"),
+    "cycles": ("int32", "1", "break-aways in the window"),
+    "max_bit_speed": ("float64", "rad/s", "highest bit speed in the window"),
+    "min_bit_speed": ("float64", "rad/s", "lowest bit speed in the window"),
+    "peak_bit_speed": ("float64", "rad/s", "peak bit speed in the table's direction"),
+    "speed_ratio": ("float64", "1", "peak bit speed / |rotary speed|"),
+    "critical_wob": ("float64", "N", "critical weight on bit at this point"),
+}
+REGIMES = ("steady", "oscillating", "stick-slip", "stuck")
+STATUS = ("ok", "input-error", "solver-error", "error")
+VECTOR_CHUNK = 1 << 16  # points per chunk of the closed-form pendulum
+POINT_CHUNK = 4  # points per chunk of simulated models
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One swept parameter: its :class:`~stickslip.parameters.Parameter` and SI values."""
+
+    parameter: Parameter
+    values: np.ndarray
+
+    @property
+    def name(self) -> str:
+        return self.parameter.name
+
+    @property
+    def label(self) -> str:
+        unit = self.parameter.unit
+        return f"{self.parameter.description} [{unit}]" if unit != "-" else self.parameter.description
+
+
+def parse_axis(spec: str | Axis, field: str = "--x") -> Axis:
+    """Parse ``name=start:stop:count`` (linear, ends included), ``name=start:stop:count:log``
+    or ``name=v1,v2,...``; values may carry units (``wob=50kN:250kN:201``, bare numbers as
+    in case files, rpm for speed). A bare start takes the stop's unit (``wob=50:250 kN:5``).
+    """
+    if isinstance(spec, Axis):
+        return spec
+    text = str(spec)
+    if "=" not in text:
+        raise InputError(field, text, "NAME=START:STOP:COUNT or NAME=V1,V2,..., e.g. wob=50kN:250kN:201")
+    name, _, body = text.partition("=")
+    par = parameter(name, field)
+    body = body.strip()
+    where = f"{field} {par.name}"
+    if ":" in body:
+        parts = [p.strip() for p in body.split(":")]
+        spacing = "linear"
+        if len(parts) == 4:
+            spacing = parts.pop().lower()
+            if spacing not in ("linear", "log"):
+                raise InputError(field, text, "a spacing of 'linear' or 'log' after START:STOP:COUNT")
+        if len(parts) != 3:
+            raise InputError(field, text, "START:STOP:COUNT, e.g. wob=50kN:250kN:201")
+        start_text, stop_text, count_text = parts
+        try:
+            count = int(count_text)
+        except ValueError:
+            raise InputError(field, text, "a whole-number COUNT >= 1 after START:STOP:") from None
+        if count < 1 or count > 10_000_000:
+            raise InputError(field, text, "a COUNT from 1 to 1e7")
+        stop = par.parse(where, stop_text)
+        start_text = _borrow_unit(start_text, stop_text)
+        start = par.parse(where, start_text)
+        if spacing == "log":
+            if start <= 0 or stop <= 0:
+                raise InputError(field, text, "positive START and STOP for log spacing")
+            values = np.geomspace(start, stop, count)
+        else:
+            values = np.linspace(start, stop, count)
+    else:
+        items = [p.strip() for p in body.split(",") if p.strip()]
+        if not items:
+            raise InputError(field, text, "at least one value after '='")
+        values = np.array([par.parse(where, item) for item in items], dtype=float)
+    if par.integer:
+        values = np.round(values)
+    if len(np.unique(values)) != values.size:
+        raise InputError(field, text, "distinct values (the grid repeats a value)")
+    return Axis(par, np.asarray(values, dtype=float))
+
+
+def _borrow_unit(start: str, stop: str) -> str:
+    try:
+        float(start)
+    except ValueError:
+        return start
+    tail = stop.lstrip("+-0123456789.eE ")
+    try:
+        float(stop)
+        return start
+    except ValueError:
+        return f"{start} {tail}" if tail else start
+
+
+# -- evaluating points -------------------------------------------------------------------
+@dataclass(frozen=True)
+class PointTask:
+    """What a worker needs to evaluate points (small and picklable)."""
+
+    case: Case
+    model: str
+    vectorised: bool
+    critical: bool
+
+
+def _empty(n: int) -> dict[str, np.ndarray]:
+    out = {}
+    for name, (dtype, _, _) in VARIABLES.items():
+        fill = -1 if name in ("stick_slip", "regime") else (0 if dtype.startswith("int") else np.nan)
+        out[name] = np.full(n, fill, dtype=dtype)
+    return out
+
+
+def _point_values(assignments: dict[str, np.ndarray], i: int) -> dict[str, float]:
+    return {name: float(values[i]) for name, values in assignments.items()}
+
+
+def _describe(values: dict[str, float]) -> str:
+    return ", ".join(f"{k}={v:.6g}" for k, v in values.items())
+
+
+def _run_point(task: PointTask, values: dict[str, float], out: dict, i: int, failures: list) -> None:
+    from .models import build_model
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", PhysicsWarning)
+            case = apply_values(task.case, values)
+            model = build_model(case, task.model)
+            summary = model.summary(model.simulate())
+            closed = model.name == "pendulum" and model.closed_form
+            wc = model.critical_wob() if (closed or task.critical) else math.nan
+    except InputError as exc:
+        out["status"][i] = 1
+        failures.append(f"{_describe(values)}: {exc}")
+        return
+    except SolverError as exc:
+        out["status"][i] = 2
+        failures.append(f"{_describe(values)}: {exc}")
+        return
+    except Exception as exc:  # noqa: BLE001 -- a failed point must never stop the sweep
+        out["status"][i] = 3
+        failures.append(f"{_describe(values)}: {type(exc).__name__}: {exc}")
+        return
+    record = summary.to_dict()
+    out["status"][i] = 0
+    out["stick_slip"][i] = int(summary.stick_slip)
+    out["regime"][i] = REGIMES.index(summary.regime)
+    for name in ("severity", "period", "slip_duration", "stick_duration", "stick_fraction", "max_bit_speed",
+                 "min_bit_speed", "peak_bit_speed", "speed_ratio"):
+        value = record[name]
+        out[name][i] = np.nan if value is None else value
+    out["cycles"][i] = summary.cycles
+    out["critical_wob"][i] = wc
+
+
+def primitives(case: Case, assignments: dict[str, np.ndarray]) -> tuple[dict[str, np.ndarray], np.ndarray, list]:
+    """Closed-form pendulum inputs at every point: (arrays, bad-point mask, messages).
+
+    Parameters that set a kernel input (``Parameter.primitive``) are used as arrays;
+    the others are applied to the case once per distinct combination of their values.
+    """
+    from .pendulum_map import case_primitives
+
+    n = len(next(iter(assignments.values())))
+    base = case_primitives(case)
+    prims = {k: np.full(n, v, dtype=float) for k, v in base.items()}
+    bad = np.zeros(n, dtype=bool)
+    messages: list[str] = []
+    others = [name for name in assignments if parameter(name).primitive is None]
+    if others:
+        stack = np.column_stack([assignments[name] for name in others])
+        rows, inverse = np.unique(stack, axis=0, return_inverse=True)
+        inverse = inverse.ravel()
+        table = {k: np.full(len(rows), np.nan) for k in base}
+        for r, row in enumerate(rows):
+            values = dict(zip(others, (float(v) for v in row)))
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", PhysicsWarning)
+                    found = case_primitives(apply_values(case, values))
+            except InputError as exc:
+                bad[inverse == r] = True
+                messages.append(f"{_describe(values)}: {exc}")
+                continue
+            for k, v in found.items():
+                table[k][r] = v
+        for k in base:
+            prims[k] = table[k][inverse]
+    checks = {"wob": (0.0, True), "mu_static": (0.0, True), "mu_kinetic": (0.0, True),
+              "damping_ratio": (0.0, True), "damping_coefficient": (0.0, True), "inertia": (0.0, False),
+              "stiffness": (0.0, False), "bit_radius": (0.0, False), "duration": (0.0, False),
+              "rotary_speed": (-math.inf, True)}
+    for name, values in assignments.items():
+        par = parameter(name)
+        if par.primitive is None:
+            continue
+        prims[par.primitive] = np.asarray(values, dtype=float)
+        if par.primitive == "damping_ratio":
+            prims["damping_coefficient"] = np.full(n, np.nan)
+        elif par.primitive == "damping_coefficient":
+            prims["damping_ratio"] = np.full(n, np.nan)
+        low, inclusive = checks[par.primitive]
+        v = prims[par.primitive]
+        wrong = ~np.isfinite(v) | ((v < low) if inclusive else (v <= low))
+        if wrong.any():
+            bad |= wrong
+            what = ">= 0" if inclusive and low == 0 else ("> 0" if low == 0 else "finite")
+            messages.append(f"{name} = {v[wrong][0]:.6g} (and {int(wrong.sum()) - 1} more) is not allowed: "
+                            f"a finite number {what}")
+    return prims, bad, messages
+
+
+def evaluate_points(task: PointTask, assignments: dict[str, np.ndarray]) -> tuple[dict[str, np.ndarray], list]:
+    """Evaluate the points given by ``assignments`` (name -> SI values, one per point).
+
+    Returns the :data:`VARIABLES` arrays and the failure messages.
+    """
+    n = len(next(iter(assignments.values()))) if assignments else 1
+    out = _empty(n)
+    failures: list[str] = []
+    if not task.vectorised:
+        for i in range(n):
+            _run_point(task, _point_values(assignments, i), out, i, failures)
+        return out, failures
+    from .pendulum_map import evaluate
+
+    prims, bad, failures = primitives(task.case, assignments)
+    good = ~bad
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        result = evaluate({k: v[good] for k, v in prims.items()}, task.case.damping_model)
+    index = np.flatnonzero(good)
+    out["status"][bad] = 1
+    fine = index[~result["fallback"]]
+    keep = ~result["fallback"]
+    for name in VARIABLES:
+        if name in ("status",):
+            continue
+        if name in result:
+            out[name][fine] = result[name][keep]
+    out["stick_slip"][fine] = result["stick_slip"][keep].astype(np.int8)
+    out["status"][fine] = 0
+    for i in index[result["fallback"]]:
+        _run_point(dataclasses.replace(task, vectorised=False), _point_values(assignments, int(i)), out, int(i),
+                   failures)
+    return out, failures
+
+
+# -- running chunks ----------------------------------------------------------------------
+class _Progress:
+    """A rich progress bar (rate, ETA) on stderr, shown once a sweep has run for 1 s."""
+
+    def __init__(self, total: int, label: str, enabled: bool):
+        self.total, self.label, self.enabled = total, label, enabled
+        self.start = time.perf_counter()
+        self.bar = None
+        self.done = 0
+
+    def advance(self, points: int) -> None:
+        self.done += points
+        if not self.enabled:
+            return
+        if self.bar is None and time.perf_counter() - self.start > 1.0:
+            from rich.console import Console
+            from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
+                                       TimeRemainingColumn)
+
+            self.bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                                TextColumn("{task.fields[rate]} points/s"), TimeElapsedColumn(),
+                                TextColumn("ETA"), TimeRemainingColumn(),
+                                console=Console(stderr=True), transient=False)
+            self.bar.start()
+            self.task = self.bar.add_task(self.label, total=self.total, completed=self.done - points, rate="—")
+        if self.bar is not None:
+            rate = self.done / max(time.perf_counter() - self.start, 1e-9)
+            self.bar.update(self.task, advance=points, rate=f"{rate:.3g}")
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.stop()
+
+
+def _dask_client(scheduler, dask_local):
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:  # pragma: no cover -- a dependency of stickslip
+        raise InputError("--scheduler", scheduler, "dask[distributed] installed (pip install 'dask[distributed]')")
+    if dask_local is not None:
+        if int(dask_local) < 1:
+            raise InputError("--dask-local", dask_local, "a whole number of workers >= 1")
+        cluster = LocalCluster(n_workers=int(dask_local), threads_per_worker=1, processes=True,
+                               dashboard_address=None, host="127.0.0.1")
+        return Client(cluster), cluster
+    if isinstance(scheduler, Client):
+        return scheduler, None
+    if hasattr(scheduler, "scheduler_address"):  # a cluster object
+        return Client(scheduler), None
+    try:
+        return Client(str(scheduler), timeout="20s"), None
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise InputError("--scheduler", scheduler, f"the address of a running Dask scheduler ({exc})") from None
+
+
+def run_chunks(task: PointTask, assignments: dict[str, np.ndarray], *, chunk_size: int, store=None,
+               workers: int = 1, scheduler=None, dask_local: int | None = None, progress: bool = False,
+               label: str = "sweep") -> tuple[dict[str, np.ndarray], list[str], dict]:
+    """Evaluate all points in chunks on the chosen backend, saving each chunk to ``store``.
+
+    Returns (flat arrays, failure messages, stats with ``computed``/``resumed`` chunk counts).
+    """
+    n = len(next(iter(assignments.values())))
+    count = max(1, math.ceil(n / chunk_size))
+    bounds = [(k * chunk_size, min(n, (k + 1) * chunk_size)) for k in range(count)]
+    results: dict[int, tuple[dict, list]] = {}
+    finished = store.finished(count) if store is not None else set()
+    for k in finished:
+        results[k] = store.read(k)
+    todo = [k for k in range(count) if k not in finished]
+    bar = _Progress(n, label, progress)
+    bar.advance(sum(bounds[k][1] - bounds[k][0] for k in finished))
+
+    def piece(k):
+        a, b = bounds[k]
+        return {name: values[a:b] for name, values in assignments.items()}
+
+    def done(k, result):
+        results[k] = result
+        if store is not None:
+            store.write(k, *result)
+        bar.advance(bounds[k][1] - bounds[k][0])
+
+    try:
+        if todo and (scheduler is not None or dask_local is not None):
+            client, cluster = _dask_client(scheduler, dask_local)
+            try:
+                from distributed import as_completed
+
+                futures = {client.submit(evaluate_points, task, piece(k), pure=False): k for k in todo}
+                for future in as_completed(futures):
+                    done(futures[future], future.result())
+            finally:
+                if cluster is not None:
+                    client.close()
+                    cluster.close()
+        elif todo and workers > 1:
+            import multiprocessing
+            from concurrent.futures import ProcessPoolExecutor, as_completed
+
+            context = multiprocessing.get_context("spawn")
+            with ProcessPoolExecutor(max_workers=int(workers), mp_context=context) as pool:
+                futures = {pool.submit(evaluate_points, task, piece(k)): k for k in todo}
+                for future in as_completed(futures):
+                    done(futures[future], future.result())
+        else:
+            for k in todo:
+                done(k, evaluate_points(task, piece(k)))
+    finally:
+        bar.close()
+    flat = {name: np.concatenate([results[k][0][name] for k in range(count)]) for name in VARIABLES}
+    failures = [msg for k in range(count) for msg in results[k][1]]
+    return flat, failures, {"chunks": count, "computed": len(todo), "resumed": len(finished)}
+
+
+# -- the public sweep --------------------------------------------------------------------
+def resolve_case(case, sets=None, model: str | None = None) -> Case:
+    """A :class:`Case` from a case, a built-in name or a TOML path (with ``--set`` overrides)."""
+    if not isinstance(case, Case):
+        from .casefile import load_case
+
+        case = load_case(case, sets)
+    elif sets:
+        raise InputError("sets", sets, "overrides only with a case name or file (apply them to the Case directly)")
+    if model is not None:
+        case = case.replace(model=model)
+    return case
+
+
+def is_vectorised(case: Case, names: list[str], samples: list[dict[str, float]]) -> bool:
+    """True when the closed-form pendulum kernel applies to every point (module doc)."""
+    from .models import build_model
+
+    if case.model != "pendulum" or case.initial_state is not None:
+        return False
+    for values in samples:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", PhysicsWarning)
+            probe = apply_values(case, values)
+        if not build_model(probe).closed_form or probe.initial_state is not None:
+            return False
+    return True
+
+
+def case_description(case: Case) -> dict:
+    """The case as plain data (for fingerprints and dataset metadata)."""
+    return json.loads(json.dumps(dataclasses.asdict(case), default=repr))
+
+
+def _units(par: Parameter) -> str:
+    return KINDS[par.kind].si_unit if par.kind else "1"
+
+
+def sweep(case="tang2017", x=None, y=None, *, model: str | None = None, sets: list[str] | None = None,
+          workers: int = 1, scheduler=None, dask_local: int | None = None, store: str | Path | None = None,
+          fresh: bool = False, progress: bool = False, critical: bool = False, chunk_size: int | None = None,
+          stats: dict | None = None):
+    """Operating map of ``case`` over one or two parameters -> :class:`xarray.Dataset`.
+
+    Parameters
+    ----------
+    case : Case, str or Path
+        A case, or a built-in case name / TOML file (``sets``: ``table.key=value`` overrides).
+    x, y : str or Axis
+        Axes, e.g. ``"wob=50kN:250kN:201"``, ``"rpm=20:200:181"`` (:func:`parse_axis`);
+        ``y`` optional (a one-parameter sweep).
+    model : str, optional
+        ``pendulum``, ``lumped`` or ``distributed`` (default: the case's).
+    workers : int
+        Local worker processes (1: run here).
+    scheduler : str, distributed.Client or cluster, optional
+        Run on this Dask scheduler instead. ``dask_local``: start a local Dask cluster
+        of this many worker processes for the sweep.
+    store : path, optional
+        Resumable chunk store (:mod:`stickslip.store`); ``fresh`` discards one of another sweep.
+    progress : bool
+        Progress bar on stderr for sweeps that run over a second.
+    critical : bool
+        Also find each point's critical WOB by bisection (always exact, and cheap, for
+        the closed-form pendulum).
+    chunk_size : int, optional
+        Points per chunk (default 65536 closed form, 4 simulated); part of the store's identity.
+    stats : dict, optional
+        Filled with the chunk counts (``chunks``, ``computed``, ``resumed``).
+
+    Returns
+    -------
+    xarray.Dataset
+        Dimensions named after the axes (SI coordinates), variables of :data:`VARIABLES`.
+    """
+    import xarray as xr
+
+    from . import __version__
+
+    case = resolve_case(case, sets, model)
+    if x is None:
+        raise InputError("x", None, "an axis such as wob=50kN:250kN:201")
+    axes = [parse_axis(x, "--x")] + ([parse_axis(y, "--y")] if y is not None else [])
+    if len(axes) == 2 and axes[0].name == axes[1].name:
+        raise InputError("--y", axes[1].name, "a parameter other than the x axis's")
+    corners = []
+    for ax in axes:  # every axis value must give a valid case (clear error before any work)
+        for value in ax.values:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", PhysicsWarning)
+                apply_values(case, {ax.name: float(value)})
+        corners.append((float(ax.values[0]), float(ax.values[-1])))
+    probes = [dict(zip([a.name for a in axes], combo)) for combo in _combinations(corners)]
+    vectorised = is_vectorised(case, [a.name for a in axes], probes)
+    grids = np.meshgrid(*(ax.values for ax in axes), indexing="ij")
+    assignments = {ax.name: g.ravel() for ax, g in zip(axes, grids)}
+    size = chunk_size or (VECTOR_CHUNK if vectorised else POINT_CHUNK)
+    task = PointTask(case, case.model, vectorised, bool(critical))
+    description = {
+        "kind": "map", "case": case_description(case), "model": case.model, "critical": bool(critical),
+        "axes": {ax.name: [repr(float(v)) for v in ax.values] for ax in axes}, "chunk_size": size,
+        "vectorised": vectorised, "version": __version__,
+    }
+    chunk_store = None
+    if store is not None:
+        from .store import ChunkStore
+
+        chunk_store = ChunkStore(store, description, fresh)
+    flat, failures, counts = run_chunks(task, assignments, chunk_size=size, store=chunk_store, workers=workers,
+                                        scheduler=scheduler, dask_local=dask_local, progress=progress,
+                                        label=f"map {case.name} ({case.model})")
+    if stats is not None:
+        stats.update(counts)
+    shape = tuple(ax.values.size for ax in axes)
+    dims = tuple(ax.name for ax in axes)
+    coords = {ax.name: (ax.name, ax.values, {"units": _units(ax.parameter), "long_name": ax.parameter.description,
+                                             "display_unit": ax.parameter.unit,
+                                             "display_scale": ax.parameter.scale}) for ax in axes}
+    data = {name: (dims, flat[name].reshape(shape), _attrs(name)) for name in VARIABLES}
+    method = ("closed form, vectorised (stickslip.pendulum_map); exact critical WOB" if vectorised else
+              "one simulation per point (stickslip.models)"
+              + ("; critical WOB by bisection" if critical else ""))
+    attrs = {
+        "title": f"stickslip operating map: {case.name}", "Conventions": "CF-1.8",
+        "stickslip_version": __version__, "case": case.name, "model": case.model,
+        "friction_law": case.law.name, "top": case.top.kind, "damping_model": case.damping_model.name,
+        "method": method, "window": "second half of each run (stickslip.outcome)",
+        "duration_s": case.duration, "case_json": json.dumps(case_description(case), sort_keys=True),
+        "failed_points": int((flat["status"] != 0).sum()), "failures": json.dumps(failures[:50]),
+        "fingerprint": _digest(description),
+    }
+    return xr.Dataset(data, coords={k: v for k, v in coords.items()}, attrs=attrs)
+
+
+def _digest(description: dict) -> str:
+    from .store import fingerprint
+
+    return fingerprint(description)
+
+
+def _combinations(corners):
+    out = [[]]
+    for low, high in corners:
+        out = [c + [v] for c in out for v in ((low, high) if low != high else (low,))]
+    return out
+
+
+def _attrs(name: str) -> dict:
+    dtype, units, long_name = VARIABLES[name]
+    attrs = {"units": units, "long_name": long_name}
+    if name == "regime":
+        attrs.update(flag_values=np.arange(len(REGIMES), dtype=np.int8), flag_meanings=" ".join(REGIMES),
+                     missing="-1: failed point")
+    if name == "status":
+        attrs.update(flag_values=np.arange(len(STATUS), dtype=np.int8), flag_meanings=" ".join(STATUS))
+    return attrs
+
+
+def assignments_digest(assignments: dict[str, np.ndarray]) -> str:
+    """SHA-256 of the point values (identity of a sampled sweep)."""
+    digest = hashlib.sha256()
+    for name in sorted(assignments):
+        digest.update(name.encode())
+        digest.update(np.ascontiguousarray(assignments[name], dtype=float).tobytes())
+    return digest.hexdigest()
