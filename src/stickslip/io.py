@@ -104,3 +104,39 @@ def json_safe(value):
 def json_text(value) -> str:
     """Strict JSON (no NaN/Infinity)."""
     return json.dumps(json_safe(value), indent=2, allow_nan=False)
+
+
+def write_netcdf(dataset, path: str | Path) -> Path:
+    """Write an xarray dataset as NetCDF-4 (h5netcdf engine) atomically."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(handle)
+    try:
+        dataset.to_netcdf(temporary, engine="h5netcdf")
+        os.replace(temporary, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(temporary)
+        raise
+    return path
+
+
+def _unit_suffix(units: str) -> str:
+    clean = units.replace("**", "").replace("*", "_").replace("/", "_").replace(" ", "")
+    return "" if clean in ("", "1") else "_" + clean
+
+
+def dataset_columns(dataset, names=None) -> dict[str, np.ndarray]:
+    """Columns of a gridded dataset in long form: one row per point, unit-suffixed names."""
+    names = list(names or dataset.data_vars)
+    first = dataset[names[0]]
+    dims = first.dims
+    grids = np.meshgrid(*(dataset[d].values for d in dims), indexing="ij")
+    columns = {}
+    for d, grid in zip(dims, grids):
+        columns[d + _unit_suffix(dataset[d].attrs.get("units", ""))] = grid.ravel()
+    for name in names:
+        if dataset[name].dims == dims:
+            columns[name + _unit_suffix(dataset[name].attrs.get("units", ""))] = dataset[name].values.ravel()
+    return columns

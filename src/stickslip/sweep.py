@@ -157,6 +157,7 @@ class PointTask:
     model: str
     vectorised: bool
     critical: bool
+    variables: tuple[str, ...] | None = None  # a subset of VARIABLES to return (default all)
 
 
 def _empty(n: int) -> dict[str, np.ndarray]:
@@ -278,7 +279,7 @@ def evaluate_points(task: PointTask, assignments: dict[str, np.ndarray]) -> tupl
     if not task.vectorised:
         for i in range(n):
             _run_point(task, _point_values(assignments, i), out, i, failures)
-        return out, failures
+        return _subset(task, out), failures
     from .pendulum_map import evaluate
 
     prims, bad, failures = primitives(task.case, assignments)
@@ -300,7 +301,11 @@ def evaluate_points(task: PointTask, assignments: dict[str, np.ndarray]) -> tupl
     for i in index[result["fallback"]]:
         _run_point(dataclasses.replace(task, vectorised=False), _point_values(assignments, int(i)), out, int(i),
                    failures)
-    return out, failures
+    return _subset(task, out), failures
+
+
+def _subset(task: PointTask, out: dict) -> dict:
+    return out if task.variables is None else {k: out[k] for k in task.variables}
 
 
 # -- running chunks ----------------------------------------------------------------------
@@ -413,7 +418,7 @@ def run_chunks(task: PointTask, assignments: dict[str, np.ndarray], *, chunk_siz
                 done(k, evaluate_points(task, piece(k)))
     finally:
         bar.close()
-    flat = {name: np.concatenate([results[k][0][name] for k in range(count)]) for name in VARIABLES}
+    flat = {name: np.concatenate([results[k][0][name] for k in range(count)]) for name in results[0][0]}
     failures = [msg for k in range(count) for msg in results[k][1]]
     return flat, failures, {"chunks": count, "computed": len(todo), "resumed": len(finished)}
 
@@ -583,3 +588,26 @@ def assignments_digest(assignments: dict[str, np.ndarray]) -> str:
         digest.update(name.encode())
         digest.update(np.ascontiguousarray(assignments[name], dtype=float).tobytes())
     return digest.hexdigest()
+
+
+def critical_boundary(case: Case, axes: list[Axis], count: int = 400):
+    """Exact critical-WOB boundary of a closed-form pendulum map, or None.
+
+    For a map with a ``wob`` axis: (values of the other axis on ``count`` points
+    between its ends, W_c at each) -- or, for a one-parameter WOB sweep, the scalar W_c.
+    None when the map has no WOB axis (the figures then contour WOB / W_c - 1).
+    """
+    names = [a.name for a in axes]
+    if "wob" not in names:
+        return None
+    others = [a for a in axes if a.name != "wob"]
+    if not others:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", PhysicsWarning)
+            return case.critical_wob()
+    other = others[0]
+    values = np.linspace(other.values.min(), other.values.max(), count) if other.values.size > 1 else other.values
+    if other.parameter.integer:
+        values = np.unique(np.round(values))
+    line = sweep(case, Axis(other.parameter, values))
+    return values, line.critical_wob.values
