@@ -1,7 +1,9 @@
 """stickslip: torsional stick-slip vibration of oil-well drill strings.
 
 Exact event-driven solutions of the Tang et al. (2017) torsional pendulum, critical
-weight on bit and rotary speed from the analytic onset condition, analysis and reports.
+weight on bit and rotary speed from the analytic onset condition, lumped and
+distributed string models, operating maps (:func:`sweep`), Monte Carlo risk
+(:func:`risk`), analysis and reports.
 """
 
 from .analysis import SlipCoefficients, Summary, analyse, limit_cycle, slip_coefficients
@@ -14,6 +16,8 @@ from .friction import CoulombFriction
 from .geometry import DrillString, Section, equivalent_bit_radius, polar_moment_of_area
 from .pendulum import Pendulum
 from .solver import InitialState, Phase, Solution, simulate
+from .montecarlo import risk
+from .sweeps import sweep
 
 __version__ = "0.1.0"
 
@@ -22,5 +26,5 @@ __all__ = [
     "DampingModel", "DrillString", "InitialState", "InputError", "Pendulum", "Phase", "PhysicsWarning",
     "Section", "SlipCoefficients", "Solution", "SolverError", "Summary", "UnitError", "analyse",
     "builtin_cases", "critical_friction_drop_number", "critical_rotary_speed", "critical_wob",
-    "equivalent_bit_radius", "limit_cycle", "load_case", "polar_moment_of_area", "simulate", "slip_coefficients",
+    "equivalent_bit_radius", "limit_cycle", "load_case", "polar_moment_of_area", "risk", "simulate", "slip_coefficients", "sweep",
 ]

@@ -561,7 +561,7 @@ def map_(
     """
     with _guard():
         from .io import atomic_write_text, csv_text, dataset_columns, json_text, write_netcdf
-        from .sweep import critical_boundary, parse_axis, sweep
+        from .sweeps import critical_boundary, parse_axis, sweep
 
         _check_backend(workers, scheduler, dask_local)
         built = _build_case(case, duration=duration, model=model, elements=elements, element_length=element_length,
@@ -621,7 +621,7 @@ def risk(
     """Monte Carlo risk: P(stick-slip) vs WOB with confidence bands, critical-WOB spread, sensitivities."""
     with _guard():
         from .io import atomic_write_text, csv_text, json_text, write_netcdf
-        from .risk import risk as run_risk
+        from .montecarlo import risk as run_risk
 
         _check_backend(workers, scheduler, dask_local)
         built = _build_case(case, duration=duration, model=model, elements=elements, element_length=element_length,

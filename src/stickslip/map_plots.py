@@ -3,7 +3,7 @@
 Two-parameter maps: the stick-slip region with the critical boundary, and severity and
 period contours. The boundary is the exact onset where the dataset has one (closed-form
 pendulum: ``boundary`` = (values of the other axis, critical WOB) from
-:func:`stickslip.sweep.critical_boundary`, or the zero contour of the continuous margin
+:func:`stickslip.sweeps.critical_boundary`, or the zero contour of the continuous margin
 WOB / W_c - 1 when neither axis is WOB); otherwise the 0.5 contour of the grid's
 stick-slip field, labelled as such. One-parameter sweeps give line plots. Every figure
 is in display units (kN, rpm, ...).

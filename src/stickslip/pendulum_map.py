@@ -22,8 +22,9 @@ samples the speed every T_1/400, so its peaks sit below these exact ones by up t
 ~3e-5 of the swing. The critical WOB per point is the exact onset of
 :mod:`stickslip.critical` (eq. for W_c there), with Pi_c(zeta) vectorised.
 
-Points outside this closed form -- zeta >= 1, phi = 0, or a stop from which the bit
-would break away again at once -- are flagged ``fallback`` and are run one by one with
+Points outside this closed form -- zeta >= 1, phi = 0, a first speed minimum that just
+grazes zero (|u| <= 1e-12, e.g. an undamped string without friction drop), or a stop
+from which the bit would break away again at once -- are flagged ``fallback`` and are run one by one with
 the exact event solver by the caller.
 """
 
@@ -194,7 +195,10 @@ def evaluate(prims: dict[str, np.ndarray], model: DampingModel) -> dict[str, np.
     w, a, b, A, B, C, D = _coefficients(z_0, zt)
     tau_max = _first_extremum(w, C, D)
     tau_min = tau_max + np.pi / w
-    stops = ok & (_speed(tau_min, zt, w, A, B) < 0.0)
+    u_min = _speed(tau_min, zt, w, A, B)
+    grazing = ok & (np.abs(u_min) <= 1e-12)  # the first minimum touches zero: leave it to the event solver
+    fallback |= grazing
+    stops = ok & ~grazing & (u_min < 0.0)
     tau_T = omega * T  # run length, scaled
     tau_s = np.full(n, np.inf)
     idx = np.flatnonzero(stops)

@@ -3,7 +3,7 @@
 :func:`risk` draws ``samples`` sets of the uncertain inputs (``--vary
 mu_static=normal(0.8,0.05)``; distributions below) with a seeded generator, runs every
 sample at every value of one operating axis (usually WOB) through the same point
-evaluation as the maps (:mod:`stickslip.sweep`: closed form for the Coulomb pendulum,
+evaluation as the maps (:mod:`stickslip.sweeps`: closed form for the Coulomb pendulum,
 a simulation per point otherwise), and reports
 
 * the risk curve: P(stick-slip) at each axis value, the fraction of valid samples in
@@ -126,7 +126,7 @@ def risk(case="tang2017", vary=(), x=None, *, samples: int = 1000, seed: int = 0
     Parameters
     ----------
     case, model, sets, workers, scheduler, dask_local, store, fresh, progress, chunk_size, stats
-        As :func:`stickslip.sweep.sweep`.
+        As :func:`stickslip.sweeps.sweep`.
     vary : list of str or Uncertain
         Uncertain inputs, e.g. ``["mu_static=normal(0.8,0.05)", "damping_ratio=uniform(0.05,0.15)"]``.
     x : str or Axis
@@ -142,7 +142,7 @@ def risk(case="tang2017", vary=(), x=None, *, samples: int = 1000, seed: int = 0
 
     from . import __version__
     from .store import ChunkStore
-    from .sweep import (POINT_CHUNK, VECTOR_CHUNK, PointTask, assignments_digest, case_description, evaluate_points,
+    from .sweeps import (POINT_CHUNK, VECTOR_CHUNK, PointTask, assignments_digest, case_description, evaluate_points,
                         is_vectorised, parse_axis, resolve_case, run_chunks)
 
     case = resolve_case(case, sets, model)

@@ -552,7 +552,7 @@ def sweep(case="tang2017", x=None, y=None, *, model: str | None = None, sets: li
         "method": method, "window": "second half of each run (stickslip.outcome)",
         "duration_s": case.duration, "case_json": json.dumps(case_description(case), sort_keys=True),
         "failed_points": int((flat["status"] != 0).sum()), "failures": json.dumps(failures[:50]),
-        "fingerprint": _digest(description),
+        "fingerprint": _digest({k: v for k, v in description.items() if k != "chunk_size"}),
     }
     return xr.Dataset(data, coords={k: v for k, v in coords.items()}, attrs=attrs)
 
