@@ -14,6 +14,7 @@ $(STAMP): pyproject.toml
 
 demo: $(STAMP)
 	$(BIN)/stickslip run tang2017 --plot demo-output --csv demo-output/timeseries.csv
+	$(BIN)/stickslip map tang2017 --x wob=50kN:250kN:201 --y rpm=20:200:181 --out demo-output/map --quiet
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
@@ -22,6 +23,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_simulate.py
 	$(BIN)/python benchmarks/bench_critical.py
 	$(BIN)/python benchmarks/bench_models.py
+	$(BIN)/python benchmarks/bench_maps.py
 
 clean:
 	rm -rf $(VENV) demo-output reproduction .pytest_cache .hypothesis

@@ -46,3 +46,19 @@ def test_readme_run_example_with_plots(tmp_path):
                              "--csv", "figs/series.csv"], capture_output=True, text=True, cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     assert (tmp_path / "figs" / "series.csv").exists() and (tmp_path / "figs" / "phase_plane.png").exists()
+
+
+def _python_blocks(heading):
+    text = README.read_text()
+    section = text[text.index(heading):]
+    return re.search(r"```python\n(.*?)```", section, re.S).group(1)
+
+
+def test_maps_python_example_prints_what_readme_shows():
+    block = _python_blocks("## Operating maps, sweeps and risk")
+    code = "\n".join(line for line in block.splitlines() if not line.startswith("# "))
+    expected = [line[2:] for line in block.splitlines() if line.startswith("# ")]
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        exec(compile(code, "README.md", "exec"), {})
+    assert out.getvalue().splitlines() == expected

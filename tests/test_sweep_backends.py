@@ -41,7 +41,8 @@ def test_dask_local_cluster_gives_the_same_dataset(tang):
 
 
 def test_worker_processes_give_the_same_dataset():
-    case = ss.load_case("tang2017", FAST_DISTRIBUTED)
+    """Two spawned workers vs serial, on a lumped chain (eigen-decompositions: BLAS/LAPACK)."""
+    case = ss.load_case("tang2017", ["model.kind=lumped", "model.elements=10"])
     serial = sweep(case, "wob=100kN:500kN:4", "rpm=60,120")
     pooled = sweep(case, "wob=100kN:500kN:4", "rpm=60,120", workers=2)
     xr.testing.assert_identical(serial, pooled)

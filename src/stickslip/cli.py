@@ -579,8 +579,12 @@ def map_(
             from .map_plots import map_figures
             from .plots import save_figures
 
-            boundary = critical_boundary(built, axes) if ds.attrs["method"].startswith("closed form") else None
-            written += save_figures(map_figures(ds, boundary), out)
+            boundary = reference = None
+            if ds.attrs["method"].startswith("closed form"):
+                boundary = critical_boundary(built, axes)
+            elif len(axes) == 2 and built.law.piecewise_linear and built.top.kind == "speed":
+                reference = critical_boundary(built.replace(model="pendulum"), axes)
+            written += save_figures(map_figures(ds, boundary, reference if isinstance(reference, tuple) else None), out)
         points = int(ds.status.size)
         failed = int(ds.attrs["failed_points"])
         share = float((ds.stick_slip.values == 1).sum()) / max(points - failed, 1)

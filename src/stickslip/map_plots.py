@@ -29,10 +29,22 @@ def _axis(ds, name):
     return coord.values / scale, scale, label
 
 
-def _boundary(axes, ds, dims, boundary):
+def _reference(axes, ds, dims, reference):
+    """The equivalent pendulum's exact critical WOB, dotted, on a simulated model's map."""
+    if reference is None:
+        return
+    xs = float(ds[dims[0]].attrs["display_scale"])
+    ys = float(ds[dims[1]].attrs["display_scale"])
+    along, wc = reference
+    x, y = (wc / xs, along / ys) if dims[0] == "wob" else (along / xs, wc / ys)
+    axes.plot(x, y, color="0.3", lw=1.2, ls=":", label="equivalent pendulum: exact critical WOB")
+
+
+def _boundary(axes, ds, dims, boundary, reference=None):
     """Draw the critical boundary on ``axes`` (x = dims[0], y = dims[1])."""
     xv, xs, _ = _axis(ds, dims[0])
     yv, ys, _ = _axis(ds, dims[1])
+    _reference(axes, ds, dims, reference)
     if boundary is not None:
         along, wc = boundary
         if dims[0] == "wob":
@@ -73,8 +85,13 @@ def _limits(values):
     return values[0] - step, values[-1] + step
 
 
-def map_figures(ds, boundary=None) -> dict:
-    """Figures of a sweep dataset: ``map_*.png`` for two axes, ``sweep_*.png`` for one."""
+def map_figures(ds, boundary=None, reference=None) -> dict:
+    """Figures of a sweep dataset: ``map_*.png`` for two axes, ``sweep_*.png`` for one.
+
+    ``boundary``: the exact critical boundary (closed-form pendulum maps); ``reference``:
+    the same curve of the case's equivalent pendulum, drawn dotted on a simulated model's
+    map for comparison.
+    """
     dims = tuple(ds.stick_slip.dims)
     title = f"{ds.attrs.get('case', '')} ({ds.attrs.get('model', '')})"
     if len(dims) == 1:
@@ -89,7 +106,7 @@ def map_figures(ds, boundary=None) -> dict:
     ax.pcolormesh(xv, yv, field.T, cmap=ListedColormap(["#cfe8cf", "#f4a6a6"]), vmin=0, vmax=1, shading="nearest")
     ax.plot([], [], "s", color="#f4a6a6", label="stick-slip")
     ax.plot([], [], "s", color="#cfe8cf", label="no stick-slip")
-    _boundary(ax, ds, dims, boundary)
+    _boundary(ax, ds, dims, boundary, reference)
     _paper_points(ax, ds, dims)
     ax.set(xlabel=xlabel, ylabel=ylabel, title=f"Stick-slip map: {title}", xlim=_limits(xv), ylim=_limits(yv))
     ax.legend(fontsize=7, loc="best")
@@ -103,7 +120,7 @@ def map_figures(ds, boundary=None) -> dict:
                 levels = np.array([levels[0] - 0.5, levels[0] + 0.5])
             filled = ax.contourf(xv, yv, values.T, levels=levels, cmap="viridis")
             fig.colorbar(filled, ax=ax, label=label)
-        _boundary(ax, ds, dims, boundary)
+        _boundary(ax, ds, dims, boundary, reference)
         _paper_points(ax, ds, dims)
         ax.set(xlabel=xlabel, ylabel=ylabel, title=f"{label.split(' [')[0].split(' (')[0].capitalize()}: {title}",
                xlim=_limits(xv), ylim=_limits(yv))

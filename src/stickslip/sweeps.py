@@ -21,7 +21,8 @@ How points are evaluated:
 Points are cut into fixed chunks (independent of the worker count), which run serially,
 in local worker processes (``workers``) or on a Dask cluster (``scheduler`` address,
 client or cluster, or ``dask_local`` workers started here). Every chunk runs the same
-deterministic code, so the dataset is bit for bit the same on every backend. With a
+deterministic code with single-threaded BLAS, so the dataset is bit for bit the same on
+every backend (on machines of one CPU kind: BLAS picks its kernels by CPU). With a
 ``store`` folder each finished chunk is saved as it completes (:mod:`stickslip.store`);
 rerunning the same sweep computes only the missing chunks.
 """
@@ -271,8 +272,18 @@ def primitives(case: Case, assignments: dict[str, np.ndarray]) -> tuple[dict[str
 def evaluate_points(task: PointTask, assignments: dict[str, np.ndarray]) -> tuple[dict[str, np.ndarray], list]:
     """Evaluate the points given by ``assignments`` (name -> SI values, one per point).
 
-    Returns the :data:`VARIABLES` arrays and the failure messages.
+    Returns the :data:`VARIABLES` arrays and the failure messages. BLAS runs on one
+    thread here, in every backend: a threaded BLAS sums in another order (results then
+    differ in the last bits between a serial run and workers), and N workers on N cores
+    with threaded BLAS each would oversubscribe the machine.
     """
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1):
+        return _evaluate_points(task, assignments)
+
+
+def _evaluate_points(task: PointTask, assignments: dict[str, np.ndarray]) -> tuple[dict[str, np.ndarray], list]:
     n = len(next(iter(assignments.values()))) if assignments else 1
     out = _empty(n)
     failures: list[str] = []
