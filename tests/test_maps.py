@@ -52,7 +52,8 @@ def assert_point_matches(ds_point, summary, rotary_speed):
         # the map is exact; the single run samples: its maxima are low, its minima high
         assert abs(got - expected) <= SAMPLED_PEAK * swing + 1e-12 * abs(rotary_speed), name
     if summary.severity is not None and rotary_speed != 0.0:
-        assert float(ds_point["severity"]) == pytest.approx(summary.severity, abs=SAMPLED_PEAK * swing / abs(rotary_speed))
+        tolerance = SAMPLED_PEAK * swing / abs(rotary_speed)
+        assert float(ds_point["severity"]) == pytest.approx(summary.severity, abs=tolerance)
 
 
 def test_vectorised_map_matches_single_runs_point_for_point(tang):

@@ -13,14 +13,15 @@ import pytest
 README = Path(__file__).resolve().parent.parent / "README.md"
 
 
-def _python_block():
+def _python_block(heading):
     text = README.read_text()
-    section = text[text.index("## Quick start: Python API"):]
+    section = text[text.index(heading):]
     return re.search(r"```python\n(.*?)```", section, re.S).group(1)
 
 
-def test_python_quick_start_prints_what_readme_shows():
-    block = _python_block()
+@pytest.mark.parametrize("heading", ["## Quick start: Python API", "## Operating maps, sweeps and risk"])
+def test_python_examples_print_what_readme_shows(heading):
+    block = _python_block(heading)
     code = "\n".join(line for line in block.splitlines() if not line.startswith("# "))
     expected = [line[2:] for line in block.splitlines() if line.startswith("# ")]
     out = io.StringIO()
@@ -47,18 +48,3 @@ def test_readme_run_example_with_plots(tmp_path):
     assert result.returncode == 0, result.stderr
     assert (tmp_path / "figs" / "series.csv").exists() and (tmp_path / "figs" / "phase_plane.png").exists()
 
-
-def _python_blocks(heading):
-    text = README.read_text()
-    section = text[text.index(heading):]
-    return re.search(r"```python\n(.*?)```", section, re.S).group(1)
-
-
-def test_maps_python_example_prints_what_readme_shows():
-    block = _python_blocks("## Operating maps, sweeps and risk")
-    code = "\n".join(line for line in block.splitlines() if not line.startswith("# "))
-    expected = [line[2:] for line in block.splitlines() if line.startswith("# ")]
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out):
-        exec(compile(code, "README.md", "exec"), {})
-    assert out.getvalue().splitlines() == expected

@@ -130,3 +130,16 @@ def test_map_cli_errors_are_one_line(tmp_path, args, field):
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"error: {field}"), result.stderr
+
+
+def test_map_cli_on_a_local_dask_cluster(tmp_path):
+    """--dask-local starts worker processes on the loopback and gets the serial answer."""
+    args = ["map", "tang2017", "--x", "wob=100kN:500kN:3", "--y", "rpm=60,120", "--no-plots", "--quiet"]
+    args += [a for s in FAST_DISTRIBUTED for a in ("--set", s)]
+    on_dask = cli(*args, "--dask-local", "1", "--out", str(tmp_path / "dask"))
+    assert on_dask.returncode == 0, on_dask.stderr
+    serial = cli(*args, "--out", str(tmp_path / "serial"))
+    with xr.open_dataset(tmp_path / "dask" / "map.nc", engine="h5netcdf") as a, \
+            xr.open_dataset(tmp_path / "serial" / "map.nc", engine="h5netcdf") as b:
+        xr.testing.assert_identical(a.load(), b.load())
+    assert serial.returncode == 0

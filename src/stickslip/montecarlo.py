@@ -225,19 +225,23 @@ def risk(case="tang2017", vary=(), x=None, *, samples: int = 1000, seed: int = 0
                  else np.full(len(QUANTILES), np.nan))  # no interpolation: inf ('none') stays inf
 
     sample_index = np.arange(samples)
+    point, line = ("sample", axis.name), (axis.name,)
+
+    def var(dims, values, units, long_name, **extra):
+        return dims, values, {"units": units, "long_name": long_name, **extra}
+
     data = {
-        "stick_slip": (("sample", axis.name), grid["stick_slip"], {"units": "1", "long_name": "stick-slip (1/0, -1 failed)"}),
-        "status": (("sample", axis.name), grid["status"], {"units": "1", "long_name": "point status (0 ok)"}),
-        "severity": (("sample", axis.name), grid["severity"], {"units": "1", "long_name": "severity after the transient"}),
-        "probability": ((axis.name,), probability, {"units": "1", "long_name": "probability of stick-slip"}),
-        "probability_low": ((axis.name,), low, {"units": "1", "long_name": f"Wilson {confidence:.0%} lower bound"}),
-        "probability_high": ((axis.name,), high, {"units": "1", "long_name": f"Wilson {confidence:.0%} upper bound"}),
-        "valid_samples": ((axis.name,), trials, {"units": "1", "long_name": "samples evaluated without failure"}),
-        "critical_wob": (("sample",), critical, {"units": "N", "long_name": "critical WOB of the sample",
-                                                 "method": method}),
-        "critical_wob_quantile": (("quantile",), quantiles, {"units": "N", "long_name": "quantiles of the critical WOB"}),
-        "sensitivity": (("input",), np.array([rho[n] for n in order]),
-                        {"units": "1", "long_name": f"Spearman rank correlation with {response_name}"}),
+        "stick_slip": var(point, grid["stick_slip"], "1", "stick-slip (1/0, -1 failed)"),
+        "status": var(point, grid["status"], "1", "point status (0 ok)"),
+        "severity": var(point, grid["severity"], "1", "severity after the transient"),
+        "probability": var(line, probability, "1", "probability of stick-slip"),
+        "probability_low": var(line, low, "1", f"Wilson {confidence:.0%} lower bound"),
+        "probability_high": var(line, high, "1", f"Wilson {confidence:.0%} upper bound"),
+        "valid_samples": var(line, trials, "1", "samples evaluated without failure"),
+        "critical_wob": var(("sample",), critical, "N", "critical WOB of the sample", method=method),
+        "critical_wob_quantile": var(("quantile",), quantiles, "N", "quantiles of the critical WOB"),
+        "sensitivity": var(("input",), np.array([rho[n] for n in order]), "1",
+                           f"Spearman rank correlation with {response_name}"),
     }
     for u in uncertain:
         data[u.name] = (("sample",), draws[u.name], {"units": _si(u.parameter), "long_name": u.parameter.description,
