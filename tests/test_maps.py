@@ -20,6 +20,9 @@ from stickslip.solver import simulate
 from stickslip.sweeps import REGIMES, PointTask, evaluate_points, parse_axis, sweep
 from stickslip.units import RPM
 
+# corners on purpose (zero WOB, mu_k > mu_s, overdamped): their PhysicsWarnings are expected
+pytestmark = pytest.mark.filterwarnings("ignore::stickslip.errors.PhysicsWarning")
+
 # outcome.summarise samples the bit speed every T_1/400: near a smooth peak the sampled
 # maximum sits below the exact one by at most (pi/400)^2/2 ~ 3.1e-5 of the amplitude.
 SAMPLED_PEAK = 4e-5

@@ -15,6 +15,9 @@ import stickslip as ss
 from stickslip.critical import critical_friction_drop_number
 from stickslip.montecarlo import parse_vary, wilson_interval
 
+# corners on purpose (zero WOB, mu_k > mu_s, overdamped): their PhysicsWarnings are expected
+pytestmark = pytest.mark.filterwarnings("ignore::stickslip.errors.PhysicsWarning")
+
 LOW, HIGH = 0.6, 1.0  # mu_static ~ uniform(LOW, HIGH), mu_k = 0.5
 
 

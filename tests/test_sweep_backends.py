@@ -143,3 +143,23 @@ def test_map_cli_on_a_local_dask_cluster(tmp_path):
             xr.open_dataset(tmp_path / "serial" / "map.nc", engine="h5netcdf") as b:
         xr.testing.assert_identical(a.load(), b.load())
     assert serial.returncode == 0
+
+
+def test_ctrl_c_stops_workers_and_keeps_finished_chunks(tmp_path):
+    """SIGINT (Ctrl-C) to a 2-worker map: exit 130 with a one-line hint, promptly; the store
+    keeps the finished chunks for a resume."""
+    out = tmp_path / "map"
+    process = subprocess.Popen([sys.executable, "-m", "stickslip", "map", "tang2017", "--x", "wob=100kN:500kN:40",
+                                "--y", "rpm=60,100,140,180", "--workers", "2", "--no-plots", "--quiet",
+                                "--out", str(out)] + [a for s in FAST_DISTRIBUTED for a in ("--set", s)],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and len(list((out / "store").glob("chunk-*.npz"))) < 3:
+        time.sleep(0.05)
+    process.send_signal(signal.SIGINT)
+    sent = time.monotonic()
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 130
+    assert time.monotonic() - sent < 20  # the queued chunks are dropped, the workers stopped
+    assert err.strip().splitlines()[-1].startswith("interrupted: finished chunks are kept in")
+    assert len(list((out / "store").glob("chunk-*.npz"))) >= 3

@@ -24,7 +24,8 @@ app = typer.Typer(
     add_completion=False,
     no_args_is_help=True,
     pretty_exceptions_enable=False,
-    help="Torsional stick-slip of drill strings: exact pendulum solutions (Tang et al. 2017).\n\n"
+    help="Torsional stick-slip of drill strings: exact solutions (Tang et al. 2017 and beyond), "
+    "operating maps and Monte Carlo risk.\n\n"
     "Bare numbers are SI (N, m, s, kg*m^2, N*m/rad), except rotary speed (rpm). "
     "Any value may carry a unit: '160 kN', '36 klbf', '100 rpm', '10.47 rad/s', '8.5 in'.",
 )
@@ -509,6 +510,7 @@ def compare(
             console.print(f"wrote {path}")
 
 
+DEFAULT_MAP = ("wob=50kN:250kN:201", "rpm=20:200:181")  # the window around Tang et al. (2017)'s cases
 OutOpt = Annotated[Path, typer.Option("--out", help="Output folder: dataset, figures, and the resumable store.")]
 WorkersOpt = Annotated[int, typer.Option("--workers", help="Local worker processes.")]
 SchedulerOpt = Annotated[Optional[str], typer.Option("--scheduler", help="Run on this Dask scheduler, e.g. tcp://10.0.0.5:8786.")]
@@ -540,8 +542,10 @@ def _resumable(store: Path):
 @app.command("map")
 def map_(
     case: CaseArg = "tang2017",
-    x: Annotated[str, typer.Option("--x", help="First axis NAME=START:STOP:COUNT (or =V1,V2,...), e.g. wob=50kN:250kN:201.")] = "wob=50kN:250kN:201",
-    y: Annotated[Optional[str], typer.Option("--y", help="Second axis, e.g. rpm=20:200:181 (omit for a one-parameter sweep).")] = None,
+    x: Annotated[Optional[str], typer.Option("--x", help="First axis NAME=START:STOP:COUNT (or =V1,V2,...), e.g. "
+                                             "wob=50kN:250kN:201. Without --x and --y: the default WOB x rpm map.")] = None,
+    y: Annotated[Optional[str], typer.Option("--y", help="Second axis, e.g. rpm=20:200:181 (omit for a one-parameter "
+                                             "sweep).")] = None,
     model: StringModelOpt = None, elements: ElementsOpt = None, element_length: ElementLengthOpt = None,
     set_: SetOpt = None, duration: DurationOpt = None,
     out: OutOpt = Path("map-output"), csv: CsvFlag = False, plots: PlotsFlag = True,
@@ -566,6 +570,10 @@ def map_(
         _check_backend(workers, scheduler, dask_local)
         built = _build_case(case, duration=duration, model=model, elements=elements, element_length=element_length,
                             sets=set_)
+        if x is None and y is None:
+            x, y = DEFAULT_MAP
+        elif x is None:
+            raise InputError("--x", None, "a first axis whenever --y is given")
         axes = [parse_axis(x, "--x")] + ([parse_axis(y, "--y")] if y is not None else [])
         stats: dict = {}
         with _resumable(out / "store"):

@@ -405,12 +405,16 @@ def run_chunks(task: PointTask, assignments: dict[str, np.ndarray], *, chunk_siz
     try:
         if todo and (scheduler is not None or dask_local is not None):
             client, cluster = _dask_client(scheduler, dask_local)
+            futures = {}
             try:
                 from distributed import as_completed
 
                 futures = {client.submit(evaluate_points, task, piece(k), pure=False): k for k in todo}
                 for future in as_completed(futures):
                     done(futures[future], future.result())
+            except BaseException:
+                client.cancel(list(futures))
+                raise
             finally:
                 if cluster is not None:
                     client.close()
@@ -419,11 +423,18 @@ def run_chunks(task: PointTask, assignments: dict[str, np.ndarray], *, chunk_siz
             import multiprocessing
             from concurrent.futures import ProcessPoolExecutor, as_completed
 
-            context = multiprocessing.get_context("spawn")
-            with ProcessPoolExecutor(max_workers=int(workers), mp_context=context) as pool:
+            pool = ProcessPoolExecutor(max_workers=int(workers), mp_context=multiprocessing.get_context("spawn"))
+            try:
                 futures = {pool.submit(evaluate_points, task, piece(k)): k for k in todo}
                 for future in as_completed(futures):
                     done(futures[future], future.result())
+            except BaseException:  # Ctrl-C: drop the queued and running chunks, keep the finished ones
+                workers_alive = list((getattr(pool, "_processes", None) or {}).values())
+                pool.shutdown(wait=False, cancel_futures=True)
+                for process in workers_alive:
+                    process.terminate()
+                raise
+            pool.shutdown()
         else:
             for k in todo:
                 done(k, evaluate_points(task, piece(k)))
