@@ -240,3 +240,19 @@ def test_axis_values_outside_the_case_range_are_refused_before_work(tang):
         sweep(tang, "length=100:4000:3")  # below the 200 m BHA
     with pytest.raises(ss.InputError, match="parameter name"):
         parameter("colour")
+
+
+def test_simulated_map_bisects_the_critical_wob_once_per_line(tang):
+    """--critical on a simulated WOB map: one bisection per value of the other axis (the
+    critical WOB does not depend on the WOB), equal to the model's `critical` value."""
+    from stickslip.models import bisect_critical_wob
+
+    case = tang.replace(model="lumped", elements=4)
+    ds = sweep(case, "wob=100kN:400kN:3", "rpm=60,120", critical=True)
+    assert "per value of the other axis" in ds.attrs["method"]
+    for j, rpm in enumerate(ds.rpm.values):
+        column = ds.critical_wob.isel(rpm=j).values
+        assert np.all(column == column[0])
+        assert column[0] == bisect_critical_wob(case.replace(rotary_speed=float(rpm)))
+    one = sweep(case, "wob=100kN:400kN:3", critical=True)
+    assert np.all(one.critical_wob.values == bisect_critical_wob(case))

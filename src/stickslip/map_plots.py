@@ -45,12 +45,18 @@ def _boundary(axes, ds, dims, boundary, reference=None):
     xv, xs, _ = _axis(ds, dims[0])
     yv, ys, _ = _axis(ds, dims[1])
     _reference(axes, ds, dims, reference)
+    if boundary is None and "bisection per value" in ds.attrs.get("method", "") and "wob" in dims:
+        other = dims[1] if dims[0] == "wob" else dims[0]
+        boundary = (ds[other].values, ds.critical_wob.isel(wob=0).values)
+        label = "critical WOB (bisection, ±0.2 %)"
+    else:
+        label = "critical WOB (exact onset)"
     if boundary is not None:
         along, wc = boundary
         if dims[0] == "wob":
-            axes.plot(wc / xs, along / ys, color="k", lw=1.6, label="critical WOB (exact onset)")
+            axes.plot(wc / xs, along / ys, color="k", lw=1.6, label=label)
         else:
-            axes.plot(along / xs, wc / ys, color="k", lw=1.6, label="critical WOB (exact onset)")
+            axes.plot(along / xs, wc / ys, color="k", lw=1.6, label=label)
         return
     if "wob" not in dims and np.isfinite(ds.critical_wob.values).any() and "wob" in ds.attrs.get("case_json", ""):
         wob = json.loads(ds.attrs["case_json"])["wob"]

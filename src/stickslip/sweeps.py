@@ -542,7 +542,9 @@ def sweep(case="tang2017", x=None, y=None, *, model: str | None = None, sets: li
     grids = np.meshgrid(*(ax.values for ax in axes), indexing="ij")
     assignments = {ax.name: g.ravel() for ax, g in zip(axes, grids)}
     size = chunk_size or (VECTOR_CHUNK if vectorised else POINT_CHUNK)
-    task = PointTask(case, case.model, vectorised, bool(critical))
+    # a critical WOB does not depend on the WOB: bisect it once per value of the other axis
+    per_line = bool(critical) and not vectorised and "wob" in assignments
+    task = PointTask(case, case.model, vectorised, bool(critical) and not per_line)
     description = {
         "kind": "map", "case": case_description(case), "model": case.model, "critical": bool(critical),
         "axes": {ax.name: [repr(float(v)) for v in ax.values] for ax in axes}, "chunk_size": size,
@@ -556,6 +558,9 @@ def sweep(case="tang2017", x=None, y=None, *, model: str | None = None, sets: li
     flat, failures, counts = run_chunks(task, assignments, chunk_size=size, store=chunk_store, workers=workers,
                                         scheduler=scheduler, dask_local=dask_local, progress=progress,
                                         label=f"map {case.name} ({case.model})")
+    if per_line:
+        flat["critical_wob"] = _critical_lines(case, axes, assignments, store, fresh, workers, scheduler,
+                                               dask_local, progress, counts)
     if stats is not None:
         stats.update(counts)
     shape = tuple(ax.values.size for ax in axes)
@@ -566,7 +571,8 @@ def sweep(case="tang2017", x=None, y=None, *, model: str | None = None, sets: li
     data = {name: (dims, flat[name].reshape(shape), _attrs(name)) for name in VARIABLES}
     method = ("closed form, vectorised (stickslip.pendulum_map); exact critical WOB" if vectorised else
               "one simulation per point (stickslip.models)"
-              + ("; critical WOB by bisection" if critical else ""))
+              + (("; critical WOB by bisection" + (" per value of the other axis" if per_line else " per point"))
+                 if critical else ""))
     attrs = {
         "title": f"stickslip operating map: {case.name}", "Conventions": "CF-1.8",
         "stickslip_version": __version__, "case": case.name, "model": case.model,
@@ -577,6 +583,25 @@ def sweep(case="tang2017", x=None, y=None, *, model: str | None = None, sets: li
         "fingerprint": _digest({k: v for k, v in description.items() if k != "chunk_size"}),
     }
     return xr.Dataset(data, coords={k: v for k, v in coords.items()}, attrs=attrs)
+
+
+def _critical_lines(case, axes, assignments, store, fresh, workers, scheduler, dask_local, progress, counts):
+    """Bisected critical WOB per value of the non-WOB axis, broadcast over the WOB axis."""
+    others = [a for a in axes if a.name != "wob"]
+    if others:
+        line = sweep(case, others[0], workers=workers, scheduler=scheduler, dask_local=dask_local,
+                     store=None if store is None else Path(store) / "critical", fresh=fresh, progress=progress,
+                     critical=True, chunk_size=1)
+        values = dict(zip(others[0].values.tolist(), line.critical_wob.values.tolist()))
+        return np.array([values[v] for v in assignments[others[0].name].tolist()])
+    from threadpoolctl import threadpool_limits
+
+    from .models import build_model
+
+    with warnings.catch_warnings(), threadpool_limits(limits=1):
+        warnings.simplefilter("ignore", PhysicsWarning)
+        value = build_model(case).critical_wob()
+    return np.full(assignments["wob"].size, value)
 
 
 def _digest(description: dict) -> str:
