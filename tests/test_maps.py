@@ -197,7 +197,7 @@ def test_failed_points_are_kept_not_fatal(tang, monkeypatch):
 
     monkeypatch.setattr(models.PendulumModel, "simulate", flaky)
     case = tang.replace(friction_law="stribeck", friction_decay=0.5, duration=12.0)
-    ds = sweep(case, "wob=100kN,200kN")
+    ds = sweep(case, "wob=100kN,200kN", workers=1)  # in this process: the patch applies
     assert list(ds.status.values) == [0, 2]
     assert list(ds.stick_slip.values)[1] == -1
     assert "synthetic failure" in ds.attrs["failures"] and ds.attrs["failed_points"] == 1

@@ -512,7 +512,8 @@ def compare(
 
 DEFAULT_MAP = ("wob=50kN:250kN:201", "rpm=20:200:181")  # the window around Tang et al. (2017)'s cases
 OutOpt = Annotated[Path, typer.Option("--out", help="Output folder: dataset, figures, and the resumable store.")]
-WorkersOpt = Annotated[int, typer.Option("--workers", help="Local worker processes.")]
+WorkersOpt = Annotated[Optional[int], typer.Option(
+    "--workers", help="Local worker processes (default: 1 for the closed-form pendulum, all cores for simulated models).")]
 SchedulerOpt = Annotated[Optional[str], typer.Option("--scheduler", help="Run on this Dask scheduler, e.g. tcp://10.0.0.5:8786.")]
 DaskLocalOpt = Annotated[Optional[int], typer.Option("--dask-local", help="Start a local Dask cluster of N worker processes.")]
 QuietOpt = Annotated[bool, typer.Option("--quiet", help="No progress bar (for scripts).")]
@@ -522,7 +523,7 @@ PlotsFlag = Annotated[bool, typer.Option("--plots/--no-plots", help="Write the f
 
 
 def _check_backend(workers: int, scheduler, dask_local) -> None:
-    if workers < 1:
+    if workers is not None and workers < 1:
         raise InputError("--workers", workers, "a whole number >= 1")
     if scheduler is not None and dask_local is not None:
         raise InputError("--scheduler", scheduler, "either --scheduler or --dask-local, not both")
@@ -549,7 +550,7 @@ def map_(
     model: StringModelOpt = None, elements: ElementsOpt = None, element_length: ElementLengthOpt = None,
     set_: SetOpt = None, duration: DurationOpt = None,
     out: OutOpt = Path("map-output"), csv: CsvFlag = False, plots: PlotsFlag = True,
-    workers: WorkersOpt = 1, scheduler: SchedulerOpt = None, dask_local: DaskLocalOpt = None,
+    workers: WorkersOpt = None, scheduler: SchedulerOpt = None, dask_local: DaskLocalOpt = None,
     critical_wob: Annotated[bool, typer.Option("--critical", help="Also bisect each point's critical WOB (simulated models; "
                                                                    "the closed-form pendulum always has it exactly).")] = False,
     quiet: QuietOpt = False, fresh: FreshOpt = False, json: JsonOpt = False,
@@ -627,7 +628,7 @@ def risk(
     set_: SetOpt = None, duration: DurationOpt = None,
     out: Annotated[Path, typer.Option("--out", help="Output folder: dataset, figures, resumable store.")] = Path("risk-output"),
     csv: CsvFlag = False, plots: PlotsFlag = True,
-    workers: WorkersOpt = 1, scheduler: SchedulerOpt = None, dask_local: DaskLocalOpt = None,
+    workers: WorkersOpt = None, scheduler: SchedulerOpt = None, dask_local: DaskLocalOpt = None,
     quiet: QuietOpt = False, fresh: FreshOpt = False, json: JsonOpt = False,
 ) -> None:
     """Monte Carlo risk: P(stick-slip) vs WOB with confidence bands, critical-WOB spread, sensitivities."""

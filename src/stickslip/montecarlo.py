@@ -118,7 +118,7 @@ def wilson_interval(successes: np.ndarray, trials: np.ndarray, confidence: float
 
 
 def risk(case="tang2017", vary=(), x=None, *, samples: int = 1000, seed: int = 0, model: str | None = None,
-         sets: list[str] | None = None, workers: int = 1, scheduler=None, dask_local: int | None = None,
+         sets: list[str] | None = None, workers: int | None = None, scheduler=None, dask_local: int | None = None,
          store=None, fresh: bool = False, progress: bool = False, confidence: float = 0.95,
          chunk_size: int | None = None, stats: dict | None = None):
     """Monte Carlo stick-slip risk of ``case`` (module doc) -> :class:`xarray.Dataset`.

@@ -33,6 +33,7 @@ import dataclasses
 import hashlib
 import json
 import math
+import os
 import time
 import warnings
 from dataclasses import dataclass
@@ -374,8 +375,32 @@ def _dask_client(scheduler, dask_local):
         raise InputError("--scheduler", scheduler, f"the address of a running Dask scheduler ({exc})") from None
 
 
+def _watch_parent(parent: int) -> None:
+    """In a worker process: exit as soon as the sweep's process is gone (killed with
+    SIGKILL, it cannot tell its workers; they would otherwise wait for work forever)."""
+    import threading
+
+    def watch():
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
+def local_workers(workers: int | None, task: PointTask, chunks: int) -> int:
+    """Worker processes to use: ``workers`` if given, else the default of :func:`sweep`."""
+    if workers is not None:
+        if isinstance(workers, bool) or int(workers) != workers or workers < 1:
+            raise InputError("workers", workers, "a whole number >= 1")
+        return int(workers)
+    if task.vectorised:
+        return 1
+    return max(1, min(os.cpu_count() or 1, chunks))
+
+
 def run_chunks(task: PointTask, assignments: dict[str, np.ndarray], *, chunk_size: int, store=None,
-               workers: int = 1, scheduler=None, dask_local: int | None = None, progress: bool = False,
+               workers: int | None = None, scheduler=None, dask_local: int | None = None, progress: bool = False,
                label: str = "sweep") -> tuple[dict[str, np.ndarray], list[str], dict]:
     """Evaluate all points in chunks on the chosen backend, saving each chunk to ``store``.
 
@@ -419,11 +444,12 @@ def run_chunks(task: PointTask, assignments: dict[str, np.ndarray], *, chunk_siz
                 if cluster is not None:
                     client.close()
                     cluster.close()
-        elif todo and workers > 1:
+        elif todo and (workers := local_workers(workers, task, len(todo))) > 1:
             import multiprocessing
             from concurrent.futures import ProcessPoolExecutor, as_completed
 
-            pool = ProcessPoolExecutor(max_workers=int(workers), mp_context=multiprocessing.get_context("spawn"))
+            pool = ProcessPoolExecutor(max_workers=int(workers), mp_context=multiprocessing.get_context("spawn"),
+                                       initializer=_watch_parent, initargs=(os.getpid(),))
             try:
                 futures = {pool.submit(evaluate_points, task, piece(k)): k for k in todo}
                 for future in as_completed(futures):
@@ -484,7 +510,7 @@ def _units(par: Parameter) -> str:
 
 
 def sweep(case="tang2017", x=None, y=None, *, model: str | None = None, sets: list[str] | None = None,
-          workers: int = 1, scheduler=None, dask_local: int | None = None, store: str | Path | None = None,
+          workers: int | None = None, scheduler=None, dask_local: int | None = None, store: str | Path | None = None,
           fresh: bool = False, progress: bool = False, critical: bool = False, chunk_size: int | None = None,
           stats: dict | None = None):
     """Operating map of ``case`` over one or two parameters -> :class:`xarray.Dataset`.
@@ -498,8 +524,10 @@ def sweep(case="tang2017", x=None, y=None, *, model: str | None = None, sets: li
         ``y`` optional (a one-parameter sweep).
     model : str, optional
         ``pendulum``, ``lumped`` or ``distributed`` (default: the case's).
-    workers : int
-        Local worker processes (1: run here).
+    workers : int, optional
+        Local worker processes (1: run here). Default: one process for the closed-form
+        pendulum (its chunks take milliseconds; processes would only add start-up), all
+        cores for simulated models (as many as there are chunks to run).
     scheduler : str, distributed.Client or cluster, optional
         Run on this Dask scheduler instead. ``dask_local``: start a local Dask cluster
         of this many worker processes for the sweep.
