@@ -238,15 +238,11 @@ def evaluate(prims: dict[str, np.ndarray], model: DampingModel) -> dict[str, np.
     is_ss = sticky & ((breaks > 0) | slip_in_window) & (stuck_time < window)
     is_stuck = sticky & ~is_ss & (stuck_time >= window * (1 - 1e-12))
 
-    def cycle_speed(t):  # u at time t of the periodic motion
-        phase = np.mod(t, P)
-        return np.where(phase < t_s, _speed(phase * omega, zt, w, A, B), 0.0)
+    def speed_at(t):  # u at time t: of the periodic motion (cycles) or of the one slip phase
+        since = np.where(cyc, np.mod(t, P), t)
+        return np.where(cyc & (since >= t_s), 0.0, _speed(since * omega, zt, w, A, B))
 
-    def free_speed(t):
-        return _speed(t * omega, zt, w, A, B)
-
-    u_w = np.where(cyc, cycle_speed(t_w), free_speed(t_w))
-    u_T = np.where(cyc, cycle_speed(T), free_speed(T))
+    u_w, u_T = speed_at(t_w), speed_at(T)
     high, low = np.maximum(u_w, u_T), np.minimum(u_w, u_T)
     # cycles: a peak k P + t_max inside the window; zero speed if stuck in it
     t_peak = tau_max / omega
