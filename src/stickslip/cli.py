@@ -593,7 +593,7 @@ def map_(
                 boundary = critical_boundary(built, axes)
             elif len(axes) == 2 and built.law.piecewise_linear and built.top.kind == "speed":
                 reference = critical_boundary(built.replace(model="pendulum"), axes)
-            written += save_figures(map_figures(ds, boundary, reference if isinstance(reference, tuple) else None), out)
+            written += save_figures(map_figures(ds, boundary, reference), out)
         points = int(ds.status.size)
         failed = int(ds.attrs["failed_points"])
         share = float((ds.stick_slip.values == 1).sum()) / max(points - failed, 1)
@@ -608,7 +608,9 @@ def map_(
                       f"{stats['resumed']} resumed from {out / 'store'}")
         console.print(f"method: {ds.attrs['method']}")
         if failed:
-            first = __import__("json").loads(ds.attrs["failures"])[:1]
+            from json import loads
+
+            first = loads(ds.attrs["failures"])[:1]
             console.print(f"first failure: {first[0] if first else '?'}")
         for path in written:
             console.print(f"wrote {path}")

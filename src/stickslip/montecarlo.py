@@ -143,7 +143,7 @@ def risk(case="tang2017", vary=(), x=None, *, samples: int = 1000, seed: int = 0
     from . import __version__
     from .store import ChunkStore
     from .sweeps import (POINT_CHUNK, VECTOR_CHUNK, PointTask, assignments_digest, case_description, evaluate_points,
-                        is_vectorised, parse_axis, resolve_case, run_chunks)
+                         is_vectorised, parse_axis, resolve_case, run_chunks, si_units)
 
     case = resolve_case(case, sets, model)
     uncertain = [parse_vary(v) for v in vary]
@@ -175,9 +175,9 @@ def risk(case="tang2017", vary=(), x=None, *, samples: int = 1000, seed: int = 0
     highs = {n: float(np.max(v)) for n, v in draws.items()}
     probes = [dict(lows, **{axis.name: float(axis.values[0])}), dict(highs, **{axis.name: float(axis.values[-1])})]
     try:
-        vectorised = is_vectorised(case, list(assignments), probes)
+        vectorised = is_vectorised(case, probes)
     except InputError:  # an out-of-range draw: the kernel flags such points itself
-        vectorised = is_vectorised(case, [axis.name], [{axis.name: float(axis.values[0])}])
+        vectorised = is_vectorised(case, [{axis.name: float(axis.values[0])}])
     keep = ("stick_slip", "status", "severity", "critical_wob")
     task = PointTask(case, case.model, vectorised, False, keep)
     size = chunk_size or (VECTOR_CHUNK if vectorised else POINT_CHUNK)
@@ -244,13 +244,11 @@ def risk(case="tang2017", vary=(), x=None, *, samples: int = 1000, seed: int = 0
                            f"Spearman rank correlation with {response_name}"),
     }
     for u in uncertain:
-        data[u.name] = (("sample",), draws[u.name], {"units": _si(u.parameter), "long_name": u.parameter.description,
-                                                     "distribution": u.describe()})
+        data[u.name] = var(("sample",), draws[u.name], si_units(u.parameter), u.parameter.description,
+                           distribution=u.describe())
     coords = {
         "sample": ("sample", sample_index),
-        axis.name: (axis.name, axis.values, {"units": _si(axis.parameter), "long_name": axis.parameter.description,
-                                             "display_unit": axis.parameter.unit,
-                                             "display_scale": axis.parameter.scale}),
+        axis.name: axis.coordinate(),
         "quantile": ("quantile", np.array(QUANTILES)),
         "input": ("input", np.array(order, dtype=object)),
     }
@@ -265,12 +263,6 @@ def risk(case="tang2017", vary=(), x=None, *, samples: int = 1000, seed: int = 0
         "failed_points": int((flat["status"] != 0).sum()), "failures": json.dumps(failures[:50]),
     }
     return xr.Dataset(data, coords=coords, attrs=attrs)
-
-
-def _si(par: Parameter) -> str:
-    from .units import KINDS
-
-    return KINDS[par.kind].si_unit if par.kind else "1"
 
 
 def _spearman(draws: dict[str, np.ndarray], response: np.ndarray) -> dict[str, float]:

@@ -118,8 +118,7 @@ def _first_extremum(w, C, D):
 def _first_minimum(number, zeta):
     """u at its first minimum for z_0 = -number (vectorised :func:`critical.first_minimum_speed`)."""
     w, a, b, A, B, C, D = _coefficients(-np.asarray(number, dtype=float), zeta)
-    tau = _first_extremum(w, C, D) + np.pi / w
-    return 1.0 + np.exp(-zeta * tau) * (A * np.cos(w * tau) + B * np.sin(w * tau))
+    return _speed(_first_extremum(w, C, D) + np.pi / w, zeta, w, A, B)
 
 
 def _speed(tau, zeta, w, A, B):

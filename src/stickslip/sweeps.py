@@ -44,6 +44,8 @@ import numpy as np
 from .case import Case
 from .errors import InputError, PhysicsWarning, SolverError
 from .parameters import Parameter, apply_values, parameter
+from .pendulum_map import REGIMES
+from .store import ChunkStore, fingerprint
 from .units import KINDS
 
 #: Output variables: name -> (dtype, units, long name).
@@ -63,7 +65,6 @@ VARIABLES = {
     "speed_ratio": ("float64", "1", "peak bit speed / |rotary speed|"),
     "critical_wob": ("float64", "N", "critical weight on bit at this point"),
 }
-REGIMES = ("steady", "oscillating", "stick-slip", "stuck")
 STATUS = ("ok", "input-error", "solver-error", "error")
 VECTOR_CHUNK = 1 << 16  # points per chunk of the closed-form pendulum
 POINT_CHUNK = 4  # points per chunk of simulated models
@@ -80,10 +81,11 @@ class Axis:
     def name(self) -> str:
         return self.parameter.name
 
-    @property
-    def label(self) -> str:
-        unit = self.parameter.unit
-        return f"{self.parameter.description} [{unit}]" if unit != "-" else self.parameter.description
+    def coordinate(self) -> tuple:
+        """(dims, values, attrs) of this axis as a dataset coordinate (SI, display unit in attrs)."""
+        par = self.parameter
+        return (self.name, self.values, {"units": si_units(par), "long_name": par.description,
+                                         "display_unit": par.unit, "display_scale": par.scale})
 
 
 def parse_axis(spec: str | Axis, field: str = "--x") -> Axis:
@@ -485,7 +487,7 @@ def resolve_case(case, sets=None, model: str | None = None) -> Case:
     return case
 
 
-def is_vectorised(case: Case, names: list[str], samples: list[dict[str, float]]) -> bool:
+def is_vectorised(case: Case, samples: list[dict[str, float]]) -> bool:
     """True when the closed-form pendulum kernel applies to every point (module doc)."""
     from .models import build_model
 
@@ -495,7 +497,7 @@ def is_vectorised(case: Case, names: list[str], samples: list[dict[str, float]])
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", PhysicsWarning)
             probe = apply_values(case, values)
-        if not build_model(probe).closed_form or probe.initial_state is not None:
+        if not build_model(probe).closed_form:
             return False
     return True
 
@@ -505,7 +507,8 @@ def case_description(case: Case) -> dict:
     return json.loads(json.dumps(dataclasses.asdict(case), default=repr))
 
 
-def _units(par: Parameter) -> str:
+def si_units(par: Parameter) -> str:
+    """The SI unit of a parameter's values ("1" for a pure number)."""
     return KINDS[par.kind].si_unit if par.kind else "1"
 
 
@@ -566,7 +569,7 @@ def sweep(case="tang2017", x=None, y=None, *, model: str | None = None, sets: li
                 apply_values(case, {ax.name: float(value)})
         corners.append((float(ax.values[0]), float(ax.values[-1])))
     probes = [dict(zip([a.name for a in axes], combo)) for combo in _combinations(corners)]
-    vectorised = is_vectorised(case, [a.name for a in axes], probes)
+    vectorised = is_vectorised(case, probes)
     grids = np.meshgrid(*(ax.values for ax in axes), indexing="ij")
     assignments = {ax.name: g.ravel() for ax, g in zip(axes, grids)}
     size = chunk_size or (VECTOR_CHUNK if vectorised else POINT_CHUNK)
@@ -580,8 +583,6 @@ def sweep(case="tang2017", x=None, y=None, *, model: str | None = None, sets: li
     }
     chunk_store = None
     if store is not None:
-        from .store import ChunkStore
-
         chunk_store = ChunkStore(store, description, fresh)
     flat, failures, counts = run_chunks(task, assignments, chunk_size=size, store=chunk_store, workers=workers,
                                         scheduler=scheduler, dask_local=dask_local, progress=progress,
@@ -593,9 +594,7 @@ def sweep(case="tang2017", x=None, y=None, *, model: str | None = None, sets: li
         stats.update(counts)
     shape = tuple(ax.values.size for ax in axes)
     dims = tuple(ax.name for ax in axes)
-    coords = {ax.name: (ax.name, ax.values, {"units": _units(ax.parameter), "long_name": ax.parameter.description,
-                                             "display_unit": ax.parameter.unit,
-                                             "display_scale": ax.parameter.scale}) for ax in axes}
+    coords = {ax.name: ax.coordinate() for ax in axes}
     data = {name: (dims, flat[name].reshape(shape), _attrs(name)) for name in VARIABLES}
     method = ("closed form, vectorised (stickslip.pendulum_map); exact critical WOB" if vectorised else
               "one simulation per point (stickslip.models)"
@@ -608,9 +607,9 @@ def sweep(case="tang2017", x=None, y=None, *, model: str | None = None, sets: li
         "method": method, "window": "second half of each run (stickslip.outcome)",
         "duration_s": case.duration, "case_json": json.dumps(case_description(case), sort_keys=True),
         "failed_points": int((flat["status"] != 0).sum()), "failures": json.dumps(failures[:50]),
-        "fingerprint": _digest({k: v for k, v in description.items() if k != "chunk_size"}),
+        "fingerprint": fingerprint({k: v for k, v in description.items() if k != "chunk_size"}),
     }
-    return xr.Dataset(data, coords={k: v for k, v in coords.items()}, attrs=attrs)
+    return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
 def _critical_lines(case, axes, assignments, store, fresh, workers, scheduler, dask_local, progress, counts):
@@ -630,12 +629,6 @@ def _critical_lines(case, axes, assignments, store, fresh, workers, scheduler, d
         warnings.simplefilter("ignore", PhysicsWarning)
         value = build_model(case).critical_wob()
     return np.full(assignments["wob"].size, value)
-
-
-def _digest(description: dict) -> str:
-    from .store import fingerprint
-
-    return fingerprint(description)
 
 
 def _combinations(corners):
