@@ -29,36 +29,32 @@ def _axis(ds, name):
     return coord.values / scale, scale, label
 
 
-def _reference(axes, ds, dims, reference):
-    """The equivalent pendulum's exact critical WOB, dotted, on a simulated model's map."""
-    if reference is None:
-        return
+def _wob_curve(axes, ds, dims, curve, **style):
+    """Plot a critical-WOB curve (values of the other axis, W_c) on a map with a WOB axis."""
+    along, wc = curve
     xs = float(ds[dims[0]].attrs["display_scale"])
     ys = float(ds[dims[1]].attrs["display_scale"])
-    along, wc = reference
     x, y = (wc / xs, along / ys) if dims[0] == "wob" else (along / xs, wc / ys)
-    axes.plot(x, y, color="0.3", lw=1.2, ls=":", label="equivalent pendulum: exact critical WOB")
+    axes.plot(x, y, **style)
 
 
 def _boundary(axes, ds, dims, boundary, reference=None):
-    """Draw the critical boundary on ``axes`` (x = dims[0], y = dims[1])."""
-    xv, xs, _ = _axis(ds, dims[0])
-    yv, ys, _ = _axis(ds, dims[1])
-    _reference(axes, ds, dims, reference)
+    """Draw the critical boundary on ``axes`` (x = dims[0], y = dims[1]); ``reference``,
+    the equivalent pendulum's exact critical WOB, dotted, on a simulated model's map."""
+    xv, _, _ = _axis(ds, dims[0])
+    yv, _, _ = _axis(ds, dims[1])
+    if reference is not None:
+        _wob_curve(axes, ds, dims, reference, color="0.3", lw=1.2, ls=":",
+                   label="equivalent pendulum: exact critical WOB")
+    label = "critical WOB (exact onset)"
     if boundary is None and "bisection per value" in ds.attrs.get("method", "") and "wob" in dims:
         other = dims[1] if dims[0] == "wob" else dims[0]
         boundary = (ds[other].values, ds.critical_wob.isel(wob=0).values)
         label = "critical WOB (bisection, ±0.2 %)"
-    else:
-        label = "critical WOB (exact onset)"
     if boundary is not None:
-        along, wc = boundary
-        if dims[0] == "wob":
-            axes.plot(wc / xs, along / ys, color="k", lw=1.6, label=label)
-        else:
-            axes.plot(along / xs, wc / ys, color="k", lw=1.6, label=label)
+        _wob_curve(axes, ds, dims, boundary, color="k", lw=1.6, label=label)
         return
-    if "wob" not in dims and np.isfinite(ds.critical_wob.values).any() and "wob" in ds.attrs.get("case_json", ""):
+    if "wob" not in dims and np.isfinite(ds.critical_wob.values).any():
         wob = json.loads(ds.attrs["case_json"])["wob"]
         with np.errstate(divide="ignore", invalid="ignore"):
             margin = wob / ds.critical_wob.values - 1.0

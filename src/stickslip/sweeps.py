@@ -44,7 +44,7 @@ import numpy as np
 from .case import Case
 from .errors import InputError, PhysicsWarning, SolverError
 from .parameters import Parameter, apply_values, parameter
-from .pendulum_map import REGIMES
+from .pendulum_map import REGIMES, case_primitives, evaluate
 from .store import ChunkStore, fingerprint
 from .units import KINDS
 
@@ -221,8 +221,6 @@ def primitives(case: Case, assignments: dict[str, np.ndarray]) -> tuple[dict[str
     Parameters that set a kernel input (``Parameter.primitive``) are used as arrays;
     the others are applied to the case once per distinct combination of their values.
     """
-    from .pendulum_map import case_primitives
-
     n = len(next(iter(assignments.values())))
     base = case_primitives(case)
     prims = {k: np.full(n, v, dtype=float) for k, v in base.items()}
@@ -294,8 +292,6 @@ def _evaluate_points(task: PointTask, assignments: dict[str, np.ndarray]) -> tup
         for i in range(n):
             _run_point(task, _point_values(assignments, i), out, i, failures)
         return _subset(task, out), failures
-    from .pendulum_map import evaluate
-
     prims, bad, failures = primitives(task.case, assignments)
     good = ~bad
     with warnings.catch_warnings():
