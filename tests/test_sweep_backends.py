@@ -9,6 +9,7 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
 import xarray as xr
 
@@ -65,7 +66,8 @@ def test_killed_sweep_resumes_without_recomputing(tmp_path):
     before = {p.name: p.stat().st_mtime_ns for p in store.glob("chunk-*.npz")}
     assert 5 <= len(before) < 24, "the sweep must be killed half-way"
     assert not (out / "map.nc").exists()
-    assert not list(store.glob("*.tmp"))  # nothing half-written
+    # a kill in mid-write may leave a dotted temporary, never a half-written chunk-*.npz
+    assert all(p.name.startswith(".chunk-") for p in store.glob("*.tmp"))
 
     rerun = cli(*args, "--out", str(out))
     assert rerun.returncode == 0, rerun.stderr
@@ -74,12 +76,35 @@ def test_killed_sweep_resumes_without_recomputing(tmp_path):
     assert record["computed_chunks"] == record["chunks"] - len(before)
     for name, stamp in before.items():
         assert (store / name).stat().st_mtime_ns == stamp  # finished chunks untouched
+    assert not list(store.glob("*.tmp"))  # the rerun cleared any leftover temporary
 
     whole = cli(*args, "--out", str(tmp_path / "whole"))
     assert whole.returncode == 0, whole.stderr
     with xr.open_dataset(out / "map.nc", engine="h5netcdf") as a, \
             xr.open_dataset(tmp_path / "whole" / "map.nc", engine="h5netcdf") as b:
         xr.testing.assert_identical(a.load(), b.load())
+
+
+def test_store_is_locked_and_clears_a_killed_writers_temporaries(tmp_path):
+    """One sweep at a time writes a store; the temporary of a writer killed mid-write
+    (SIGKILL leaves it: no handler runs) is deleted by the next one and never read."""
+    from stickslip.store import ChunkStore
+
+    path = tmp_path / "store"
+    first = ChunkStore(path, {"sweep": 1})
+    with pytest.raises(ss.InputError, match="no other running sweep"):
+        ChunkStore(path, {"sweep": 1})
+    first.write(0, {"x": np.arange(3.0)}, [])
+    first.close()
+    stale = path / ".chunk-000001.npz.k1ll3d.tmp"
+    stale.write_bytes(b"PK\x03\x04 half a zip")
+    with ChunkStore(path, {"sweep": 1}) as again:
+        assert not stale.exists()
+        assert again.finished(2) == {0}
+        np.testing.assert_array_equal(again.read(0)[0]["x"], np.arange(3.0))
+    with ChunkStore(path, {"sweep": 2}, fresh=True) as other:  # --fresh keeps nothing of the old sweep
+        assert other.finished(2) == set()
+        assert sorted(p.name for p in path.iterdir() if p.name != ".lock") == ["manifest.json"]
 
 
 def test_changed_case_or_grid_is_refused_for_resume(tmp_path, tang):
@@ -130,6 +155,18 @@ def test_map_cli_errors_are_one_line(tmp_path, args, field):
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"error: {field}"), result.stderr
+
+
+@pytest.mark.parametrize("backend, field", [
+    ({"workers": 0}, "--workers"), ({"workers": 1.5}, "--workers"), ({"workers": True}, "--workers"),
+    ({"dask_local": 0}, "--dask-local"), ({"scheduler": "tcp://127.0.0.1:1", "dask_local": 1}, "--scheduler"),
+])
+def test_api_refuses_impossible_backends_before_any_work(tang, tmp_path, backend, field):
+    for run in (lambda: sweep(tang, "wob=50kN:250kN:3", store=tmp_path / "s", **backend),
+                lambda: ss.risk(tang, ["mu_static=uniform(0.6,1.0)"], samples=10, x="wob=50kN:250kN:3", **backend)):
+        with pytest.raises(ss.InputError, match=f"^{field} = "):
+            run()
+    assert not (tmp_path / "s").exists()
 
 
 def test_map_cli_on_a_local_dask_cluster(tmp_path):

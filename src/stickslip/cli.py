@@ -522,15 +522,6 @@ CsvFlag = Annotated[bool, typer.Option("--csv", help="Also write the results as 
 PlotsFlag = Annotated[bool, typer.Option("--plots/--no-plots", help="Write the figures (PNG).")]
 
 
-def _check_backend(workers: int, scheduler, dask_local) -> None:
-    if workers is not None and workers < 1:
-        raise InputError("--workers", workers, "a whole number >= 1")
-    if scheduler is not None and dask_local is not None:
-        raise InputError("--scheduler", scheduler, "either --scheduler or --dask-local, not both")
-    if dask_local is not None and dask_local < 1:
-        raise InputError("--dask-local", dask_local, "a whole number of workers >= 1")
-
-
 @contextlib.contextmanager
 def _resumable(store: Path):
     try:
@@ -568,7 +559,6 @@ def map_(
         from .io import atomic_write_text, csv_text, dataset_columns, json_text, write_netcdf
         from .sweeps import critical_boundary, parse_axis, sweep
 
-        _check_backend(workers, scheduler, dask_local)
         built = _build_case(case, duration=duration, model=model, elements=elements, element_length=element_length,
                             sets=set_)
         if x is None and y is None:
@@ -638,7 +628,6 @@ def risk(
         from .io import atomic_write_text, csv_text, json_text, write_netcdf
         from .montecarlo import risk as run_risk
 
-        _check_backend(workers, scheduler, dask_local)
         built = _build_case(case, duration=duration, model=model, elements=elements, element_length=element_length,
                             sets=set_)
         stats: dict = {}

@@ -28,6 +28,7 @@ fail as points (status 1) and are left out of the probabilities; their count is 
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import re
@@ -143,8 +144,9 @@ def risk(case="tang2017", vary=(), x=None, *, samples: int = 1000, seed: int = 0
     from . import __version__
     from .store import ChunkStore
     from .sweeps import (POINT_CHUNK, VECTOR_CHUNK, PointTask, assignments_digest, case_description, evaluate_points,
-                         is_vectorised, parse_axis, resolve_case, run_chunks, si_units)
+                         check_backend, is_vectorised, parse_axis, resolve_case, run_chunks, si_units)
 
+    check_backend(workers, scheduler, dask_local)
     case = resolve_case(case, sets, model)
     uncertain = [parse_vary(v) for v in vary]
     if not uncertain:
@@ -185,10 +187,10 @@ def risk(case="tang2017", vary=(), x=None, *, samples: int = 1000, seed: int = 0
                    "vary": [u.describe() for u in uncertain], "seed": seed, "samples": samples,
                    "axis": {axis.name: [repr(float(v)) for v in axis.values]}, "chunk_size": size,
                    "points": assignments_digest(assignments), "version": __version__}
-    chunk_store = ChunkStore(store, description, fresh) if store is not None else None
-    flat, failures, counts = run_chunks(task, assignments, chunk_size=size, store=chunk_store, workers=workers,
-                                        scheduler=scheduler, dask_local=dask_local, progress=progress,
-                                        label=f"risk {case.name} ({case.model})")
+    with ChunkStore(store, description, fresh) if store is not None else contextlib.nullcontext() as chunk_store:
+        flat, failures, counts = run_chunks(task, assignments, chunk_size=size, store=chunk_store, workers=workers,
+                                            scheduler=scheduler, dask_local=dask_local, progress=progress,
+                                            label=f"risk {case.name} ({case.model})")
     if stats is not None:
         stats.update(counts)
     grid = {k: flat[k].reshape(samples, nx) for k in keep}

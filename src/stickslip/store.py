@@ -6,6 +6,12 @@ each written to a temporary file and renamed (:mod:`stickslip.io`), so a killed 
 leaves only whole chunks. Rerunning the same sweep on the store computes only the
 missing chunks; a sweep with another fingerprint is refused (or, with ``fresh``, the
 old store is discarded first).
+
+A sweep holds the store's lock (``.lock``, an OS file lock through :mod:`filelock`, which
+the OS releases when the process dies, even by SIGKILL) from opening to :meth:`close`, so
+two sweeps never write one store. A process killed in the middle of writing a chunk
+leaves a dotted ``.chunk-NNNNNN.npz.*.tmp`` beside the whole chunks: it is never read as
+a result, and the next sweep that takes the lock deletes it.
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ import zipfile
 from pathlib import Path
 
 import numpy as np
+from filelock import FileLock, Timeout
 
 from .errors import InputError
 from .io import atomic_write_bytes, atomic_write_text
@@ -40,14 +47,37 @@ class ChunkStore:
         What the sweep is (JSON-serialisable); its fingerprint guards resumption.
     fresh : bool
         Discard an existing store of another sweep instead of refusing it.
+
+    Use it as a context manager (or call :meth:`close`): it holds the store's lock.
     """
+
+    LOCK = ".lock"
 
     def __init__(self, path: str | Path, description: dict, fresh: bool = False):
         self.path = Path(path)
         self.key = fingerprint(description)
         manifest = self.path / "manifest.json"
-        if self.path.exists() and not manifest.is_file() and any(self.path.iterdir()):
+        if self.path.exists() and not manifest.is_file() and any(
+                p.name != self.LOCK and not _temporary(p) for p in self.path.iterdir()):
             raise InputError("store", str(self.path), "an empty folder or a stickslip sweep store")
+        self.path.mkdir(parents=True, exist_ok=True)
+        self._lock = FileLock(self.path / self.LOCK)
+        try:
+            self._lock.acquire(timeout=0)
+        except Timeout:
+            raise InputError("store", str(self.path),
+                             "a store no other running sweep is writing (wait for it, or use another "
+                             "output folder)") from None
+        try:
+            self._open(manifest, description, fresh)
+        except BaseException:
+            self.close()
+            raise
+
+    def _open(self, manifest: Path, description: dict, fresh: bool) -> None:
+        for leftover in self.path.iterdir():  # temporaries of a killed writer: we hold the lock
+            if _temporary(leftover):
+                leftover.unlink(missing_ok=True)
         if manifest.is_file():
             try:
                 old = json.loads(manifest.read_text(encoding="utf-8")).get("fingerprint")
@@ -58,11 +88,22 @@ class ChunkStore:
                     raise InputError("store", str(self.path),
                                      "a store of this same case, model and grid (it holds another sweep: "
                                      "use another output folder, or --fresh to discard it)")
-                shutil.rmtree(self.path)
+                for entry in self.path.iterdir():
+                    if entry.name != self.LOCK:
+                        shutil.rmtree(entry) if entry.is_dir() else entry.unlink()
         if not manifest.is_file():
-            self.path.mkdir(parents=True, exist_ok=True)
             atomic_write_text(manifest, json.dumps({"fingerprint": self.key, "sweep": description},
                                                    indent=1, sort_keys=True, default=repr))
+
+    def close(self) -> None:
+        """Release the store's lock (the chunks stay)."""
+        self._lock.release()
+
+    def __enter__(self) -> ChunkStore:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
     def _chunk(self, index: int) -> Path:
         return self.path / f"chunk-{index:06d}.npz"
@@ -93,3 +134,8 @@ class ChunkStore:
             arrays = {k: data[k] for k in data.files if k != "_failures"}
             failures = json.loads(str(data["_failures"]))
         return arrays, failures
+
+
+def _temporary(path: Path) -> bool:
+    """A temporary of :func:`stickslip.io.atomic_path` (``.NAME.RANDOM.tmp``)."""
+    return path.is_file() and path.name.startswith(".") and path.name.endswith(".tmp")

@@ -29,6 +29,7 @@ rerunning the same sweep computes only the missing chunks.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import json
@@ -358,8 +359,6 @@ def _dask_client(scheduler, dask_local):
     except ImportError:  # pragma: no cover -- a dependency of stickslip
         raise InputError("--scheduler", scheduler, "dask[distributed] installed (pip install 'dask[distributed]')")
     if dask_local is not None:
-        if int(dask_local) < 1:
-            raise InputError("--dask-local", dask_local, "a whole number of workers >= 1")
         cluster = LocalCluster(n_workers=int(dask_local), threads_per_worker=1, processes=True,
                                dashboard_address=None, host="127.0.0.1")
         return Client(cluster), cluster
@@ -386,11 +385,19 @@ def _watch_parent(parent: int) -> None:
     threading.Thread(target=watch, daemon=True).start()
 
 
+def check_backend(workers, scheduler, dask_local) -> None:
+    """Refuse impossible backend choices (one process count, one Dask backend) before any work."""
+    for flag, value in (("--workers", workers), ("--dask-local", dask_local)):
+        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1):
+            raise InputError(flag, value, "a whole number of workers >= 1")
+    if scheduler is not None and dask_local is not None:
+        raise InputError("--scheduler", scheduler, "either a scheduler or a local Dask cluster (--dask-local), "
+                                                   "not both")
+
+
 def local_workers(workers: int | None, task: PointTask, chunks: int) -> int:
     """Worker processes to use: ``workers`` if given, else the default of :func:`sweep`."""
     if workers is not None:
-        if isinstance(workers, bool) or int(workers) != workers or workers < 1:
-            raise InputError("workers", workers, "a whole number >= 1")
         return int(workers)
     if task.vectorised:
         return 1
@@ -551,6 +558,7 @@ def sweep(case="tang2017", x=None, y=None, *, model: str | None = None, sets: li
 
     from . import __version__
 
+    check_backend(workers, scheduler, dask_local)
     case = resolve_case(case, sets, model)
     if x is None:
         raise InputError("x", None, "an axis such as wob=50kN:250kN:201")
@@ -577,15 +585,13 @@ def sweep(case="tang2017", x=None, y=None, *, model: str | None = None, sets: li
         "axes": {ax.name: [repr(float(v)) for v in ax.values] for ax in axes}, "chunk_size": size,
         "vectorised": vectorised, "version": __version__,
     }
-    chunk_store = None
-    if store is not None:
-        chunk_store = ChunkStore(store, description, fresh)
-    flat, failures, counts = run_chunks(task, assignments, chunk_size=size, store=chunk_store, workers=workers,
-                                        scheduler=scheduler, dask_local=dask_local, progress=progress,
-                                        label=f"map {case.name} ({case.model})")
-    if per_line:
-        flat["critical_wob"] = _critical_lines(case, axes, assignments, store, fresh, workers, scheduler,
-                                               dask_local, progress, counts)
+    with ChunkStore(store, description, fresh) if store is not None else contextlib.nullcontext() as chunk_store:
+        flat, failures, counts = run_chunks(task, assignments, chunk_size=size, store=chunk_store, workers=workers,
+                                            scheduler=scheduler, dask_local=dask_local, progress=progress,
+                                            label=f"map {case.name} ({case.model})")
+        if per_line:
+            flat["critical_wob"] = _critical_lines(case, axes, assignments, store, fresh, workers, scheduler,
+                                                   dask_local, progress, counts)
     if stats is not None:
         stats.update(counts)
     shape = tuple(ax.values.size for ax in axes)
