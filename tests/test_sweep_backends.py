@@ -52,8 +52,10 @@ def test_worker_processes_give_the_same_dataset():
 def test_killed_sweep_resumes_without_recomputing(tmp_path):
     """Kill `stickslip map` mid-run (SIGKILL), rerun it: only missing chunks are computed and
     the dataset equals an uninterrupted run's."""
+    # two workers whatever the machine's core count, so chunks finish a few at a time and
+    # the kill lands half-way (all cores of a big machine could finish the grid in two bursts)
     args = ["map", "tang2017", "--x", "wob=100kN:500kN:24", "--y", "rpm=60,100,140,180", "--no-plots", "--quiet",
-            "--json"] + [a for s in FAST_DISTRIBUTED for a in ("--set", s)]
+            "--json", "--workers", "2"] + [a for s in FAST_DISTRIBUTED for a in ("--set", s)]
     out = tmp_path / "killed"
     process = subprocess.Popen([sys.executable, "-m", "stickslip", *args, "--out", str(out)],
                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
