@@ -184,6 +184,13 @@ def test_map_cli_on_a_local_dask_cluster(tmp_path):
     assert serial.returncode == 0
 
 
+def _interactive_sigint():
+    """In the child: Ctrl-C as a terminal delivers it. A suite started in the background by a
+    non-interactive shell inherits SIGINT ignored, and Python then installs no
+    KeyboardInterrupt handler: the map would rightly ignore the signal and run to the end."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_ctrl_c_stops_workers_and_keeps_finished_chunks(tmp_path):
     """SIGINT (Ctrl-C) to a 2-worker map: exit 130 with a one-line hint, promptly; the store
     keeps the finished chunks for a resume."""
@@ -191,7 +198,8 @@ def test_ctrl_c_stops_workers_and_keeps_finished_chunks(tmp_path):
     process = subprocess.Popen([sys.executable, "-m", "stickslip", "map", "tang2017", "--x", "wob=100kN:500kN:40",
                                 "--y", "rpm=60,100,140,180", "--workers", "2", "--no-plots", "--quiet",
                                 "--out", str(out)] + [a for s in FAST_DISTRIBUTED for a in ("--set", s)],
-                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                               preexec_fn=_interactive_sigint)
     deadline = time.monotonic() + 300
     while time.monotonic() < deadline and len(list((out / "store").glob("chunk-*.npz"))) < 3:
         time.sleep(0.05)
