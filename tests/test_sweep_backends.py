@@ -54,7 +54,7 @@ def test_killed_sweep_resumes_without_recomputing(tmp_path):
     the dataset equals an uninterrupted run's."""
     # two workers whatever the machine's core count, so chunks finish a few at a time and
     # the kill lands half-way (all cores of a big machine could finish the grid in two bursts)
-    args = ["map", "tang2017", "--x", "wob=100kN:500kN:24", "--y", "rpm=60,100,140,180", "--no-plots", "--quiet",
+    args = ["map", "tang2017", "--x", "wob=100kN:500kN:48", "--y", "rpm=60,100,140,180", "--no-plots", "--quiet",
             "--json", "--workers", "2"] + [a for s in FAST_DISTRIBUTED for a in ("--set", s)]
     out = tmp_path / "killed"
     process = subprocess.Popen([sys.executable, "-m", "stickslip", *args, "--out", str(out)],
@@ -66,7 +66,7 @@ def test_killed_sweep_resumes_without_recomputing(tmp_path):
     process.send_signal(signal.SIGKILL)
     process.wait(timeout=60)
     before = {p.name: p.stat().st_mtime_ns for p in store.glob("chunk-*.npz")}
-    assert 5 <= len(before) < 24, "the sweep must be killed half-way"
+    assert 5 <= len(before) < 48, "the sweep must be killed half-way"
     assert not (out / "map.nc").exists()
     # a kill in mid-write may leave a dotted temporary, never a half-written chunk-*.npz
     assert all(p.name.startswith(".chunk-") for p in store.glob("*.tmp"))
