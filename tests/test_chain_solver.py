@@ -53,6 +53,7 @@ def test_one_node_chain_is_the_closed_form_pendulum(model):
 
 @SLOW
 @example(J=16.0, K=135.4375, zeta=1.25, phi=0.0, mus=1.0, drop=0.00390625, load=1000.0, relative=False)
+@example(J=10.0, K=50.0, zeta=0.9921875, phi=0.0, mus=1.0, drop=0.5, load=1000.0, relative=False)
 @example(J=10.0, K=60.0, zeta=1.5, phi=0.0, mus=1.0, drop=1e-06, load=1000.0, relative=False)
 @given(
     J=st.floats(10.0, 500.0), K=st.floats(50.0, 2000.0), zeta=st.floats(0.0, 1.5),
@@ -78,13 +79,14 @@ def test_one_node_chain_matches_closed_form_randomly(J, K, zeta, phi, mus, drop,
     exact = simulate(p, duration)
     friction = BitFriction(FrictionLaw("coulomb", mus, mus * (1 - drop)), load)
     chain = simulate_chain(_pendulum_chain(p), friction, duration, [p.break_away_angle(), 0.0])
-    # round-off can leave a zero-length (~1e-15 s) stop right after a release with no
-    # friction drop (zero initial acceleration); such phases are not physical
-    a = np.array([ph.end for ph in exact.phases if ph.end - ph.start > 1e-12])
     # with the table at rest an overdamped bit creeps to rest without stopping; once its
     # speed *and* its change over 1e-3 / omega_n are below the round-off of the angles
     # (1e-12 of |x| omega_n, ~1e-14 rad/s) the exponential sum may cross zero there: such a
-    # "stop" is round-off, not an event (a true stop decelerates at ~T_k / J)
+    # "stop" is round-off, not an event (a true stop decelerates at ~T_k / J). The same
+    # holds the other way round: just below critical damping (zeta = 0.992) the speed's
+    # first zero comes after a decay of e^-25, at ~1e-11 of the swing, where the closed
+    # form resolves a stop that is inside the chain solver's round-off (ExpSum.noise): an
+    # event of neither solver's physics, so it is dropped from both lists by one rule
     scale = abs(p.break_away_angle()) * p.natural_frequency + abs(phi)
     h = 1e-3 / p.natural_frequency
 
@@ -94,6 +96,9 @@ def test_one_node_chain_matches_closed_form_randomly(J, K, zeta, phi, mus, drop,
         v = exact.sample(np.array([ph.end - h, ph.end, ph.end + h]))["bit_speed"]
         return bool(np.all(np.abs(v) < 1e-12 * scale))
 
+    # round-off can leave a zero-length (~1e-15 s) stop right after a release with no
+    # friction drop (zero initial acceleration); such phases are not physical
+    a = np.array([ph.end for ph in exact.phases if ph.end - ph.start > 1e-12 and not round_off_stop(ph)])
     b = np.array([ph.end for ph in chain.phases if ph.end - ph.start > 1e-12 and not round_off_stop(ph)])
     assert len(a) == len(b)
     assert np.allclose(a, b, rtol=0, atol=1e-9 * duration)
