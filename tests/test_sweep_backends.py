@@ -102,10 +102,11 @@ def test_store_is_locked_and_clears_a_killed_writers_temporaries(tmp_path):
     stale.write_bytes(b"PK\x03\x04 half a zip")
     with ChunkStore(path, {"sweep": 1}) as again:
         assert not stale.exists()
-        assert again.finished(2) == {0}
-        np.testing.assert_array_equal(again.read(0)[0]["x"], np.arange(3.0))
+        loaded = again.load(2)
+        assert set(loaded) == {0}
+        np.testing.assert_array_equal(loaded[0][0]["x"], np.arange(3.0))
     with ChunkStore(path, {"sweep": 2}, fresh=True) as other:  # --fresh keeps nothing of the old sweep
-        assert other.finished(2) == set()
+        assert other.load(2) == {}
         assert sorted(p.name for p in path.iterdir() if p.name != ".lock") == ["manifest.json"]
 
 

@@ -37,6 +37,13 @@ def atomic_path(path: str | Path):
         raise
 
 
+def is_temporary(path: str | Path) -> bool:
+    """True for a file :func:`atomic_path` creates (``.NAME.RANDOM.tmp``): what a process
+    killed before its rename leaves behind."""
+    path = Path(path)
+    return path.is_file() and path.name.startswith(".") and path.name.endswith(".tmp")
+
+
 def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
     """Write ``data`` to ``path`` atomically (temporary file + rename)."""
     with atomic_path(path) as temporary, open(temporary, "wb") as stream:

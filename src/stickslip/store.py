@@ -27,7 +27,7 @@ import numpy as np
 from filelock import FileLock, Timeout
 
 from .errors import InputError
-from .io import atomic_write_bytes, atomic_write_text
+from .io import atomic_write_bytes, atomic_write_text, is_temporary
 
 
 def fingerprint(description: dict) -> str:
@@ -58,7 +58,7 @@ class ChunkStore:
         self.key = fingerprint(description)
         manifest = self.path / "manifest.json"
         if self.path.exists() and not manifest.is_file() and any(
-                p.name != self.LOCK and not _temporary(p) for p in self.path.iterdir()):
+                p.name != self.LOCK and not is_temporary(p) for p in self.path.iterdir()):
             raise InputError("store", str(self.path), "an empty folder or a stickslip sweep store")
         self.path.mkdir(parents=True, exist_ok=True)
         self._lock = FileLock(self.path / self.LOCK)
@@ -76,7 +76,7 @@ class ChunkStore:
 
     def _open(self, manifest: Path, description: dict, fresh: bool) -> None:
         for leftover in self.path.iterdir():  # temporaries of a killed writer: we hold the lock
-            if _temporary(leftover):
+            if is_temporary(leftover):
                 leftover.unlink(missing_ok=True)
         if manifest.is_file():
             try:
@@ -108,18 +108,25 @@ class ChunkStore:
     def _chunk(self, index: int) -> Path:
         return self.path / f"chunk-{index:06d}.npz"
 
-    def finished(self, count: int) -> set[int]:
-        """Indices below ``count`` whose chunk file is complete and readable."""
-        done = set()
+    def load(self, count: int) -> dict[int, tuple[dict[str, np.ndarray], list[str]]]:
+        """The finished chunks below ``count``: index -> (arrays, failure messages).
+
+        Each chunk file is read once; one that cannot be read (impossible with atomic
+        writes, but a disk can fail) is deleted, to be computed again.
+        """
+        done = {}
         for index in range(count):
             path = self._chunk(index)
-            if path.is_file():
-                try:
-                    with np.load(path) as data:
-                        data.files  # noqa: B018 -- opens the zip directory
-                    done.add(index)
-                except (OSError, ValueError, zipfile.BadZipFile):
-                    path.unlink(missing_ok=True)  # cannot happen with atomic writes; recompute
+            if not path.is_file():
+                continue
+            try:
+                with np.load(path) as data:
+                    arrays = {k: data[k] for k in data.files if k != "_failures"}
+                    failures = json.loads(str(data["_failures"]))
+            except (OSError, ValueError, KeyError, zipfile.BadZipFile):
+                path.unlink(missing_ok=True)
+                continue
+            done[index] = (arrays, failures)
         return done
 
     def write(self, index: int, arrays: dict[str, np.ndarray], failures: list[str]) -> None:
@@ -127,15 +134,3 @@ class ChunkStore:
         buffer = _io.BytesIO()
         np.savez(buffer, **arrays, _failures=np.array(json.dumps(failures)))
         atomic_write_bytes(self._chunk(index), buffer.getvalue())
-
-    def read(self, index: int) -> tuple[dict[str, np.ndarray], list[str]]:
-        """(arrays, failure messages) of a finished chunk."""
-        with np.load(self._chunk(index)) as data:
-            arrays = {k: data[k] for k in data.files if k != "_failures"}
-            failures = json.loads(str(data["_failures"]))
-        return arrays, failures
-
-
-def _temporary(path: Path) -> bool:
-    """A temporary of :func:`stickslip.io.atomic_path` (``.NAME.RANDOM.tmp``)."""
-    return path.is_file() and path.name.startswith(".") and path.name.endswith(".tmp")

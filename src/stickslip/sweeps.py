@@ -414,10 +414,8 @@ def run_chunks(task: PointTask, assignments: dict[str, np.ndarray], *, chunk_siz
     n = len(next(iter(assignments.values())))
     count = max(1, math.ceil(n / chunk_size))
     bounds = [(k * chunk_size, min(n, (k + 1) * chunk_size)) for k in range(count)]
-    results: dict[int, tuple[dict, list]] = {}
-    finished = store.finished(count) if store is not None else set()
-    for k in finished:
-        results[k] = store.read(k)
+    results: dict[int, tuple[dict, list]] = store.load(count) if store is not None else {}
+    finished = set(results)
     todo = [k for k in range(count) if k not in finished]
     bar = _Progress(n, label, progress)
     bar.advance(sum(bounds[k][1] - bounds[k][0] for k in finished))
