@@ -29,7 +29,6 @@ fail as points (status 1) and are left out of the probabilities; their count is 
 from __future__ import annotations
 
 import contextlib
-import json
 import math
 import re
 import warnings
@@ -143,8 +142,8 @@ def risk(case="tang2017", vary=(), x=None, *, samples: int = 1000, seed: int = 0
 
     from . import __version__
     from .store import ChunkStore
-    from .sweeps import (POINT_CHUNK, VECTOR_CHUNK, PointTask, assignments_digest, case_description, evaluate_points,
-                         check_backend, is_vectorised, parse_axis, resolve_case, run_chunks, si_units)
+    from .sweeps import (POINT_CHUNK, VECTOR_CHUNK, PointTask, assignments_digest, case_description, check_backend,
+                         dataset_attrs, evaluate_points, is_vectorised, parse_axis, resolve_case, run_chunks, si_units)
 
     check_backend(workers, scheduler, dask_local)
     case = resolve_case(case, sets, model)
@@ -254,16 +253,11 @@ def risk(case="tang2017", vary=(), x=None, *, samples: int = 1000, seed: int = 0
         "quantile": ("quantile", np.array(QUANTILES)),
         "input": ("input", np.array(order, dtype=object)),
     }
-    attrs = {
-        "title": f"stickslip stick-slip risk: {case.name}", "Conventions": "CF-1.8",
-        "stickslip_version": __version__, "case": case.name, "model": case.model, "friction_law": case.law.name,
-        "samples": samples, "seed": seed, "generator": "numpy PCG64", "confidence": confidence,
-        "vary": "; ".join(u.describe() for u in uncertain), "axis": axis.name,
-        "method": "closed form, vectorised" if vectorised else "one simulation per point",
-        "critical_wob_method": method, "sensitivity_response": response_name,
-        "case_json": json.dumps(case_description(case), sort_keys=True),
-        "failed_points": int((flat["status"] != 0).sum()), "failures": json.dumps(failures[:50]),
-    }
+    attrs = dataset_attrs(
+        case, "stick-slip risk", flat["status"], failures, samples=samples, seed=seed, generator="numpy PCG64",
+        confidence=confidence, vary="; ".join(u.describe() for u in uncertain), axis=axis.name,
+        method="closed form, vectorised" if vectorised else "one simulation per point",
+        critical_wob_method=method, sensitivity_response=response_name)
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 

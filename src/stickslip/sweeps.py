@@ -300,14 +300,10 @@ def _evaluate_points(task: PointTask, assignments: dict[str, np.ndarray]) -> tup
         result = evaluate({k: v[good] for k, v in prims.items()}, task.case.damping_model)
     index = np.flatnonzero(good)
     out["status"][bad] = 1
-    fine = index[~result["fallback"]]
     keep = ~result["fallback"]
-    for name in VARIABLES:
-        if name in ("status",):
-            continue
-        if name in result:
-            out[name][fine] = result[name][keep]
-    out["stick_slip"][fine] = result["stick_slip"][keep].astype(np.int8)
+    fine = index[keep]
+    for name in VARIABLES.keys() & result.keys():  # cast on assignment (stick_slip: bool -> int8)
+        out[name][fine] = result[name][keep]
     out["status"][fine] = 0
     for i in index[result["fallback"]]:
         _run_point(dataclasses.replace(task, vectorised=False), _point_values(assignments, int(i)), out, int(i),
@@ -600,16 +596,22 @@ def sweep(case="tang2017", x=None, y=None, *, model: str | None = None, sets: li
               "one simulation per point (stickslip.models)"
               + (("; critical WOB by bisection" + (" per value of the other axis" if per_line else " per point"))
                  if critical else ""))
-    attrs = {
-        "title": f"stickslip operating map: {case.name}", "Conventions": "CF-1.8",
-        "stickslip_version": __version__, "case": case.name, "model": case.model,
-        "friction_law": case.law.name, "top": case.top.kind, "damping_model": case.damping_model.name,
-        "method": method, "window": "second half of each run (stickslip.outcome)",
-        "duration_s": case.duration, "case_json": json.dumps(case_description(case), sort_keys=True),
-        "failed_points": int((flat["status"] != 0).sum()), "failures": json.dumps(failures[:50]),
-        "fingerprint": fingerprint({k: v for k, v in description.items() if k != "chunk_size"}),
-    }
+    attrs = dataset_attrs(
+        case, "operating map", flat["status"], failures, top=case.top.kind, damping_model=case.damping_model.name,
+        method=method, window="second half of each run (stickslip.outcome)", duration_s=case.duration,
+        fingerprint=fingerprint({k: v for k, v in description.items() if k != "chunk_size"}))
     return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def dataset_attrs(case: Case, what: str, status: np.ndarray, failures: list[str], **extra) -> dict:
+    """Attributes of a map or risk dataset: title, conventions, version, the case (name,
+    model, friction law, whole case as JSON), failed points (the first 50 messages), ``extra``."""
+    from . import __version__
+
+    return {"title": f"stickslip {what}: {case.name}", "Conventions": "CF-1.8", "stickslip_version": __version__,
+            "case": case.name, "model": case.model, "friction_law": case.law.name, **extra,
+            "case_json": json.dumps(case_description(case), sort_keys=True),
+            "failed_points": int((status != 0).sum()), "failures": json.dumps(failures[:50])}
 
 
 def _critical_lines(case, axes, assignments, store, fresh, workers, scheduler, dask_local, progress, counts):
