@@ -113,6 +113,12 @@ def test_bad_distributions_are_refused(spec):
         parse_vary(spec)
 
 
+def test_lognormal_spread_is_a_pure_number_named_in_its_error():
+    assert parse_vary("wob=lognormal(150kN, 0.2)").arguments == pytest.approx((150e3, 0.2))
+    with pytest.raises(ss.InputError, match=r"^--vary wob log_sd = 'wide'"):
+        parse_vary("wob=lognormal(150kN, wide)")
+
+
 def test_distribution_arguments_take_units():
     u = parse_vary("wob=normal(36 klbf, 1 klbf)")
     assert u.arguments == pytest.approx((160.1e3, 4.448e3), rel=1e-3)

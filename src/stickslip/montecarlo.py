@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, require_finite
 from .parameters import Parameter, parameter
 
 _DIST = re.compile(r"^\s*([a-z]+)\s*\((.*)\)\s*$")
@@ -90,7 +90,7 @@ def parse_vary(spec: str | Uncertain, field: str = "--vary") -> Uncertain:
     values = []
     for i, item in enumerate(raw):
         if kind == "lognormal" and i == 1:  # log_sd is a pure number
-            values.append(parameter("mu_static").parse(f"{field} {par.name}", item))
+            values.append(require_finite(f"{field} {par.name} log_sd", item))
         else:
             values.append(par.parse(f"{field} {par.name}", item))
     if kind == "normal" and not values[1] > 0:
