@@ -27,6 +27,11 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+#: The window: the last half of a run (after the transient).
+WINDOW_FRACTION = 0.5
+#: Largest bit-speed swing, as a fraction of |phi|, of a ``steady`` regime.
+STEADY_SWING = 0.05
+
 
 @dataclass(frozen=True)
 class RunSummary:
@@ -51,7 +56,7 @@ class RunSummary:
         return asdict(self)
 
 
-def summarise(run, rotary_speed: float, first_period: float, window_fraction: float = 0.5) -> RunSummary:
+def summarise(run, rotary_speed: float, first_period: float, window_fraction: float = WINDOW_FRACTION) -> RunSummary:
     """Summarise ``run`` (module doc); ``first_period`` [s] sets the sampling density."""
     duration = run.duration
     t_w = duration * (1.0 - window_fraction)
@@ -78,7 +83,7 @@ def summarise(run, rotary_speed: float, first_period: float, window_fraction: fl
         phi, forward = abs(mean), mean >= 0.0
     peak = high if forward else -low
     if regime == "unknown":
-        regime = "steady" if phi > 0 and (high - low) < 0.05 * phi else "oscillating"
+        regime = "steady" if phi > 0 and (high - low) < STEADY_SWING * phi else "oscillating"
         if phi == 0 and high - low == 0:
             regime = "steady"
     period = slip_d = stick_d = None

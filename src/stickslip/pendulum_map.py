@@ -36,6 +36,8 @@ import numpy as np
 
 from .critical import critical_friction_drop_number
 from .damping import DampingModel
+from .geometry import equivalent_bit_radius
+from .outcome import STEADY_SWING, WINDOW_FRACTION
 
 #: Inputs of the kernel, SI (damping: exactly one of ratio / coefficient is finite per point).
 PRIMITIVES = ("inertia", "stiffness", "damping_ratio", "damping_coefficient", "rotary_speed", "wob",
@@ -46,7 +48,6 @@ REGIMES = ("steady", "oscillating", "stick-slip", "stuck")
 REGIME_CODE = {name: code for code, name in enumerate(REGIMES)}
 
 _NEWTON_STEPS = 60
-_WINDOW_FRACTION = 0.5  # as outcome.summarise
 
 
 def case_primitives(case) -> dict[str, float]:
@@ -170,7 +171,7 @@ def evaluate(prims: dict[str, np.ndarray], model: DampingModel) -> dict[str, np.
     c = np.where(np.isnan(c_given), 2.0 * zeta_given * root, c_given)
     zeta = np.where(np.isnan(zeta_given), c_given / (2.0 * root), zeta_given)
     omega = np.sqrt(K / J)
-    radius = 2.0 * R / 3.0
+    radius = equivalent_bit_radius(R)
     Ts, Tk = mu_s * W * radius, mu_k * W * radius
     Phi = np.abs(phi)
     c_r = c if model.slip_relative else np.zeros_like(c)
@@ -220,7 +221,7 @@ def evaluate(prims: dict[str, np.ndarray], model: DampingModel) -> dict[str, np.
     ok = ~fallback
 
     # -- stick-slip cycles: phases [kP, kP+t_s] slip, [kP+t_s, (k+1)P] stick ------------
-    t_w = T * (1.0 - _WINDOW_FRACTION)
+    t_w = T * (1.0 - WINDOW_FRACTION)
     window = T - t_w
     t_s, t_k = tau_s / omega, tau_k / omega
     P = np.where(cyc, t_s + t_k, 1.0)
@@ -261,7 +262,7 @@ def evaluate(prims: dict[str, np.ndarray], model: DampingModel) -> dict[str, np.
         high = np.where(inside, np.maximum(high, u_e), high)
         low = np.where(inside, np.minimum(low, u_e), low)
 
-    regime = np.where(high - low < 0.05, REGIME_CODE["steady"], REGIME_CODE["oscillating"]).astype(float)
+    regime = np.where(high - low < STEADY_SWING, REGIME_CODE["steady"], REGIME_CODE["oscillating"]).astype(float)
     regime = np.where(is_ss, REGIME_CODE["stick-slip"], regime)
     regime = np.where(is_stuck, REGIME_CODE["stuck"], regime)
     forward = phi >= 0.0
