@@ -16,6 +16,7 @@ import json
 import numpy as np
 
 from .plots import new_figure
+from .units import RPM
 
 #: Tang et al. (2017) Sec. 4: the five WOB cases at 100 rpm [N].
 PAPER_WOB_POINTS = (100e3, 120e3, 140e3, 160e3, 180e3)
@@ -74,7 +75,7 @@ def _paper_points(axes, ds, dims):
         return
     xs = float(ds[dims[0]].attrs["display_scale"])
     ys = float(ds[dims[1]].attrs["display_scale"])
-    rpm = 100.0 * 2.0 * np.pi / 60.0
+    rpm = 100.0 * RPM
     pts = [(w, rpm) if dims[0] == "wob" else (rpm, w) for w in PAPER_WOB_POINTS]
     axes.plot([p[0] / xs for p in pts], [p[1] / ys for p in pts], "o", mfc="white", mec="k", ms=6,
               label="Tang et al. (2017) cases, 100 rpm")
@@ -140,12 +141,7 @@ def _sweep_figures(ds, dim, title, boundary) -> dict:
               ("stick_fraction", "stick fraction", 1.0)]
     if np.isfinite(ds.critical_wob.values).any():
         panels.append(("critical_wob", "critical WOB [kN]", 1e3))
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(7.5, 1.9 * len(panels)), dpi=110, layout="constrained")
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(len(panels), 1, sharex=True)
+    fig, axes = new_figure(7.5, 1.9 * len(panels), rows=len(panels))
     ok = ds.status.values == 0
     for ax, (name, label, scale) in zip(axes, panels):
         values = np.where(ok, ds[name].values.astype(float), np.nan) / scale

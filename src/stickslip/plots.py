@@ -16,11 +16,14 @@ from matplotlib.figure import Figure
 from .io import atomic_write_bytes
 
 
-def new_figure(width: float = 7.0, height: float = 4.2) -> tuple[Figure, object]:
-    """A figure with one axes, attached to the Agg canvas."""
+def new_figure(width: float = 7.0, height: float = 4.2, rows: int = 1) -> tuple[Figure, object]:
+    """A figure attached to the Agg canvas, with one axes (``rows`` > 1: an array of
+    ``rows`` stacked axes sharing x)."""
     figure = Figure(figsize=(width, height), dpi=120, layout="constrained")
     FigureCanvasAgg(figure)
-    return figure, figure.add_subplot(1, 1, 1)
+    if rows == 1:
+        return figure, figure.add_subplot(1, 1, 1)
+    return figure, figure.subplots(rows, 1, sharex=True)
 
 
 def save_figure(figure: Figure, path: str | Path) -> Path:
