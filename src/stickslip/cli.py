@@ -618,7 +618,7 @@ def risk(
     confidence: Annotated[float, typer.Option("--confidence", help="Level of the confidence band.")] = 0.95,
     model: StringModelOpt = None, elements: ElementsOpt = None, element_length: ElementLengthOpt = None,
     set_: SetOpt = None, duration: DurationOpt = None,
-    out: Annotated[Path, typer.Option("--out", help="Output folder: dataset, figures, resumable store.")] = Path("risk-output"),
+    out: OutOpt = Path("risk-output"),
     csv: CsvFlag = False, plots: PlotsFlag = True,
     workers: WorkersOpt = None, scheduler: SchedulerOpt = None, dask_local: DaskLocalOpt = None,
     quiet: QuietOpt = False, fresh: FreshOpt = False, json: JsonOpt = False,
@@ -675,7 +675,7 @@ def risk(
                           f"{ds.probability_low.values[i]:.4f} – {ds.probability_high.values[i]:.4f}")
         console.print(table)
         q = dict(zip(ds["quantile"].values.tolist(), ds.critical_wob_quantile.values.tolist()))
-        if math.isfinite(q[0.5]) or math.isinf(q[0.5]):
+        if not math.isnan(q[0.5]):
             console.print("critical WOB [kN]: P5 {} · P50 {} · P95 {} ({})".format(
                 *(_fmt(q[k] / 1e3) for k in (0.05, 0.5, 0.95)), ds.attrs["critical_wob_method"]))
         ranking = ", ".join(f"{n} {r:+.3f}" for n, r in zip(ds.input.values, ds.sensitivity.values))
