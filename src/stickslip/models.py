@@ -81,6 +81,16 @@ class _Model:
         """Critical WOB [N] by bisection on the simulated outcome."""
         return bisect_critical_wob(self.case, **kwargs)
 
+    def _run_time(self, duration: float | None) -> float:
+        return self.case.duration if duration is None else require_positive("duration", duration)
+
+    def _simulate_chain(self, chain: Chain, duration: float, y0=None):
+        """Run ``chain`` with the case's bit friction, from ``y0`` or the case's start."""
+        friction = _friction(self.case)
+        if y0 is None and self.case.start == "release":
+            y0 = release_state(chain, friction.break_away_torque)
+        return simulate_chain(chain, friction, duration, y0)
+
 
 class PendulumModel(_Model):
     """The 1-DOF equivalent pendulum (Tang et al. 2017), any friction law or top."""
@@ -105,18 +115,16 @@ class PendulumModel(_Model):
 
     def simulate(self, duration: float | None = None):
         c = self.case
-        duration = c.duration if duration is None else require_positive("duration", duration)
+        duration = self._run_time(duration)
         if self.closed_form:
             return simulate(c.pendulum(), duration, c.initial_state)
         chain = self.chain()
-        friction = _friction(c)
+        y0 = None
         if c.initial_state is not None:
             y0 = [c.initial_state.relative_angle, c.initial_state.bit_speed]
             if chain.top.is_dof:  # [x_table, x_bit, w_table, w_bit], the table at phi
                 y0 = [0.0, y0[0], c.rotary_speed, y0[1]]
-        else:
-            y0 = release_state(chain, friction.break_away_torque) if c.start == "release" else None
-        return simulate_chain(chain, friction, duration, y0)
+        return self._simulate_chain(chain, duration, y0)
 
     def critical_wob(self, **kwargs) -> float:
         if self.closed_form:
@@ -176,12 +184,7 @@ class LumpedModel(_Model):
         return Chain(tuple(J), tuple(K), spring, node, top, c.rotary_speed)
 
     def simulate(self, duration: float | None = None):
-        c = self.case
-        duration = c.duration if duration is None else require_positive("duration", duration)
-        chain = self.chain()
-        friction = _friction(c)
-        y0 = release_state(chain, friction.break_away_torque) if c.start == "release" else None
-        return simulate_chain(chain, friction, duration, y0)
+        return self._simulate_chain(self.chain(), self._run_time(duration))
 
 
 class DistributedModel(_Model):
@@ -210,16 +213,11 @@ class DistributedModel(_Model):
         return WaveString(tuple(sections), _friction(c), c.rotary_speed, cell, top, c.damping, lumped + c.bit_inertia)
 
     def natural_frequencies(self, count: int = 5) -> np.ndarray:
-        c = self.case
-        if c.string is None:
-            raise InputError("model", "distributed", "[[sections]] in the case file")
         ws = self.wave_string()
         return distributed_frequencies(ws.sections, count, ws.bit_inertia)
 
     def simulate(self, duration: float | None = None):
-        c = self.case
-        duration = c.duration if duration is None else require_positive("duration", duration)
-        return self.wave_string().simulate(duration, c.start)
+        return self.wave_string().simulate(self._run_time(duration), self.case.start)
 
 
 MODEL_CLASSES = {"pendulum": PendulumModel, "lumped": LumpedModel, "distributed": DistributedModel}
