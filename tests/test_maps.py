@@ -7,7 +7,7 @@ import warnings
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 import stickslip as ss
@@ -143,6 +143,9 @@ _cases = st.fixed_dictionaries({
 
 @settings(max_examples=60)
 @given(_cases)
+# friction rising with speed: the release has zero initial acceleration (found unseeded)
+@example(p={"wob": 300247.0, "rpm": 1.9, "zeta": 0.8659363545773836, "mu_s": 0.375, "mu_k": 0.5, "model": "paper",
+            "duration": 8.0})
 def test_kernel_equals_event_solver_on_random_pendulums(tang, p):
     """Hypothesis: the closed-form kernel vs one exact run per point, over reverse rotation,
     zero WOB, zero and very high rpm, undamped and overdamped strings (run by the solver)."""

@@ -230,7 +230,11 @@ def _first_stop(pendulum: Pendulum, z0: float, dz0: float, horizon: float) -> tu
                 cap, proved = envelope_time, True
     origin, v_origin = 0.0, phi + dz0
     z_o, dz_o = z0, dz0
-    skip_first = v_origin == 0.0
+    # from rest, leave the starting zero first: skip intervals that start within round-off
+    # of zero speed (a release with zero initial acceleration, e.g. friction rising with
+    # speed, has its first extremum at t ~ 0, where the speed's sign is round-off)
+    leaving = v_origin == 0.0
+    noise = 64 * np.finfo(float).eps * (abs(phi) + abs(dz0) + abs(z0) * pendulum.natural_frequency)
     while True:
         extrema = osc.speed_extremum_times(z_o, dz_o, cap - origin, limit=_BATCH) + origin
         last_batch = len(extrema) < _BATCH
@@ -239,16 +243,18 @@ def _first_stop(pendulum: Pendulum, z0: float, dz0: float, horizon: float) -> tu
         speeds = phi + dz
         speeds[0] = v_origin
         for i in range(len(points) - 1):
-            if i == 0 and skip_first:
-                continue
             a, b = speeds[i], speeds[i + 1]
+            if leaving:
+                if abs(a) <= noise:
+                    continue
+                leaving = False
             if b == 0.0:
                 return float(points[i + 1]), False
             if a * b < 0.0:
                 return brentq(speed, points[i], points[i + 1], xtol=ROOT_XTOL, rtol=4 * np.finfo(float).eps), False
         if last_batch:
             return None, proved
-        origin, v_origin, skip_first = float(points[-1]), float(speeds[-1]), False
+        origin, v_origin = float(points[-1]), float(speeds[-1])
         z_o, dz_o = (float(q) for q in osc.response(z0, dz0, origin))
 
 
