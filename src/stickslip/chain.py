@@ -38,6 +38,8 @@ from scipy.linalg import eigh
 from .boundary import PRESCRIBED, TopDrive, pi_release_integral
 from .errors import InputError, require_nonnegative, require_positive
 
+DEFAULT_ELEMENTS = 50  # elements of a sectioned string given neither elements nor element_length
+
 
 @dataclass(frozen=True)
 class Chain:
@@ -218,7 +220,8 @@ class Discretisation:
     """How a sectioned string becomes a chain.
 
     ``elements`` (total, spread over the sections by length, >= 1 each) or
-    ``element_length`` [m]; ``bha`` is ``discretised`` or ``rigid``.
+    ``element_length`` [m] (neither: :data:`DEFAULT_ELEMENTS`); ``bha`` is
+    ``discretised`` or ``rigid``.
     """
 
     elements: int | None = None
@@ -243,7 +246,7 @@ class Discretisation:
         """Elements per section."""
         if self.element_length is not None:
             return [max(1, math.ceil(L / self.element_length - 1e-9)) for L in lengths]
-        total = self.elements if self.elements is not None else 20
+        total = self.elements if self.elements is not None else DEFAULT_ELEMENTS
         if total < len(lengths):
             raise InputError("elements", total, f"at least one per meshed section ({len(lengths)})")
         raw = [total * L / sum(lengths) for L in lengths]

@@ -43,6 +43,7 @@ import numpy as np
 from .boundary import PRESCRIBED, TopDrive, pi_release_integral
 from .errors import InputError, SolverError, require_nonnegative, require_positive
 from .hybrid import BitFriction
+from .outcome import phase_index
 
 
 @dataclass(frozen=True)
@@ -87,12 +88,12 @@ class WaveString:
     @property
     def wave_speeds(self) -> list[float]:
         """c_i = sqrt(G_i / rho_i) [m/s]."""
-        return [math.sqrt(s.shear_modulus / s.density) for s in self.sections]
+        return [s.wave_speed for s in self.sections]
 
     @property
     def impedances(self) -> list[float]:
         """Z_i = I_p sqrt(G rho) [N m s/rad]."""
-        return [s.polar_moment_of_area * math.sqrt(s.shear_modulus * s.density) for s in self.sections]
+        return [s.impedance for s in self.sections]
 
     @property
     def time_step(self) -> float:
@@ -102,7 +103,7 @@ class WaveString:
     @property
     def cells(self) -> list[int]:
         """Cells per section n_i (>= 1)."""
-        dt = self.cell / self.wave_speeds[0]
+        dt = self.time_step
         return [max(1, round(s.length / (c * dt))) for s, c in zip(self.sections, self.wave_speeds)]
 
     @property
@@ -170,9 +171,7 @@ class WaveSolution:
             if key not in ("time", "stuck"):
                 out[key] = np.interp(t, self.time, values)
         # stuck from the event times (step resolution), so a stuck bit reads exactly 0
-        starts = np.array([ph.start for ph in self.phases])
-        index = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(self.phases) - 1)
-        out["stuck"] = np.array([ph.kind == "stick" for ph in self.phases])[index]
+        out["stuck"] = np.array([ph.kind == "stick" for ph in self.phases])[phase_index(self.phases, t)]
         out["bit_speed"] = np.where(out["stuck"], 0.0, out["bit_speed"])
         return out
 

@@ -90,6 +90,16 @@ class Section:
         """K = G I_p / L [N m/rad] (eqs. 3-4)."""
         return self.shear_modulus * self.polar_moment_of_area / self.length
 
+    @property
+    def wave_speed(self) -> float:
+        """Torsional wave speed c = sqrt(G / rho) [m/s]."""
+        return math.sqrt(self.shear_modulus / self.density)
+
+    @property
+    def impedance(self) -> float:
+        """Characteristic impedance Z = I_p sqrt(G rho) [N m s/rad]."""
+        return self.polar_moment_of_area * math.sqrt(self.shear_modulus * self.density)
+
 
 @dataclass(frozen=True)
 class DrillString:

@@ -30,6 +30,7 @@ from .chain import Chain
 from .errors import InputError, SolverError, require_positive
 from .friction import FrictionLaw
 from .linear import AffineFlow, ExpSum, first_root
+from .outcome import phase_index
 
 
 @dataclass(frozen=True)
@@ -85,9 +86,10 @@ class ChainSolution:
     def states(self, t) -> np.ndarray:
         """State rows y(t) for the times t [s] (1-D array)."""
         t = np.asarray(t, dtype=float)
+        return self._states(t, phase_index(self.phases, t))
+
+    def _states(self, t: np.ndarray, index: np.ndarray) -> np.ndarray:
         out = np.empty((t.size, 2 * self.chain.size))
-        starts = np.array([ph.start for ph in self.phases])
-        index = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(self.phases) - 1)
         for k in np.unique(index):
             ph = self.phases[k]
             mask = index == k
@@ -107,13 +109,12 @@ class ChainSolution:
         ``stuck`` (bool)."""
         c = self.chain
         t = np.asarray(t, dtype=float)
-        y = self.states(t)
+        index = phase_index(self.phases, t)
+        y = self._states(t, index)
         m = c.size
         row, const = c.reaction()
         driving = y @ row + const
         bit_speed = y[:, m + c.bit]
-        starts = np.array([ph.start for ph in self.phases])
-        index = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(self.phases) - 1)
         stuck = np.array([ph.kind == "stick" for ph in self.phases])[index]
         slip_friction = np.sign(bit_speed) * self.friction.kinetic_torque(bit_speed)
         if not self.friction.law.sticks:
@@ -395,8 +396,8 @@ class _StepSamples:
 
     def __call__(self, t):
         if self._spline is None:
-            derivatives = np.column_stack([self.rhs(tk, yk) for tk, yk in zip(self.times, self.states.T)])
             if len(self.times) < 2:
                 return np.repeat(self.states[:, :1], np.size(t), axis=1) if np.ndim(t) else self.states[:, 0]
+            derivatives = np.column_stack([self.rhs(tk, yk) for tk, yk in zip(self.times, self.states.T)])
             self._spline = CubicHermiteSpline(self.times, self.states, derivatives, axis=1)
         return self._spline(t)

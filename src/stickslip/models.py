@@ -39,7 +39,6 @@ from .modes import distributed_frequencies, first_frequency
 from .outcome import RunSummary, summarise
 from .solver import simulate
 
-DEFAULT_ELEMENTS = 50
 DEFAULT_CELL = 10.0  # m
 
 
@@ -59,8 +58,7 @@ def _top(case: Case, impedance: float | None, omega_1: float) -> TopDrive:
 def _top_impedance(case: Case) -> float | None:
     if case.string is None:
         return None
-    s = case.string.sections[0]
-    return s.polar_moment_of_area * math.sqrt(s.shear_modulus * s.density)
+    return case.string.sections[0].impedance
 
 
 @dataclass
@@ -158,8 +156,7 @@ class LumpedModel(_Model):
 
     def _discretisation(self) -> Discretisation:
         c = self.case
-        elements = c.elements if c.elements is not None else (None if c.element_length is not None else DEFAULT_ELEMENTS)
-        return Discretisation(elements, c.element_length, c.bha)
+        return Discretisation(c.elements, c.element_length, c.bha)
 
     def natural_frequencies(self, count: int = 5) -> np.ndarray:
         J, K, _ = self._undamped()

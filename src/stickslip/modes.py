@@ -29,14 +29,21 @@ from scipy.optimize import brentq
 from .errors import InputError
 
 
-def _transfer(sections, omega: float, x_points=None):
+def _wave(s, omega: float) -> tuple[float, float]:
+    """(wavenumber k = omega / c [rad/m], G I_p [N m^2/rad]) of section ``s`` at ``omega``."""
+    return omega / s.wave_speed, s.shear_modulus * s.polar_moment_of_area
+
+
+def _across(theta: float, torque: float, k: float, stiffness: float, length: float) -> tuple[float, float]:
+    """(twist amplitude, torque) carried down a section of ``length`` (transfer matrix)."""
+    ckl, skl = math.cos(k * length), math.sin(k * length)
+    return theta * ckl + torque * skl / (stiffness * k), -theta * stiffness * k * skl + torque * ckl
+
+
+def _transfer(sections, omega: float):
     theta, torque = 0.0, 1.0
     for s in sections:
-        c = math.sqrt(s.shear_modulus / s.density)
-        stiffness = s.shear_modulus * s.polar_moment_of_area
-        k = omega / c
-        ckl, skl = math.cos(k * s.length), math.sin(k * s.length)
-        theta, torque = theta * ckl + torque * skl / (stiffness * k), -theta * stiffness * k * skl + torque * ckl
+        theta, torque = _across(theta, torque, *_wave(s, omega), s.length)
     return theta, torque
 
 
@@ -53,7 +60,7 @@ def distributed_frequencies(sections, count: int = 5, bit_inertia: float = 0.0) 
     if isinstance(count, bool) or int(count) != count or count < 1:
         raise InputError("count", count, "a whole number >= 1")
     sections = tuple(sections)
-    travel = sum(s.length / math.sqrt(s.shear_modulus / s.density) for s in sections)
+    travel = sum(s.length / s.wave_speed for s in sections)
     # roots of cos-type equations are at least ~pi / (travel * impedance contrast) apart
     contrast = max(s.polar_moment_of_area for s in sections) / min(s.polar_moment_of_area for s in sections)
     step = math.pi / travel / (8.0 * max(1.0, math.sqrt(contrast)))
@@ -86,15 +93,12 @@ def distributed_mode_shape(sections, omega: float, points: int = 201) -> tuple[n
     theta, torque, top = 0.0, 1.0, 0.0
     total = sum(s.length for s in sections)
     for s in sections:
-        c = math.sqrt(s.shear_modulus / s.density)
-        stiffness = s.shear_modulus * s.polar_moment_of_area
-        k = omega / c
+        k, stiffness = _wave(s, omega)
         n = max(2, int(points * s.length / total))
         x = np.linspace(0.0, s.length, n)
         shape_all.append(theta * np.cos(k * x) + torque * np.sin(k * x) / (stiffness * k))
         depth_all.append(top + x)
-        ckl, skl = math.cos(k * s.length), math.sin(k * s.length)
-        theta, torque = theta * ckl + torque * skl / (stiffness * k), -theta * stiffness * k * skl + torque * ckl
+        theta, torque = _across(theta, torque, k, stiffness, s.length)
         top += s.length
     shape = np.concatenate(shape_all)
     return np.concatenate(depth_all), shape / shape[-1]

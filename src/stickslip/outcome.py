@@ -33,6 +33,13 @@ WINDOW_FRACTION = 0.5
 STEADY_SWING = 0.05
 
 
+def phase_index(phases, t) -> np.ndarray:
+    """Index into ``phases`` (sorted by ``start``) of the phase holding each time ``t``
+    (times before the first phase or after the last take the nearest one)."""
+    starts = np.array([ph.start for ph in phases])
+    return np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(phases) - 1)
+
+
 @dataclass(frozen=True)
 class RunSummary:
     """Outcome of one run of any model (module doc)."""
