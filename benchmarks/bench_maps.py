@@ -25,22 +25,14 @@ import numpy as np
 import stickslip as ss
 from stickslip.analysis import analyse
 from stickslip.solver import simulate
-
-
-def best_of(repeat, run):
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        result = run()
-        times.append(time.perf_counter() - start)
-    return min(times), result
+from timing import best_of
 
 
 def pendulum_part(quick: bool) -> None:
     n = 300 if quick else 1000
     case = ss.load_case("tang2017")
     ss.sweep(case, "wob=50kN:250kN:11", "rpm=20:200:11")  # imports, Pi_c cache
-    t_map, ds = best_of(1 if quick else 3, lambda: ss.sweep(case, f"wob=50kN:250kN:{n}", f"rpm=20:200:{n}"))
+    t_map, ds = best_of(lambda: ss.sweep(case, f"wob=50kN:250kN:{n}", f"rpm=20:200:{n}"), 1 if quick else 3)
     rng = np.random.default_rng(0)
     count = 60 if quick else 200
     picks = list(zip(rng.integers(0, n, count), rng.integers(0, n, count)))
@@ -62,13 +54,13 @@ def workers_part(quick: bool) -> None:
     case = ss.load_case("tang2017", ["model.kind=lumped", "model.elements=50"])
     x, y = ("wob=100kN:500kN:4", "rpm=60,120") if quick else ("wob=100kN:500kN:12", "rpm=60,100,140,180")
     points = (4 * 2) if quick else (12 * 4)
-    t1, one = best_of(1, lambda: ss.sweep(case, x, y, workers=1))
-    t2, two = best_of(1, lambda: ss.sweep(case, x, y, workers=2))
+    t1, one = best_of(lambda: ss.sweep(case, x, y, workers=1))
+    t2, two = best_of(lambda: ss.sweep(case, x, y, workers=2))
     same = bool((one.severity.values == two.severity.values).all())
     print(f"lumped map ({points} points, 50 elements, 60 s runs), cpus {os.cpu_count()}: "
           f"1 worker {t1:.2f} s, 2 workers {t2:.2f} s -> scaling {t1 / t2:.2f}x (ideal 2); identical results: {same}")
     try:
-        t3, three = best_of(1, lambda: ss.sweep(case, x, y, dask_local=2))
+        t3, three = best_of(lambda: ss.sweep(case, x, y, dask_local=2))
         same = bool((one.severity.values == three.severity.values).all())
         print(f"  local Dask cluster, 2 workers (start-up included): {t3:.2f} s -> {t1 / t3:.2f}x; identical: {same}")
     except Exception as exc:  # noqa: BLE001 -- a benchmark reports, it does not fail

@@ -15,7 +15,6 @@
 from __future__ import annotations
 
 import argparse
-import time
 import tracemalloc
 
 import numpy as np
@@ -25,12 +24,7 @@ from stickslip.chain import release_state
 from stickslip.hybrid import simulate_chain
 from stickslip.models import _friction, build_model
 from stickslip.numerical import integrate_chain
-
-
-def timed(function):
-    start = time.perf_counter()
-    result = function()
-    return time.perf_counter() - start, result
+from timing import best_of
 
 
 def events(run):
@@ -50,10 +44,10 @@ def compare(label, case_overrides, sizes, duration, plan):
         chain = model.chain()
         friction = _friction(case)
         y0 = release_state(chain, friction.break_away_torque)
-        ours_time, ours = timed(lambda: simulate_chain(chain, friction, duration, y0))
+        ours_time, ours = best_of(lambda: simulate_chain(chain, friction, duration, y0))
         stops, breaks = events(ours)
         for method, rtol in plan[n]:
-            base_time, base = timed(lambda: integrate_chain(chain, friction, duration, y0, method=method,
+            base_time, base = best_of(lambda: integrate_chain(chain, friction, duration, y0, method=method,
                                                             rtol=rtol, atol=rtol))
             same = len(base.stop_times) == len(stops) and len(base.break_times) == len(breaks)
             error = (max(np.max(np.abs(np.array(base.stop_times) - stops), initial=0.0),
@@ -65,7 +59,7 @@ def compare(label, case_overrides, sizes, duration, plan):
 def real_time(label, overrides, duration):
     case = load_case("tang2017", overrides)
     model = build_model(case)
-    wall, run = timed(lambda: model.simulate(duration))
+    wall, run = best_of(lambda: model.simulate(duration))
     summary = model.summary(run)
     print(f"| {label} | {duration:g} | {wall:.3f} | {duration / wall:.0f}x | {summary.regime} |")
 

@@ -10,21 +10,12 @@ at rtol = atol = 1e-10. The accuracy of each is measured against the exact event
 from __future__ import annotations
 
 import argparse
-import time
 
 import numpy as np
 
 import stickslip as ss
 from stickslip.numerical import integrate
-
-
-def best_time(function, repeat):
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        result = function()
-        times.append(time.perf_counter() - start)
-    return min(times), result
+from timing import best_of
 
 
 def main():
@@ -35,13 +26,13 @@ def main():
     case = ss.load_case("tang2017")
     p = case.pendulum()
 
-    t_exact, solution = best_time(lambda: ss.simulate(p, args.duration), args.repeat)
-    t_analysis, summary = best_time(lambda: ss.analyse(ss.simulate(p, args.duration)), args.repeat)
+    t_exact, solution = best_of(lambda: ss.simulate(p, args.duration), args.repeat)
+    t_analysis, summary = best_of(lambda: ss.analyse(ss.simulate(p, args.duration)), args.repeat)
     grid = np.arange(0.0, args.duration, 0.01)
-    t_sample, _ = best_time(lambda: ss.simulate(p, args.duration).sample(grid), args.repeat)
+    t_sample, _ = best_of(lambda: ss.simulate(p, args.duration).sample(grid), args.repeat)
 
     for rtol in (1e-8, 1e-10, 1e-12):
-        t_ivp, ref = best_time(lambda rtol=rtol: integrate(p, args.duration, rtol=rtol, atol=rtol),
+        t_ivp, ref = best_of(lambda rtol=rtol: integrate(p, args.duration, rtol=rtol, atol=rtol),
                                max(1, args.repeat // 2))
         n = min(len(ref.stop_times), len(solution.stop_times))
         dev_stop = np.max(np.abs(np.array(ref.stop_times[:n]) - solution.stop_times[:n]))

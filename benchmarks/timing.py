@@ -1,0 +1,15 @@
+"""Timing helper shared by the benchmark scripts (run them as ``python benchmarks/NAME.py``)."""
+
+from __future__ import annotations
+
+import time
+
+
+def best_of(run, repeat: int = 1):
+    """(shortest wall time of ``repeat`` calls of ``run()`` [s], the last call's result)."""
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        result = run()
+        times.append(time.perf_counter() - start)
+    return min(times), result
