@@ -90,8 +90,9 @@ class ExpSum:
             return math.inf
         if weights.sum() < level:
             return 0.0
-        slowest = float(np.max(self.rates.real[weights > 0]))  # sum w e^{r t} <= W e^{r_max t}
-        return math.log(weights.sum() / level) / -slowest
+        slowest = np.max(self.rates.real[weights > 0])  # sum w e^{r t} <= W e^{r_max t}
+        with np.errstate(over="ignore"):  # a decay rate near 0: no finite time, inf
+            return float(math.log(weights.sum() / level) / -slowest)
 
 
 def first_root(g: ExpSum, horizon: float, step: float, skip_start: bool = True) -> float | None:
