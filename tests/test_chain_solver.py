@@ -55,6 +55,7 @@ def test_one_node_chain_is_the_closed_form_pendulum(model):
 @example(J=16.0, K=135.4375, zeta=1.25, phi=0.0, mus=1.0, drop=0.00390625, load=1000.0, relative=False)
 @example(J=10.0, K=50.0, zeta=0.9921875, phi=0.0, mus=1.0, drop=0.5, load=1000.0, relative=False)
 @example(J=10.0, K=60.0, zeta=1.5, phi=0.0, mus=1.0, drop=1e-06, load=1000.0, relative=False)
+@example(J=10.0, K=50.0, zeta=0.9375, phi=0.0, mus=1.0, drop=1e-05, load=1000.0, relative=False)
 @given(
     J=st.floats(10.0, 500.0), K=st.floats(50.0, 2000.0), zeta=st.floats(0.0, 1.5),
     phi=st.one_of(st.just(0.0), st.floats(0.01, 15.0), st.floats(-15.0, -0.01)),
@@ -98,10 +99,24 @@ def test_one_node_chain_matches_closed_form_randomly(J, K, zeta, phi, mus, drop,
 
     # round-off can leave a zero-length (~1e-15 s) stop right after a release with no
     # friction drop (zero initial acceleration); such phases are not physical
-    a = np.array([ph.end for ph in exact.phases if ph.end - ph.start > 1e-12 and not round_off_stop(ph)])
+    kept = [ph for ph in exact.phases if ph.end - ph.start > 1e-12 and not round_off_stop(ph)]
+    a = np.array([ph.end for ph in kept])
     b = np.array([ph.end for ph in chain.phases if ph.end - ph.start > 1e-12 and not round_off_stop(ph)])
     assert len(a) == len(b)
-    assert np.allclose(a, b, rtol=0, atol=1e-9 * duration)
+    # a stop time is the zero of the bit speed, so a speed round-off dv moves it by dv / |a|;
+    # a bit creeping to rest against nearly balanced friction (table at rest, a tiny friction
+    # drop: J = 10, K = 50, zeta = 0.94, drop = 1e-5) stops at ~2e-7 rad/s^2, where the
+    # solvers' ~1e-14 rad/s difference in speed is a 1e-7 s difference in the stop time.
+    # Each stop's tolerance adds that conditioning: 1e-12 of the speed scale over the
+    # deceleration, measured from the exact speed h before the stop
+    def tolerance(ph):
+        if ph.kind != "slip" or ph.outcome != "stop" or ph.end - h <= 0.0:
+            return 1e-9 * duration
+        slope = abs(float(exact.sample(np.array([ph.end - h]))["bit_speed"][0])) / h
+        return 1e-9 * duration + (1e-12 * scale / slope if slope > 0 else math.inf)
+
+    atol = np.array([tolerance(ph) for ph in kept])
+    assert np.all(np.abs(a - b) <= atol), (a, b, atol)
 
 
 def _random_chain(draw_values):
