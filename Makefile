@@ -5,7 +5,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench clean
+.PHONY: demo test explore bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -18,6 +18,12 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
+
+# hypothesis with fresh random draws (the test command's draws are fixed); SEED=N repeats a run
+explore: $(STAMP)
+	$(BIN)/python -m pytest -q --hypothesis-profile=dev $(if $(SEED),--hypothesis-seed=$(SEED)) \
+		tests/test_chain_solver.py tests/test_critical.py tests/test_geometry.py \
+		tests/test_maps.py tests/test_oscillator.py tests/test_solver_vs_ivp.py
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_simulate.py

@@ -20,11 +20,11 @@ def make_pendulum(**kw):
         return ss.Pendulum(**kw)
 
 
-# CI runs a fixed, reproducible set of examples; local runs explore new ones each time.
-import os  # noqa: E402
-
+# The test command runs a fixed, reproducible set of hypothesis examples on every machine
+# (derandomised: the same draws in CI, on a clean clone and here). New random examples are
+# explored with `make explore` (pytest --hypothesis-profile=dev), which overrides this.
 from hypothesis import settings  # noqa: E402
 
-settings.register_profile("ci", derandomize=True, deadline=None, print_blob=True)
-settings.register_profile("dev", deadline=None)
-settings.load_profile("ci" if os.environ.get("CI") else "dev")
+settings.register_profile("ci", derandomize=True, database=None, deadline=None, print_blob=True)
+settings.register_profile("dev", deadline=None, print_blob=True)
+settings.load_profile("ci")
