@@ -114,17 +114,10 @@ def first_root(g: ExpSum, horizon: float, step: float, skip_start: bool = True) 
         values = g(grid)
         ga, gb = values[:-1], values[1:]
         a, b = grid[:-1], grid[1:]
-        h = b - a
-        first = abs(ga) + abs(gb) > slope.bound(a, b) * h
         d = slope(grid)
-        da, db = d[:-1], d[1:]
-        bend = 0.5 * curvature.bound(a, b) * h * h
-        away_a = np.abs(ga) + np.where(da * ga > 0, np.abs(da), -np.abs(da)) * h
-        away_b = np.abs(gb) + np.where(db * gb < 0, np.abs(db), -np.abs(db)) * h
-        second = ((ga != 0) & (away_a > bend)) | ((gb != 0) & (away_b > bend))
         quiet = np.maximum(np.abs(ga), np.abs(gb)) <= g.noise
         crossing = (ga * gb < 0) | ((gb == 0) & (ga != 0))
-        open_ = crossing | ~(first | second | quiet)
+        open_ = crossing | ~(quiet | _cleared(a, b, ga, gb, d[:-1], d[1:], slope, curvature))
         if t0 == 0.0 and skip_start and g.g0 == 0.0:
             open_[0] = True
         for i in np.flatnonzero(open_):
@@ -138,13 +131,27 @@ def first_root(g: ExpSum, horizon: float, step: float, skip_start: bool = True) 
     return None
 
 
+def _cleared(a, b, ga, gb, da, db, slope: ExpSum, curvature: ExpSum):
+    """True where [a, b] provably holds no root of g (scalars or arrays), from g and its
+    exact slope at the ends: first order, |g(a)| + |g(b)| > max|g'| (b - a); or second
+    order from an end e, |g(e)| + s |g'(e)| h > max|g''| h^2 / 2 (s = +1 if g moves away
+    from zero there, -1 towards it)."""
+    h = b - a
+    first = np.abs(ga) + np.abs(gb) > slope.bound(a, b) * h
+    if np.all(first):
+        return first  # no second-order bound needed (the common case inside a bisection)
+    bend = 0.5 * curvature.bound(a, b) * h * h
+    away_a = np.abs(ga) + np.where(da * ga > 0, np.abs(da), -np.abs(da)) * h
+    away_b = np.abs(gb) + np.where(db * gb < 0, np.abs(db), -np.abs(db)) * h
+    return first | ((ga != 0) & (away_a > bend)) | ((gb != 0) & (away_b > bend))
+
+
 def _search(g: ExpSum, a: float, b: float, ga: float, gb: float, slope: ExpSum,
             curvature: ExpSum) -> float | None:
     """First root of g in (a, b] given g(a) = ga, g(b) = gb; None if provably none.
 
-    An interval is cleared by either bound: first order, |g(a)| + |g(b)| > max|g'| (b - a);
-    or second order from an end e with its exact slope, |g(e)| + s |g'(e)| h > max|g''| h^2 / 2
-    (s = +1 if g moves away from zero, -1 towards it). Otherwise it is halved, left first.
+    An interval is cleared by either bound of :func:`_cleared` (the same rule as the bulk
+    scan of :func:`first_root`); otherwise it is halved, left first.
     A sign change is polished by Brent's method only once g is proved monotonic on the
     bracket (|g'(a)| + |g'(b)| > max|g''| h, same signs), so the root found is the first.
     """
@@ -168,12 +175,7 @@ def _search(g: ExpSum, a: float, b: float, ga: float, gb: float, slope: ExpSum,
             stack.append((m, b, gm, gb))
             stack.append((a, m, ga, gm))
             continue
-        if abs(ga) + abs(gb) > float(slope.bound(a, b)) * h:
-            continue
-        bend = 0.5 * float(curvature.bound(a, b)) * h * h
-        away_a = abs(ga) + (abs(da) if da * ga > 0 else -abs(da)) * h
-        away_b = abs(gb) + (abs(db) if db * gb < 0 else -abs(db)) * h
-        if (ga != 0.0 and away_a > bend) or (gb != 0.0 and away_b > bend):
+        if _cleared(a, b, ga, gb, da, db, slope, curvature):
             continue
         evaluations += 1
         if h < ROOT_XTOL or evaluations > 100_000:
