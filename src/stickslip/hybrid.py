@@ -270,6 +270,18 @@ def simulate_chain(
     return solution
 
 
+#: Relative round-off band of the break-away decision: a held bit breaks away once the
+#: reaction torque is beyond the static limit by more than this; within it, the rate rule
+#: of :func:`rest_direction` decides.
+BREAK_AWAY_RTOL = 1e-12
+
+
+def break_away_level(limit: float) -> float:
+    """The reaction torque [N m], strictly beyond the static ``limit``, at which a stick
+    phase ends (the event level of the exact solver and of the solve_ivp reference)."""
+    return limit * (1 + BREAK_AWAY_RTOL) + 1e-300
+
+
 def rest_direction(chain: Chain, friction: BitFriction, y) -> int:
     """Direction (+1/-1) in which a bit at rest in state y starts to slip, 0 if it stays stuck.
 
@@ -282,10 +294,10 @@ def rest_direction(chain: Chain, friction: BitFriction, y) -> int:
     y[chain.size + chain.bit] = 0.0
     torque = float(row @ y + const)
     limit = friction.break_away_torque
-    if torque == 0.0 or abs(torque) < limit * (1 - 1e-12):
+    if torque == 0.0 or abs(torque) < limit * (1 - BREAK_AWAY_RTOL):
         return 0
     s = 1 if torque > 0 else -1
-    if abs(torque) > limit * (1 + 1e-12):
+    if abs(torque) > limit * (1 + BREAK_AWAY_RTOL):
         return s
     A, b = chain.matrices("stick")
     growing = s * float(row @ (A @ y + b)) > 0.0
@@ -295,7 +307,7 @@ def rest_direction(chain: Chain, friction: BitFriction, y) -> int:
 
 def _first_threshold(g: ExpSum, limit: float, horizon: float, step: float) -> tuple[float | None, bool]:
     """First time |g| exceeds ``limit``; (None, proved-never) if not within horizon."""
-    limit = limit * (1 + 1e-12) + 1e-300  # strictly beyond the limit, as rest_direction()
+    limit = break_away_level(limit)
     upper, lower = g.shifted(limit), g.shifted(limit, -1.0)
     proved = False
     if g.a1 == 0.0 and abs(g.limit) < limit:

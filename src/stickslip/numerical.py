@@ -132,7 +132,7 @@ def integrate_chain(chain, friction, duration: float, initial_state=None, *, met
     The same stick/slip decisions as :func:`stickslip.hybrid.simulate_chain`, but every
     phase is integrated numerically.
     """
-    from .hybrid import rest_direction
+    from .hybrid import break_away_level, rest_direction
 
     m = chain.size
     bit = m + chain.bit
@@ -156,7 +156,7 @@ def integrate_chain(chain, friction, duration: float, initial_state=None, *, met
                 stuck, pending = False, start
                 continue
 
-            beyond = limit * (1 + 1e-12) + 1e-300  # strictly past the limit, as the exact solver
+            beyond = break_away_level(limit)  # the exact solver's event level
 
             def up(_t, z):
                 return row @ z + const - beyond
