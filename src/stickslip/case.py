@@ -16,8 +16,8 @@ from . import critical
 from .boundary import PRESCRIBED, TopDrive
 from .chain import Chain, Discretisation
 from .damping import DampingModel, damping_coefficient, damping_model
-from .errors import (InputError, PhysicsWarning, friction_rise_note, overdamped_note, require_finite,
-                     require_nonnegative, require_positive)
+from .errors import (InputError, PhysicsWarning, friction_rise_note, overdamped_note, quiet_physics,
+                     require_finite, require_nonnegative, require_positive)
 from .friction import CoulombFriction, FrictionLaw
 from .geometry import DrillString, equivalent_bit_radius
 from .pendulum import Pendulum
@@ -140,8 +140,7 @@ class Case:
         setf(self, "bit_radius", require_positive("bit_radius", self.bit_radius))
         setf(self, "duration", require_positive("duration", self.duration))
         setf(self, "damping_model", damping_model(self.damping_model))
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", PhysicsWarning)  # warned once below, with context
+        with quiet_physics():  # warned once below, with context
             friction = CoulombFriction(self.mu_static, self.mu_kinetic)
         setf(self, "mu_static", friction.mu_static)
         setf(self, "mu_kinetic", friction.mu_kinetic)
@@ -237,8 +236,7 @@ class Case:
     @property
     def friction(self) -> CoulombFriction:
         """The Coulomb law of the bit."""
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", PhysicsWarning)
+        with quiet_physics():
             return CoulombFriction(self.mu_static, self.mu_kinetic)
 
     @property
@@ -253,8 +251,7 @@ class Case:
 
     def pendulum(self) -> Pendulum:
         """The 1-DOF system solved by :func:`stickslip.solver.simulate`."""
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", PhysicsWarning)  # Case.warnings() reports these
+        with quiet_physics():  # Case.warnings() reports these
             return Pendulum(
                 inertia=self.equivalent_inertia,
                 stiffness=self.equivalent_stiffness,

@@ -10,12 +10,10 @@ model.
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 
 from .case import EQUIVALENTS, Case
-from .errors import PhysicsWarning
+from .errors import quiet_physics
 from .models import build_model
 from .results import run_summary_record
 
@@ -33,8 +31,7 @@ def compare_models(case: Case, critical: bool = True, points: int = 6001) -> tup
         variants.append(("distributed", case.replace(model="distributed")))
     rows, curves = [], {}
     grid = np.linspace(0.0, case.duration, points)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", PhysicsWarning)
+    with quiet_physics():
         for label, variant in variants:
             model = build_model(variant)
             result = model.simulate()

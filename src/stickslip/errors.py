@@ -7,7 +7,9 @@ one clear line.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import warnings
 from typing import Any
 
 
@@ -46,6 +48,16 @@ class SolverError(RuntimeError):
 
 class PhysicsWarning(UserWarning):
     """The physics is legal but unusual (e.g. mu_k > mu_s, overdamped string, zero WOB)."""
+
+
+@contextlib.contextmanager
+def quiet_physics():
+    """Silence :class:`PhysicsWarning` inside the block (other warnings pass): for inner
+    evaluations whose unusual physics is intended (sweep points, bisection probes) or is
+    reported once elsewhere (:meth:`stickslip.case.Case.warnings`)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PhysicsWarning)
+        yield
 
 
 def require_finite(field: str, value: float) -> float:

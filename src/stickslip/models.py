@@ -24,7 +24,6 @@ can carry.
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,7 +32,7 @@ from .boundary import TopDrive
 from .case import Case
 from .chain import Chain, Discretisation, chain_from_sections, release_state
 from .distributed import WaveString
-from .errors import InputError, PhysicsWarning, require_positive
+from .errors import InputError, quiet_physics, require_positive
 from .hybrid import BitFriction, simulate_chain
 from .modes import distributed_frequencies, first_frequency
 from .outcome import RunSummary, summarise
@@ -241,14 +240,12 @@ def bisect_critical_wob(case: Case, model: str | None = None, rtol: float = 2e-3
     name = model or case.model
 
     def sticks(wob: float) -> bool:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", PhysicsWarning)
+        with quiet_physics():
             m = build_model(case.replace(wob=wob), name)
             run_time = duration or max(case.duration, 30.0 * m.first_period)
             return m.summary(m.simulate(run_time)).stick_slip
 
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", PhysicsWarning)
+    with quiet_physics():
         guess = case.critical_wob()
     if case.rotary_speed == 0.0:
         return 0.0

@@ -43,7 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from .case import Case
-from .errors import InputError, PhysicsWarning, SolverError
+from .errors import InputError, SolverError, quiet_physics
 from .parameters import Parameter, apply_values, parameter
 from .pendulum_map import REGIMES, case_primitives, evaluate
 from .store import ChunkStore, fingerprint
@@ -185,8 +185,7 @@ def _run_point(task: PointTask, values: dict[str, float], out: dict, i: int, fai
     from .models import build_model
 
     try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", PhysicsWarning)
+        with quiet_physics():
             case = apply_values(task.case, values)
             model = build_model(case, task.model)
             summary = model.summary(model.simulate())
@@ -236,8 +235,7 @@ def primitives(case: Case, assignments: dict[str, np.ndarray]) -> tuple[dict[str
         for r, row in enumerate(rows):
             values = dict(zip(others, (float(v) for v in row)))
             try:
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore", PhysicsWarning)
+                with quiet_physics():
                     found = case_primitives(apply_values(case, values))
             except InputError as exc:
                 bad[inverse == r] = True
@@ -491,8 +489,7 @@ def is_vectorised(case: Case, samples: list[dict[str, float]]) -> bool:
     if case.model != "pendulum" or case.initial_state is not None:
         return False
     for values in samples:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", PhysicsWarning)
+        with quiet_physics():
             probe = apply_values(case, values)
         if not build_model(probe).closed_form:
             return False
@@ -562,8 +559,7 @@ def sweep(case="tang2017", x=None, y=None, *, model: str | None = None, sets: li
     corners = []
     for ax in axes:  # every axis value must give a valid case (clear error before any work)
         for value in ax.values:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", PhysicsWarning)
+            with quiet_physics():
                 apply_values(case, {ax.name: float(value)})
         corners.append((float(ax.values[0]), float(ax.values[-1])))
     probes = [dict(zip([a.name for a in axes], combo)) for combo in _combinations(corners)]
@@ -627,8 +623,7 @@ def _critical_lines(case, axes, assignments, store, fresh, workers, scheduler, d
 
     from .models import build_model
 
-    with warnings.catch_warnings(), threadpool_limits(limits=1):
-        warnings.simplefilter("ignore", PhysicsWarning)
+    with quiet_physics(), threadpool_limits(limits=1):
         value = build_model(case).critical_wob()
     return np.full(assignments["wob"].size, value)
 
@@ -672,8 +667,7 @@ def critical_boundary(case: Case, axes: list[Axis], count: int = 400):
         return None
     others = [a for a in axes if a.name != "wob"]
     if not others:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", PhysicsWarning)
+        with quiet_physics():
             return case.critical_wob()
     other = others[0]
     values = np.linspace(other.values.min(), other.values.max(), count) if other.values.size > 1 else other.values
