@@ -191,17 +191,15 @@ def _run_point(task: PointTask, values: dict[str, float], out: dict, i: int, fai
             summary = model.summary(model.simulate())
             closed = model.name == "pendulum" and model.closed_form
             wc = model.critical_wob() if (closed or task.critical) else math.nan
-    except InputError as exc:
-        out["status"][i] = 1
-        failures.append(f"{_describe(values)}: {exc}")
-        return
-    except SolverError as exc:
-        out["status"][i] = 2
-        failures.append(f"{_describe(values)}: {exc}")
-        return
     except Exception as exc:  # noqa: BLE001 -- a failed point must never stop the sweep
-        out["status"][i] = 3
-        failures.append(f"{_describe(values)}: {type(exc).__name__}: {exc}")
+        if isinstance(exc, InputError):
+            status, text = 1, str(exc)
+        elif isinstance(exc, SolverError):
+            status, text = 2, str(exc)
+        else:
+            status, text = 3, f"{type(exc).__name__}: {exc}"
+        out["status"][i] = status  # STATUS names the codes
+        failures.append(f"{_describe(values)}: {text}")
         return
     record = summary.to_dict()
     out["status"][i] = 0
