@@ -137,12 +137,13 @@ def _cleared(a, b, ga, gb, da, db, slope: ExpSum, curvature: ExpSum):
     order from an end e, |g(e)| + s |g'(e)| h > max|g''| h^2 / 2 (s = +1 if g moves away
     from zero there, -1 towards it)."""
     h = b - a
-    first = np.abs(ga) + np.abs(gb) > slope.bound(a, b) * h
-    if np.all(first):
+    first = abs(ga) + abs(gb) > slope.bound(a, b) * h
+    if first.all():
         return first  # no second-order bound needed (the common case inside a bisection)
     bend = 0.5 * curvature.bound(a, b) * h * h
-    away_a = np.abs(ga) + np.where(da * ga > 0, np.abs(da), -np.abs(da)) * h
-    away_b = np.abs(gb) + np.where(db * gb < 0, np.abs(db), -np.abs(db)) * h
+    # +|g'| where g moves away from zero at that end, -|g'| where it moves towards it
+    away_a = abs(ga) + (2 * (da * ga > 0) - 1) * abs(da) * h
+    away_b = abs(gb) + (2 * (db * gb < 0) - 1) * abs(db) * h
     return first | ((ga != 0) & (away_a > bend)) | ((gb != 0) & (away_b > bend))
 
 
