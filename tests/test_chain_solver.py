@@ -135,6 +135,11 @@ chains = st.tuples(
 
 
 @SLOW
+# the speed dips 1.4e-5 rad/s below zero for ~1 ms at t = 12.974 s, within one solve_ivp
+# step (max_step 6.8 ms): the reference once missed that stop (it now finds the dip by the
+# speed minimum below zero), and the runs parted there by 0.2 s
+@example(values=(4, [5.0, 5.0, 5.0, 5.0], [751.0, 100.0, 585.125, 606.0], [1.375, 17.28125, 1.0, 0.0],
+                 [24.0, 0.0, 0.0, 0.0], 2.0), mus=0.5, drop=0.2, load=2000.0)
 @given(values=chains, mus=st.floats(0.5, 1.0), drop=st.floats(0.2, 0.6), load=st.floats(2e3, 2e4))
 def test_random_chains_agree_with_solve_ivp(values, mus, drop, load):
     """Event times agree to 1e-6 s and speed peaks to 1e-6 (relative) with solve_ivp at

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
 
 from .errors import SolverError
 from .pendulum import Pendulum
@@ -128,6 +129,9 @@ def integrate_chain(chain, friction, duration: float, initial_state=None, *, met
 
     Slip: the full equations with the friction torque s T(|w_b|); terminal event on the
     bit speed reaching zero, non-terminal events on zero bit acceleration (the peaks).
+    A dip of the speed through zero within one step (no sign change at the step ends) is
+    caught by its minimum: a peak below zero, whose preceding zero is then found on a
+    dense re-integration of that stretch.
     Stick: the bit held at rest; terminal event on |T_r| reaching the break-away limit.
     The same stick/slip decisions as :func:`stickslip.hybrid.simulate_chain`, but every
     phase is integrated numerically.
@@ -201,10 +205,26 @@ def integrate_chain(chain, friction, duration: float, initial_state=None, *, met
         result.evaluations += sol.nfev
         if not sol.success:
             raise SolverError(sol.message)
-        result.peak_times += list(sol.t_events[1])
-        result.peak_speeds += [float(z[bit]) for z in sol.y_events[1]]
+        peak_times, peak_states = list(sol.t_events[1]), list(sol.y_events[1])
+        t_slip, y_slip = t, y
         y, t = sol.y[:, -1].copy(), float(sol.t[-1])
-        if not sol.t_events[0].size:
+        stopped = bool(sol.t_events[0].size)
+        # solve_ivp sees an event only as a sign change between its steps, so a dip of the
+        # speed through zero shorter than a step is missed; the speed minimum (a peak
+        # event) below zero gives it away: the stop is the speed's zero before that minimum
+        dip = next((i for i, z in enumerate(peak_states) if stop(0.0, z) < 0.0), None)
+        if dip is not None:
+            t_lo, y_lo = (peak_times[dip - 1], peak_states[dip - 1]) if dip else (t_slip, y_slip)
+            fine = solve_ivp(rhs, (t_lo, peak_times[dip]), y_lo, method=method, rtol=rtol, atol=atol,
+                             max_step=max_step, dense_output=True)
+            result.evaluations += fine.nfev
+            t = brentq(lambda time: stop(time, fine.sol(time)), t_lo, peak_times[dip], xtol=1e-14, rtol=1e-15)
+            y = fine.sol(t)
+            peak_times, peak_states = peak_times[:dip], peak_states[:dip]
+            stopped = True
+        result.peak_times += peak_times
+        result.peak_speeds += [float(z[bit]) for z in peak_states]
+        if not stopped:
             break
         result.stop_times.append(t)
         y[bit] = 0.0
