@@ -22,8 +22,8 @@ test: $(STAMP)
 # hypothesis with fresh random draws (the test command's draws are fixed); SEED=N repeats a run
 explore: $(STAMP)
 	$(BIN)/python -m pytest -q --hypothesis-profile=dev $(if $(SEED),--hypothesis-seed=$(SEED)) \
-		tests/test_chain_solver.py tests/test_critical.py tests/test_geometry.py \
-		tests/test_maps.py tests/test_oscillator.py tests/test_solver_vs_ivp.py
+		tests/solvers/test_chain_solver.py tests/physics/test_critical.py tests/physics/test_geometry.py \
+		tests/studies/test_maps.py tests/physics/test_oscillator.py tests/testing/test_solver_vs_ivp.py
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_simulate.py

@@ -14,7 +14,7 @@ import math
 import time
 
 import stickslip as ss
-from stickslip.critical import critical_friction_drop_number
+from stickslip.physics.critical import critical_friction_drop_number
 
 
 def bisection(case, rtol=1e-6):

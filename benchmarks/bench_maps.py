@@ -23,8 +23,8 @@ import time
 import numpy as np
 
 import stickslip as ss
-from stickslip.analysis import analyse
-from stickslip.solver import simulate
+from stickslip.analysis.pendulum import analyse
+from stickslip.solvers.closed_form import simulate
 from timing import best_of
 
 

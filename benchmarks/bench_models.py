@@ -19,11 +19,11 @@ import tracemalloc
 
 import numpy as np
 
-from stickslip.casefile import load_case
-from stickslip.chain import release_state
-from stickslip.hybrid import simulate_chain
-from stickslip.models import _friction, build_model
-from stickslip.numerical import integrate_chain
+from stickslip.config.casefile import load_case
+from stickslip.systems.chain import release_state
+from stickslip.solvers.events import simulate_chain
+from stickslip.models import bit_friction, build_model
+from stickslip.testing.reference import integrate_chain
 from timing import best_of
 
 
@@ -42,7 +42,7 @@ def compare(label, case_overrides, sizes, duration, plan):
         case = load_case("tang2017", case_overrides + [f"model.elements={n}", "model.kind=lumped"])
         model = build_model(case)
         chain = model.chain()
-        friction = _friction(case)
+        friction = bit_friction(case)
         y0 = release_state(chain, friction.break_away_torque)
         ours_time, ours = best_of(lambda: simulate_chain(chain, friction, duration, y0))
         stops, breaks = events(ours)

@@ -14,7 +14,7 @@ import argparse
 import numpy as np
 
 import stickslip as ss
-from stickslip.numerical import integrate
+from stickslip.testing.reference import integrate
 from timing import best_of
 
 
@@ -47,7 +47,7 @@ def main():
     print(f"exact solver: {t_exact * 1e3:.3f} ms for {args.duration:g} s simulated, {len(solution.phases)} phases, "
           f"{len(solution.stop_times)} stops; solve+analysis {t_analysis * 1e3:.3f} ms; "
           f"solve+sample {grid.size} points {t_sample * 1e3:.2f} ms")
-    print(f"event times of the exact solver are root-found to {ss.solver.ROOT_XTOL:g} s")
+    print(f"event times of the exact solver are root-found to {ss.solvers.closed_form.ROOT_XTOL:g} s")
 
 
 if __name__ == "__main__":

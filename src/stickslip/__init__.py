@@ -6,20 +6,20 @@ distributed string models, operating maps (:func:`sweep`), Monte Carlo risk
 (:func:`risk`), analysis and reports.
 """
 
-from .analysis import SlipCoefficients, Summary, analyse, limit_cycle, slip_coefficients
-from .case import Case
-from .casefile import builtin_cases, load_case
-from .critical import critical_friction_drop_number, critical_rotary_speed, critical_wob
-from .damping import ABSOLUTE, DAMPING_MODELS, PAPER, RELATIVE, DampingModel
+from .analysis.pendulum import SlipCoefficients, Summary, analyse, limit_cycle, slip_coefficients
+from .config.case import Case
+from .config.casefile import builtin_cases, load_case
+from .physics.critical import critical_friction_drop_number, critical_rotary_speed, critical_wob
+from .physics.damping import ABSOLUTE, DAMPING_MODELS, PAPER, RELATIVE, DampingModel
 from .errors import CaseFileError, InputError, PhysicsWarning, SolverError, UnitError
-from .friction import CoulombFriction
-from .geometry import DrillString, Section, equivalent_bit_radius, polar_moment_of_area
-from .pendulum import Pendulum
-from .solver import InitialState, Phase, Solution, simulate
-from .montecarlo import risk
-from .sweeps import sweep
+from .physics.friction import CoulombFriction
+from .physics.geometry import DrillString, Section, equivalent_bit_radius, polar_moment_of_area
+from .systems.pendulum import Pendulum
+from .solvers.closed_form import InitialState, Phase, Solution, simulate
+from .studies.montecarlo import risk
+from .studies.sweeps import sweep
+from ._version import __version__
 
-__version__ = "0.1.0"
 
 __all__ = [
     "ABSOLUTE", "DAMPING_MODELS", "PAPER", "RELATIVE", "Case", "CaseFileError", "CoulombFriction",

@@ -54,7 +54,7 @@ class PhysicsWarning(UserWarning):
 def quiet_physics():
     """Silence :class:`PhysicsWarning` inside the block (other warnings pass): for inner
     evaluations whose unusual physics is intended (sweep points, bisection probes) or is
-    reported once elsewhere (:meth:`stickslip.case.Case.warnings`)."""
+    reported once elsewhere (:meth:`stickslip.config.case.Case.warnings`)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PhysicsWarning)
         yield

@@ -1,0 +1,332 @@
+"""Case files (TOML) and the built-in cases.
+
+Schema (every dimensional value is a number in SI -- rpm for rotary speed -- or a
+string with a unit, e.g. ``"160 kN"``, ``"100 rpm"``, ``"8.5 in"``)::
+
+    name = "tang2017"                 # optional, default: the file name
+    description = "..."               # optional
+
+    [[sections]]                      # table to bit; or give [pendulum]
+    name = "drill pipe"
+    length = "2800 m"
+    outer_diameter = "127 mm"
+    inner_diameter = "108.6 mm"
+    density = "7850 kg/m^3"           # optional, default steel 7850 kg/m^3
+    shear_modulus = "80 GPa"          # optional, default steel 80 GPa
+
+    [pendulum]                        # optional: J and K_D directly (override sections)
+    inertia = "124.7 kg*m^2"
+    stiffness = "335.6 N*m/rad"
+
+    [bit]
+    radius = "108 mm"                 # or diameter = "8.5 in"
+
+    [friction]
+    mu_static = 0.8
+    mu_kinetic = 0.5
+
+    [operation]
+    wob = "160 kN"
+    rotary_speed = "100 rpm"
+
+    [damping]
+    ratio = 0.1                       # or coefficient = "40.9 N*m*s/rad"
+    model = "paper"                   # paper | absolute | relative
+
+    [simulation]
+    duration = "60 s"
+
+    [initial]                         # optional; default: release from break-away
+    relative_angle = "-27.46 rad"
+    bit_speed = "0 rad/s"
+
+Higher-fidelity models (every table optional)::
+
+    [model]
+    kind = "lumped"                   # pendulum | lumped | distributed
+    equivalent = "tang2017"           # pendulum from the string: tang2017 | rigid-bha | first-mode
+    elements = 50                     # lumped: element count (or element_length)
+    element_length = "10 m"           # lumped element / distributed cell length
+    bha = "discretised"               # or "rigid": BHA sections lumped on the bit
+    bit_inertia = "0 kg*m^2"          # extra inertia at the bit
+    start = "release"                 # release (bit at break-away) | rest (start-up)
+
+    [chain]                           # a lumped chain given directly, top to bit
+    inertias = [2782.25, 750, 471.9698]          # kg*m^2
+    stiffnesses = [698.063, 1080, 907.48]        # N*m/rad, spring i above node i
+    dampings = [139.6126, 190, 181.49]           # N*m*s/rad, parallel to the springs
+    node_dampings = [0, 0, 0]                    # optional: absolute damping per node
+    bit_damping = 50                             # optional: added to the last node
+
+    [top]                             # default: prescribed speed
+    kind = "motor"                    # speed | motor | pi
+    inertia = "930 kg*m^2"            # table / top-drive inertia
+    damping = "425 N*m*s/rad"
+    torque = "10 kN*m"                # motor
+    kp = "300 N*m*s/rad"              # pi (or tuning = "soft-torque")
+    ki = "1500 N*m/rad"
+
+    [friction]
+    law = "stribeck"                  # coulomb | stribeck | tanh
+    decay = 0.9                       # stribeck gamma
+    reference_speed = "1 rad/s"       # v_f
+    regularisation = "0 rad/s"        # > 0: smooth tanh law, no true sticking
+
+    [damping]
+    placement = "bit"                 # bit | string (lumped: stiffness-proportional)
+
+    [[sections]]
+    bha = true                        # optional: mark BHA sections
+"""
+
+from __future__ import annotations
+
+import tomllib
+from importlib import resources
+from pathlib import Path
+
+from ..physics.topdrive import TopDrive
+from .case import Case
+from ..systems.chain import Chain
+from ..errors import CaseFileError, InputError
+from ..physics.geometry import DrillString, Section
+from ..solvers.closed_form import InitialState
+from ..units import parse_quantity
+
+_TABLES = {
+    "sections": None,
+    "pendulum": {"inertia": "inertia", "stiffness": "stiffness"},
+    "bit": {"radius": "length", "diameter": "length"},
+    "friction": {"mu_static": None, "mu_kinetic": None, "law": "text", "decay": None,
+                 "reference_speed": "bit_speed", "regularisation": "bit_speed"},
+    "operation": {"wob": "force", "rotary_speed": "angular_speed"},
+    "damping": {"ratio": None, "coefficient": "damping", "model": "text", "placement": "text"},
+    "simulation": {"duration": "time"},
+    "initial": {"relative_angle": "angle", "bit_speed": "bit_speed"},
+    "model": {"kind": "text", "equivalent": "text", "elements": "integer", "element_length": "length",
+              "bha": "text", "bit_inertia": "inertia", "start": "text"},
+    "chain": {"inertias": ("list", "inertia"), "stiffnesses": ("list", "stiffness"),
+              "dampings": ("list", "damping"), "node_dampings": ("list", "damping"), "bit_damping": "damping"},
+    "top": {"kind": "text", "inertia": "inertia", "damping": "damping", "torque": "torque",
+            "kp": "damping", "ki": "stiffness", "tuning": "text"},
+}
+_SECTION_KEYS = {
+    "name": "text", "length": "length", "outer_diameter": "length", "inner_diameter": "length",
+    "density": "density", "shear_modulus": "pressure", "bha": "boolean",
+}
+
+
+def builtin_cases() -> dict[str, str]:
+    """Names and descriptions of the cases shipped with stickslip."""
+    out = {}
+    for entry in sorted(resources.files("stickslip.config.data").iterdir(), key=lambda e: e.name):
+        if entry.name.endswith(".toml"):
+            data = tomllib.loads(entry.read_text(encoding="utf-8"))
+            out[entry.name[:-5]] = data.get("description", "")
+    return out
+
+
+def builtin_case_path(name: str):
+    """Resource path of a built-in case file."""
+    return resources.files("stickslip.config.data") / f"{name}.toml"
+
+
+def load_case(source: str | Path = "tang2017", overrides: list[str] | None = None) -> Case:
+    """Load a built-in case by name, or a TOML case file by path.
+
+    ``overrides`` are ``table.key=value`` strings applied to the file before it is read
+    (values as in the file: numbers, quantities with units, words, ``true``/``false``,
+    or ``[a, b, c]`` lists), e.g. ``friction.law=stribeck``, ``top.torque=10 kN*m``.
+
+    Raises
+    ------
+    CaseFileError
+        Missing file, unreadable TOML, unknown keys or tables, missing values.
+    InputError, UnitError
+        A value outside its allowed range, or with a bad unit.
+    """
+    text_source = str(source)
+    if text_source in builtin_cases():
+        text = builtin_case_path(text_source).read_text(encoding="utf-8")
+        default_name = text_source
+    else:
+        path = Path(text_source)
+        if not path.is_file():
+            raise CaseFileError("CASE", text_source,
+                                "a built-in case (" + ", ".join(builtin_cases()) + ") or an existing TOML file")
+        try:
+            text = path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise CaseFileError("CASE", text_source, f"a readable UTF-8 TOML file ({exc})") from None
+        default_name = path.stem
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseFileError("CASE", text_source, f"valid TOML ({exc})") from None
+    for item in overrides or ():
+        apply_override(data, item)
+    return case_from_dict(data, default_name)
+
+
+def apply_override(data: dict, item: str) -> None:
+    """Set ``table.key=value`` in a parsed case-file dict (see :func:`load_case`)."""
+    if "=" not in item:
+        raise CaseFileError("--set", item, "table.key=value, e.g. friction.law=stribeck")
+    path, _, raw = item.partition("=")
+    parts = [p.strip() for p in path.strip().split(".")]
+    if len(parts) != 2 or not all(parts) or parts[0] == "sections":
+        raise CaseFileError("--set", item, "table.key=value with a table of the case-file schema "
+                            "(" + ", ".join(t for t in _TABLES if t != "sections") + ")")
+    table, key = parts
+    if table not in _TABLES:
+        raise CaseFileError("--set", item, "a known table: " + ", ".join(t for t in _TABLES if t != "sections"))
+    raw = raw.strip()
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw  # a bare word or a quantity such as 10 kN*m
+    data.setdefault(table, {})
+    if not isinstance(data[table], dict):
+        raise CaseFileError(table, data[table], "a TOML table")
+    data[table][key] = value
+
+
+def _value(table: str, key: str, raw, kind):
+    field = f"{table}.{key}"
+    if kind is None:
+        if isinstance(raw, bool) or not isinstance(raw, (int, float)):
+            raise CaseFileError(field, raw, "a number")
+        return float(raw)
+    if kind == "text":
+        if not isinstance(raw, str):
+            raise CaseFileError(field, raw, "a string")
+        return raw
+    if kind == "boolean":
+        if not isinstance(raw, bool):
+            raise CaseFileError(field, raw, "true or false")
+        return raw
+    if kind == "integer":
+        if isinstance(raw, bool) or not isinstance(raw, int):
+            raise CaseFileError(field, raw, "a whole number")
+        return raw
+    if isinstance(kind, tuple):
+        if not isinstance(raw, list) or not raw:
+            raise CaseFileError(field, raw, "a non-empty array of values")
+        return [_value(table, f"{key}[{i}]", item, kind[1]) for i, item in enumerate(raw)]
+    return parse_quantity(field, raw, kind)
+
+
+def _read_table(data: dict, table: str) -> dict:
+    raw = data.get(table, {})
+    if not isinstance(raw, dict):
+        raise CaseFileError(table, raw, "a TOML table [" + table + "]")
+    allowed = _TABLES[table]
+    unknown = sorted(set(raw) - set(allowed))
+    if unknown:
+        raise CaseFileError(f"{table}.{unknown[0]}", raw[unknown[0]],
+                            "a known key of [" + table + "]: " + ", ".join(allowed))
+    return {key: _value(table, key, value, allowed[key]) for key, value in raw.items()}
+
+
+def _require(values: dict, table: str, key: str):
+    if key not in values:
+        raise CaseFileError(f"{table}.{key}", None, "a value (missing from the case file)")
+    return values[key]
+
+
+def case_from_dict(data: dict, default_name: str = "case") -> Case:
+    """Build a :class:`Case` from a parsed case-file dict (schema in the module doc)."""
+    top_keys = {"name", "description"} | set(_TABLES)
+    unknown = sorted(set(data) - top_keys)
+    if unknown:
+        raise CaseFileError(unknown[0], data[unknown[0]], "a known table or key: " + ", ".join(sorted(top_keys)))
+    sections_raw = data.get("sections", [])
+    if not isinstance(sections_raw, list):
+        raise CaseFileError("sections", sections_raw, "an array of tables [[sections]]")
+    sections = []
+    for index, raw in enumerate(sections_raw, start=1):
+        if not isinstance(raw, dict):
+            raise CaseFileError(f"sections[{index}]", raw, "a table with name, length, outer/inner diameter")
+        unknown = sorted(set(raw) - set(_SECTION_KEYS))
+        if unknown:
+            raise CaseFileError(f"sections[{index}].{unknown[0]}", raw[unknown[0]],
+                                "one of " + ", ".join(_SECTION_KEYS))
+        values = {k: _value(f"sections[{index}]", k, v, _SECTION_KEYS[k]) for k, v in raw.items()}
+        values.setdefault("name", f"section {index}")
+        for key in ("length", "outer_diameter", "inner_diameter"):
+            _require(values, f"sections[{index}]", key)
+        sections.append(Section(**values))
+    pendulum = _read_table(data, "pendulum")
+    bit = _read_table(data, "bit")
+    friction = _read_table(data, "friction")
+    operation = _read_table(data, "operation")
+    damping = _read_table(data, "damping")
+    simulation = _read_table(data, "simulation")
+    initial = _read_table(data, "initial")
+    model = _read_table(data, "model")
+    chain_table = _read_table(data, "chain")
+    top_table = _read_table(data, "top")
+    if "radius" in bit and "diameter" in bit:
+        raise CaseFileError("bit", bit, "either radius or diameter, not both")
+    if "diameter" in bit:
+        radius = bit["diameter"] / 2.0
+    else:
+        radius = _require(bit, "bit", "radius")
+    if "ratio" in damping and "coefficient" in damping:
+        raise CaseFileError("damping", damping, "either ratio or coefficient, not both")
+    if "ratio" not in damping and "coefficient" not in damping and "chain" not in data:
+        raise CaseFileError("damping.ratio", None, "a damping ratio (or damping.coefficient)")
+    name = data.get("name", default_name)
+    if not isinstance(name, str):
+        raise CaseFileError("name", name, "a string")
+    initial_state = None
+    if initial:
+        initial_state = InitialState(_require(initial, "initial", "relative_angle"), initial.get("bit_speed", 0.0))
+    chain = None
+    if chain_table:
+        inertias = _require(chain_table, "chain", "inertias")
+        n = len(inertias)
+        node = list(chain_table.get("node_dampings", [0.0] * n))
+        if len(node) == n:
+            node[-1] += chain_table.get("bit_damping", 0.0)
+        chain = Chain(tuple(inertias), tuple(_require(chain_table, "chain", "stiffnesses")),
+                      tuple(chain_table.get("dampings", [0.0] * n)), tuple(node))
+    top = TopDrive(**top_table) if top_table else TopDrive()
+    try:
+        return Case(
+            name=name,
+            description=str(data.get("description", "")),
+            string=DrillString(tuple(sections)) if sections else None,
+            inertia=pendulum.get("inertia"),
+            stiffness=pendulum.get("stiffness"),
+            bit_radius=radius,
+            mu_static=_require(friction, "friction", "mu_static"),
+            mu_kinetic=_require(friction, "friction", "mu_kinetic"),
+            wob=_require(operation, "operation", "wob"),
+            rotary_speed=_require(operation, "operation", "rotary_speed"),
+            damping_ratio=damping.get("ratio"),
+            damping_coefficient=damping.get("coefficient"),
+            damping_model=damping.get("model", "paper"),
+            duration=simulation.get("duration", 60.0),
+            initial_state=initial_state,
+            model=model.get("kind", "pendulum"),
+            equivalent=model.get("equivalent", "tang2017"),
+            elements=model.get("elements"),
+            element_length=model.get("element_length"),
+            bha=model.get("bha", "discretised"),
+            bit_inertia=model.get("bit_inertia", 0.0),
+            start=model.get("start", "release"),
+            chain=chain,
+            top=top,
+            friction_law=friction.get("law", "coulomb"),
+            friction_decay=friction.get("decay", 1.0),
+            friction_reference_speed=friction.get("reference_speed", 1.0),
+            friction_regularisation=friction.get("regularisation", 0.0),
+            damping_placement=damping.get("placement", "bit"),
+        )
+    except CaseFileError:
+        raise
+    except InputError as exc:
+        if exc.field == "string":
+            raise CaseFileError("sections", [], "at least one [[sections]] table, or [pendulum] inertia and stiffness") from None
+        raise

@@ -1,0 +1,73 @@
+"""The lumped chain as a string model: sections cut into elements, or a chain given directly."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InputError
+from ..physics.topdrive import TopDrive
+from ..systems.chain import Chain, Discretisation, chain_from_sections
+from .base import BaseModel, register_model, top_drive, top_impedance
+
+
+class LumpedModel(BaseModel):
+    """A chain of inertias and springs, from the sections or given directly."""
+
+    name = "lumped"
+
+    def _undamped(self) -> tuple[list, list, float]:
+        c = self.case
+        if c.chain is not None:
+            return list(c.chain.inertias), list(c.chain.stiffnesses), 0.0
+        if c.string is None:
+            raise InputError("model", "lumped", "[[sections]] or a [chain] table in the case file")
+        return chain_from_sections(c.string.sections, c.string.bha_flags, self._discretisation(), c.bit_inertia)
+
+    def node_depths(self) -> np.ndarray:
+        """Depth of each chain node below the table [m] (node index for a direct chain)."""
+        c = self.case
+        if c.chain is not None or c.string is None:
+            return np.arange(1.0, len(self._undamped()[0]) + 1.0)
+        disc = self._discretisation()
+        flags = c.string.bha_flags
+        meshed = [s for s, f in zip(c.string.sections, flags) if not (disc.bha == "rigid" and f)]
+        steps = [s.length / n for s, n in zip(meshed, disc.counts([s.length for s in meshed])) for _ in range(n)]
+        return np.cumsum(steps)
+
+    def _discretisation(self) -> Discretisation:
+        c = self.case
+        return Discretisation(c.elements, c.element_length, c.bha)
+
+    def natural_frequencies(self, count: int = 5) -> np.ndarray:
+        J, K, _ = self._undamped()
+        return Chain(tuple(J), tuple(K)).natural_frequencies(count)[0]
+
+    def chain(self) -> Chain:
+        c = self.case
+        J, K, table_share = self._undamped()
+        omega_1 = float(Chain(tuple(J), tuple(K)).natural_frequencies(1)[0][0])
+        top = top_drive(c, top_impedance(c), omega_1)
+        if top.is_dof and table_share:
+            top = TopDrive(top.kind, top.inertia + table_share, top.damping, top.torque, top.kp, top.ki, "")
+        if c.chain is not None:
+            return Chain(c.chain.inertias, c.chain.stiffnesses, c.chain.spring_damping, c.chain.node_damping,
+                         top, c.rotary_speed)
+        n = len(J)
+        if c.damping_placement == "string":
+            spring = tuple(2.0 * c.zeta / omega_1 * k for k in K)
+            node = (0.0,) * n
+        else:
+            spring, node = (0.0,) * n, (0.0,) * (n - 1) + (c.damping,)
+        return Chain(tuple(J), tuple(K), spring, node, top, c.rotary_speed)
+
+    def simulate(self, duration: float | None = None):
+        return self._simulate_chain(self.chain(), self._run_time(duration))
+
+    def mode_shapes(self, count: int = 5):
+        """Chain modes (table fixed, bit free) at the node depths, 0 at the table."""
+        omegas, vectors = self.chain().natural_frequencies(count)
+        depth = np.concatenate(([0.0], self.node_depths()))
+        return omegas, [(depth, np.concatenate(([0.0], vectors[:, i]))) for i in range(len(omegas))]
+
+
+register_model("lumped", LumpedModel)

@@ -1,0 +1,193 @@
+"""Figures of operating maps, sweeps and Monte Carlo risk (from their xarray datasets).
+
+Two-parameter maps: the stick-slip region with the critical boundary, and severity and
+period contours. The boundary is the exact onset where the dataset has one (closed-form
+pendulum: ``boundary`` = (values of the other axis, critical WOB) from
+:func:`stickslip.studies.sweeps.critical_boundary`, or the zero contour of the continuous margin
+WOB / W_c - 1 when neither axis is WOB); otherwise the 0.5 contour of the grid's
+stick-slip field, labelled as such. One-parameter sweeps give line plots. Every figure
+is in display units (kN, rpm, ...).
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from .figures import new_figure
+from ..units import RPM
+
+#: Tang et al. (2017) Sec. 4: the five WOB cases at 100 rpm [N].
+PAPER_WOB_POINTS = (100e3, 120e3, 140e3, 160e3, 180e3)
+
+
+def _axis(ds, name):
+    coord = ds[name]
+    scale = float(coord.attrs.get("display_scale", 1.0))
+    unit = coord.attrs.get("display_unit", coord.attrs.get("units", ""))
+    label = f"{coord.attrs.get('long_name', name)}" + (f" [{unit}]" if unit not in ("-", "1", "") else "")
+    return coord.values / scale, scale, label
+
+
+def _wob_curve(axes, ds, dims, curve, **style):
+    """Plot a critical-WOB curve (values of the other axis, W_c) on a map with a WOB axis."""
+    along, wc = curve
+    xs = float(ds[dims[0]].attrs["display_scale"])
+    ys = float(ds[dims[1]].attrs["display_scale"])
+    x, y = (wc / xs, along / ys) if dims[0] == "wob" else (along / xs, wc / ys)
+    axes.plot(x, y, **style)
+
+
+def _boundary(axes, ds, dims, boundary, reference=None):
+    """Draw the critical boundary on ``axes`` (x = dims[0], y = dims[1]); ``reference``,
+    the equivalent pendulum's exact critical WOB, dotted, on a simulated model's map."""
+    xv, _, _ = _axis(ds, dims[0])
+    yv, _, _ = _axis(ds, dims[1])
+    if reference is not None:
+        _wob_curve(axes, ds, dims, reference, color="0.3", lw=1.2, ls=":",
+                   label="equivalent pendulum: exact critical WOB")
+    label = "critical WOB (exact onset)"
+    if boundary is None and "bisection per value" in ds.attrs.get("method", "") and "wob" in dims:
+        other = dims[1] if dims[0] == "wob" else dims[0]
+        boundary = (ds[other].values, ds.critical_wob.isel(wob=0).values)
+        label = "critical WOB (bisection, ±0.2 %)"
+    if boundary is not None:
+        _wob_curve(axes, ds, dims, boundary, color="k", lw=1.6, label=label)
+        return
+    if "wob" not in dims and np.isfinite(ds.critical_wob.values).any():
+        wob = json.loads(ds.attrs["case_json"])["wob"]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            margin = wob / ds.critical_wob.values - 1.0
+        if np.nanmin(margin) < 0 < np.nanmax(margin):
+            axes.contour(xv, yv, margin.T, levels=[0.0], colors="k", linewidths=1.6)
+            axes.plot([], [], color="k", lw=1.6, label="critical boundary (exact onset)")
+        return
+    field = ds.stick_slip.values.astype(float)
+    field[ds.status.values != 0] = np.nan
+    if np.nanmin(field) < 0.5 < np.nanmax(field):
+        axes.contour(xv, yv, field.T, levels=[0.5], colors="k", linewidths=1.4, linestyles="--")
+        axes.plot([], [], color="k", lw=1.4, ls="--", label="stick-slip boundary (grid)")
+
+
+def _paper_points(axes, ds, dims):
+    if ds.attrs.get("case") != "tang2017" or set(dims) != {"wob", "rpm"}:
+        return
+    xs = float(ds[dims[0]].attrs["display_scale"])
+    ys = float(ds[dims[1]].attrs["display_scale"])
+    rpm = 100.0 * RPM
+    pts = [(w, rpm) if dims[0] == "wob" else (rpm, w) for w in PAPER_WOB_POINTS]
+    axes.plot([p[0] / xs for p in pts], [p[1] / ys for p in pts], "o", mfc="white", mec="k", ms=6,
+              label="Tang et al. (2017) cases, 100 rpm")
+    for (px, py), w in zip(pts, PAPER_WOB_POINTS):
+        axes.annotate(f"{w / 1e3:.0f}", (px / xs, py / ys), textcoords="offset points", xytext=(4, 4), fontsize=7)
+
+
+def _limits(values):
+    step = 0.5 * (values[1] - values[0]) if values.size > 1 else 0.5
+    return values[0] - step, values[-1] + step
+
+
+def map_figures(ds, boundary=None, reference=None) -> dict:
+    """Figures of a sweep dataset: ``map_*.png`` for two axes, ``sweep_*.png`` for one.
+
+    ``boundary``: the exact critical boundary (closed-form pendulum maps); ``reference``:
+    the same curve of the case's equivalent pendulum, drawn dotted on a simulated model's
+    map for comparison.
+    """
+    dims = tuple(ds.stick_slip.dims)
+    title = f"{ds.attrs.get('case', '')} ({ds.attrs.get('model', '')})"
+    if len(dims) == 1:
+        return _sweep_figures(ds, dims[0], title, boundary)
+    xv, _, xlabel = _axis(ds, dims[0])
+    yv, _, ylabel = _axis(ds, dims[1])
+    figures = {}
+    fig, ax = new_figure(7.2, 5.0)
+    field = np.where(ds.status.values != 0, np.nan, ds.stick_slip.values.astype(float))
+    from matplotlib.colors import ListedColormap
+
+    ax.pcolormesh(xv, yv, field.T, cmap=ListedColormap(["#cfe8cf", "#f4a6a6"]), vmin=0, vmax=1, shading="nearest")
+    ax.plot([], [], "s", color="#f4a6a6", label="stick-slip")
+    ax.plot([], [], "s", color="#cfe8cf", label="no stick-slip")
+    _boundary(ax, ds, dims, boundary, reference)
+    _paper_points(ax, ds, dims)
+    ax.set(xlabel=xlabel, ylabel=ylabel, title=f"Stick-slip map: {title}", xlim=_limits(xv), ylim=_limits(yv))
+    ax.legend(fontsize=7, loc="best")
+    figures["map_stick_slip"] = fig
+    for name, label in (("severity", "severity (ω_max − ω_min) / 2|φ|"), ("period", "stick-slip period [s]")):
+        fig, ax = new_figure(7.2, 5.0)
+        values = ds[name].values.astype(float)
+        if np.isfinite(values).any():
+            levels = np.linspace(np.nanmin(values), np.nanmax(values), 15)
+            if levels[0] == levels[-1]:
+                levels = np.array([levels[0] - 0.5, levels[0] + 0.5])
+            filled = ax.contourf(xv, yv, values.T, levels=levels, cmap="viridis")
+            fig.colorbar(filled, ax=ax, label=label)
+        _boundary(ax, ds, dims, boundary, reference)
+        _paper_points(ax, ds, dims)
+        ax.set(xlabel=xlabel, ylabel=ylabel, title=f"{label.split(' [')[0].split(' (')[0].capitalize()}: {title}",
+               xlim=_limits(xv), ylim=_limits(yv))
+        handles = ax.get_legend_handles_labels()[0]
+        if handles:
+            ax.legend(fontsize=7, loc="best")
+        figures[f"map_{name}"] = fig
+    return figures
+
+
+def _sweep_figures(ds, dim, title, boundary) -> dict:
+    xv, _, xlabel = _axis(ds, dim)
+    panels = [("stick_slip", "stick-slip (1 yes)", 1.0), ("severity", "severity", 1.0),
+              ("period", "period [s]", 1.0), ("peak_bit_speed", "peak bit speed [rad/s]", 1.0),
+              ("stick_fraction", "stick fraction", 1.0)]
+    if np.isfinite(ds.critical_wob.values).any():
+        panels.append(("critical_wob", "critical WOB [kN]", 1e3))
+    fig, axes = new_figure(7.5, 1.9 * len(panels), rows=len(panels))
+    ok = ds.status.values == 0
+    for ax, (name, label, scale) in zip(axes, panels):
+        values = np.where(ok, ds[name].values.astype(float), np.nan) / scale
+        if name == "stick_slip":
+            ax.step(xv, values, where="mid", color="C3")
+        else:
+            ax.plot(xv, values, ".-", ms=3, lw=1.2)
+        if name == "critical_wob" and dim != "wob":
+            ax.set_title("critical WOB vs " + ds[dim].attrs.get("long_name", dim), fontsize=9)
+        ax.set_ylabel(label, fontsize=8)
+        ax.grid(alpha=0.3)
+    if dim == "wob" and boundary is not None:
+        for ax in axes:
+            ax.axvline(boundary / float(ds[dim].attrs["display_scale"]), color="k", lw=1, ls=":")
+    axes[0].set_title(f"Sweep: {title}", fontsize=10)
+    axes[-1].set_xlabel(xlabel)
+    return {f"sweep_{dim.replace('.', '_')}": fig}
+
+
+def risk_figures(ds) -> dict:
+    """Risk curve with confidence band, critical-WOB histogram, sensitivity ranking."""
+    dim = ds.attrs["axis"]
+    xv, _, xlabel = _axis(ds, dim)
+    figures = {}
+    fig, ax = new_figure()
+    ax.fill_between(xv, ds.probability_low.values, ds.probability_high.values, color="C0", alpha=0.25,
+                    label=f"Wilson {float(ds.attrs['confidence']):.0%} band")
+    ax.plot(xv, ds.probability.values, color="C0", lw=1.6, label="P(stick-slip)")
+    ax.set(xlabel=xlabel, ylabel="probability of stick-slip", ylim=(-0.02, 1.02),
+           title=f"Stick-slip risk: {ds.attrs['case']} ({ds.attrs['samples']} samples)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    figures["risk_curve"] = fig
+    wc = ds.critical_wob.values
+    finite = wc[np.isfinite(wc)]
+    if finite.size:
+        fig, ax = new_figure()
+        ax.hist(finite / 1e3, bins=min(60, max(10, finite.size // 50)), color="C1", alpha=0.8)
+        ax.set(xlabel="critical WOB [kN]", ylabel="samples",
+               title=f"Critical WOB distribution ({ds.critical_wob.attrs.get('method', '')})")
+        ax.grid(alpha=0.3)
+        figures["risk_critical_wob"] = fig
+    fig, ax = new_figure(6.0, 0.6 + 0.5 * ds.sizes["input"])
+    names = [str(n) for n in ds.input.values]
+    ax.barh(names[::-1], ds.sensitivity.values[::-1], color="C2")
+    ax.axvline(0.0, color="k", lw=0.8)
+    ax.set(xlim=(-1, 1), xlabel=ds.sensitivity.attrs["long_name"], title="Sensitivity ranking")
+    figures["risk_sensitivity"] = fig
+    return figures

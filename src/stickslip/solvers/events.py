@@ -1,0 +1,415 @@
+"""Event-driven stick/slip solution of a lumped chain with bit friction.
+
+The run is a sequence of phases. A stick phase (bit speed held at 0) is linear for every
+friction law and is propagated exactly (:class:`~stickslip.solvers.linear.AffineFlow`); it ends
+when the reaction torque |T_r| reaches the break-away limit max(T_s, T(0+)), located by
+:func:`~stickslip.solvers.linear.first_root`. A slip phase is
+
+* exact for Coulomb friction (constant -s T_k): the bit-speed zero is the first root of
+  an exponential sum, to ~1e-13 s;
+* integrated for speed-dependent laws (Stribeck, tanh) by ``scipy.integrate.solve_ivp``
+  (DOP853, or Radau with the analytic Jacobian for stiff chains; ``rtol`` = 1e-9 and
+  ``atol`` = 1e-9 x the state scale by default) with a terminal event on the bit speed; the event is located by solve_ivp's
+  root finder on the dense output to ~1e-12 of the state scale.
+
+At a stop the bit is set exactly at rest; it sticks if |T_r| is below the limit and
+otherwise slips on in the direction of T_r (reversal). With ``regularisation`` > 0 the
+friction is smooth and the whole run is one integrated phase, with no sticking.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.interpolate import CubicHermiteSpline
+
+from ..systems.chain import Chain
+from ..errors import InputError, SolverError, require_positive
+from ..physics.friction import FrictionLaw
+from .linear import AffineFlow, ExpSum, first_root
+from .phases import phase_index
+
+
+@dataclass(frozen=True)
+class BitFriction:
+    """Friction law at the bit with its normal torque W_B R_B_bar [N m]."""
+
+    law: FrictionLaw
+    normal_torque: float
+
+    @property
+    def static_torque(self) -> float:
+        """mu_s W R [N m]."""
+        return self.law.mu_static * self.normal_torque
+
+    @property
+    def break_away_torque(self) -> float:
+        """Reaction torque at which a stuck bit starts to slip: max(T_s, T(0+)) [N m]."""
+        return self.normal_torque * max(self.law.mu_static, float(self.law.coefficient(0.0)))
+
+    def kinetic_torque(self, speed):
+        """T(|w|) = mu(|w|) W R while slipping [N m]."""
+        return self.normal_torque * self.law.coefficient(speed)
+
+
+@dataclass
+class ChainPhase:
+    """One phase: ``kind`` stick/slip/smooth, [start, end] [s], start state ``state``,
+    bit ``direction`` (slip), ``outcome`` (stop, break-away, settles, stuck, horizon)."""
+
+    kind: str
+    start: float
+    end: float
+    state: np.ndarray
+    direction: int
+    outcome: str
+    dense: object = None  # step samples of integrated phases (cubic Hermite)
+
+    @property
+    def duration(self) -> float:
+        return self.end - self.start
+
+
+@dataclass
+class ChainSolution:
+    """Phases of a chain run, with exact (or dense-output) evaluation at any time."""
+
+    chain: Chain
+    friction: BitFriction
+    duration: float
+    phases: list = field(default_factory=list)
+    flows: dict = field(default_factory=dict)
+
+    def states(self, t) -> np.ndarray:
+        """State rows y(t) for the times t [s] (1-D array)."""
+        t = np.asarray(t, dtype=float)
+        return self._states(t, phase_index(self.phases, t))
+
+    def _states(self, t: np.ndarray, index: np.ndarray) -> np.ndarray:
+        out = np.empty((t.size, 2 * self.chain.size))
+        for k in np.unique(index):
+            ph = self.phases[k]
+            mask = index == k
+            if ph.dense is not None:
+                out[mask] = ph.dense(t[mask]).T
+            else:
+                out[mask] = self.flows[(ph.kind, ph.direction)].state(ph.state, t[mask] - ph.start)
+            if ph.kind == "stick":
+                out[mask, self.chain.size + self.chain.bit] = 0.0
+        return out
+
+    def sample(self, t) -> dict[str, np.ndarray]:
+        """Series on the times t [s]: ``time``, ``bit_speed``, ``table_speed`` [rad/s],
+        ``relative_angle`` (bit minus reference rotation), ``bit_angle`` [rad],
+        ``driving_torque`` (string torque on the bit), ``friction_torque`` (positive
+        opposing forward motion), ``top_torque`` (torque into the string at the top) [N m],
+        ``stuck`` (bool)."""
+        c = self.chain
+        t = np.asarray(t, dtype=float)
+        index = phase_index(self.phases, t)
+        y = self._states(t, index)
+        m = c.size
+        row, const = c.reaction()
+        driving = y @ row + const
+        bit_speed = y[:, m + c.bit]
+        stuck = np.array([ph.kind == "stick" for ph in self.phases])[index]
+        slip_friction = np.sign(bit_speed) * self.friction.kinetic_torque(bit_speed)
+        if not self.friction.law.sticks:
+            slip_friction = self.friction.law.regularised_torque(bit_speed, self.friction.normal_torque)
+        friction = np.where(stuck, driving, slip_friction)
+        phi = c.rotary_speed
+        upper, lower, k, d = c.springs()[0]
+        x_top = 0.0 if upper < 0 else y[:, upper]
+        w_top = phi if upper < 0 else y[:, m + upper]
+        top_torque = k * (x_top - y[:, lower]) + d * (w_top - y[:, m + lower])
+        return {
+            "time": t,
+            "table_speed": np.broadcast_to(w_top, t.shape).astype(float),
+            "bit_speed": bit_speed,
+            "relative_angle": y[:, c.bit],
+            "bit_angle": y[:, c.bit] + phi * t,
+            "driving_torque": driving,
+            "friction_torque": friction,
+            "top_torque": top_torque,
+            "stuck": stuck,
+        }
+
+    def stored_energy(self, t) -> np.ndarray:
+        """Kinetic + spring energy at t [J] (absolute speeds)."""
+        return self.chain.energy(self.states(t))
+
+
+def _scan_step(chain: Chain) -> float:
+    omega = chain.natural_frequencies(1)[0][0]
+    return 2.0 * math.pi / omega / 16.0
+
+
+def simulate_chain(
+    chain: Chain,
+    friction: BitFriction,
+    duration: float,
+    initial_state=None,
+    *,
+    rtol: float = 1e-9,
+    atol: float | None = None,
+    method: str = "auto",
+    max_phases: int = 200_000,
+) -> ChainSolution:
+    """Solve a chain with bit friction over [0, duration] (module doc).
+
+    Parameters
+    ----------
+    chain : Chain
+    friction : BitFriction
+    duration : float
+        Simulated time [s], > 0.
+    initial_state : array, optional
+        y(0) (see :mod:`stickslip.systems.chain`); default: start-up from rest, every node at
+        rest and untwisted, the bit stuck (the table at phi for a prescribed speed).
+    rtol, atol, method
+        Error control of the integrated slip phases (speed-dependent friction only);
+        ``auto`` picks DOP853, or Radau with the analytic Jacobian when the chain is stiff
+        (fastest decay rate above 500 x the first natural frequency).
+    """
+    duration = require_positive("duration", duration)
+    m = chain.size
+    y = np.zeros(2 * m) if initial_state is None else np.array(initial_state, dtype=float)
+    if y.shape != (2 * m,):
+        raise InputError("initial_state", list(y), f"{2 * m} values (angles then speeds of {m} nodes)")
+    solution = ChainSolution(chain, friction, duration)
+    law = friction.law
+    scale = max(1.0, abs(chain.rotary_speed))
+    atol = 1e-9 * scale if atol is None else atol
+    step = _scan_step(chain)
+    # integrated phases keep their state every T_1/2000, coarser only to stay within a
+    # budget of 4e6 stored numbers (peak ~130 MB with the integrator's copies) for big runs
+    record = max(step * 16.0 / 2000.0, duration * 2 * m / 4e6)
+    row, const = chain.reaction()
+    speed_row = np.zeros(2 * m)
+    speed_row[m + chain.bit] = 1.0
+    flows = solution.flows
+
+    def flow(kind, direction):
+        key = (kind, direction)
+        if key not in flows:
+            T_k = friction.kinetic_torque(1.0) if law.piecewise_linear else 0.0
+            flows[key] = AffineFlow(*chain.matrices(kind, direction, T_k))
+        return flows[key]
+
+    if method == "auto":
+        method = "DOP853"
+        if not law.piecewise_linear:
+            rates = np.linalg.eigvals(chain.matrices("slip", 0, 0.0)[0])
+            if np.max(-rates.real) > 500.0 * (2.0 * math.pi / (16.0 * step)):
+                method = "Radau"
+    if not law.sticks:
+        dense, _ = _integrate(chain, friction, y, 0.0, duration, 0, rtol, atol, method, False, record)
+        solution.phases.append(ChainPhase("smooth", 0.0, duration, y, 0, "horizon", dense))
+        return solution
+
+    t = 0.0
+    limit = friction.break_away_torque
+    stuck = y[m + chain.bit] == 0.0
+    pending = 0
+    while t < duration:
+        if len(solution.phases) >= max_phases:
+            raise SolverError(f"more than max_phases = {max_phases} phases before t = {duration} s")
+        if stuck:
+            y[m + chain.bit] = 0.0
+            start_direction = rest_direction(chain, friction, y)
+            if start_direction:
+                stuck, direction = False, start_direction
+            else:
+                f = flow("stick", 0)
+                g = f.functional(y, row, const)
+                tau, proved = _first_threshold(g, limit, duration - t, step)
+                if tau is None:
+                    outcome = "stuck" if proved else "horizon"
+                    solution.phases.append(ChainPhase("stick", t, duration, y.copy(), 0, outcome))
+                    break
+                solution.phases.append(ChainPhase("stick", t, t + tau, y.copy(), 0, "break-away"))
+                y = f.state(y, tau)
+                y[m + chain.bit] = 0.0
+                t += tau
+                torque = float(row @ y + const)
+                stuck, direction = False, (1 if torque > 0 else -1)
+        else:
+            direction = pending or (1 if y[m + chain.bit] > 0 else -1)
+        pending = 0
+        # slip phase in `direction` from (t, y)
+        if law.piecewise_linear:
+            f = flow("slip", direction)
+            g = f.functional(y, speed_row)
+            horizon = duration - t
+            proved = False
+            settle = g.envelope_time(abs(g.limit)) if g.limit * direction > 0 else math.inf
+            if settle < horizon:
+                horizon, proved = settle, True
+            tau = first_root(g, horizon, step) if horizon > 0 else None
+            if tau is None:
+                outcome = "settles" if proved else "horizon"
+                solution.phases.append(ChainPhase("slip", t, duration, y.copy(), direction, outcome))
+                break
+            solution.phases.append(ChainPhase("slip", t, t + tau, y.copy(), direction, "stop"))
+            y = f.state(y, tau)
+            t += tau
+        else:
+            dense, end = _integrate(chain, friction, y, t, duration, direction, rtol, atol, method, True, record)
+            if end is None:
+                solution.phases.append(ChainPhase("slip", t, duration, y.copy(), direction, "horizon", dense))
+                break
+            solution.phases.append(ChainPhase("slip", t, end, y.copy(), direction, "stop", dense))
+            y = dense(end)
+            t = end
+        y[m + chain.bit] = 0.0
+        pending = rest_direction(chain, friction, y)
+        stuck = pending == 0  # otherwise the string torque exceeds the static limit at once: slip on
+    return solution
+
+
+#: Relative round-off band of the break-away decision: a held bit breaks away once the
+#: reaction torque is beyond the static limit by more than this; within it, the rate rule
+#: of :func:`rest_direction` decides.
+BREAK_AWAY_RTOL = 1e-12
+
+
+def break_away_level(limit: float) -> float:
+    """The reaction torque [N m], strictly beyond the static ``limit``, at which a stick
+    phase ends (the event level of the exact solver and of the solve_ivp reference)."""
+    return limit * (1 + BREAK_AWAY_RTOL) + 1e-300
+
+
+def rest_direction(chain: Chain, friction: BitFriction, y) -> int:
+    """Direction (+1/-1) in which a bit at rest in state y starts to slip, 0 if it stays stuck.
+
+    It slips when the reaction torque |T_r| exceeds the break-away limit; exactly at the
+    limit it slips only if it would accelerate (|T_r| > T(0+)) or the reaction is still
+    growing (d|T_r|/dt > 0 with the bit held), so friction never drives the bit.
+    """
+    row, const = chain.reaction()
+    y = np.array(y, dtype=float)
+    y[chain.size + chain.bit] = 0.0
+    torque = float(row @ y + const)
+    limit = friction.break_away_torque
+    if torque == 0.0 or abs(torque) < limit * (1 - BREAK_AWAY_RTOL):
+        return 0
+    s = 1 if torque > 0 else -1
+    if abs(torque) > limit * (1 + BREAK_AWAY_RTOL):
+        return s
+    A, b = chain.matrices("stick")
+    growing = s * float(row @ (A @ y + b)) > 0.0
+    accelerates = abs(torque) - float(friction.kinetic_torque(0.0)) > 1e-12 * max(limit, 1.0)
+    return s if (growing or accelerates) else 0
+
+
+def _first_threshold(g: ExpSum, limit: float, horizon: float, step: float) -> tuple[float | None, bool]:
+    """First time |g| exceeds ``limit``; (None, proved-never) if not within horizon."""
+    limit = break_away_level(limit)
+    upper, lower = g.shifted(limit), g.shifted(limit, -1.0)
+    proved = False
+    if g.a1 == 0.0 and abs(g.limit) < limit:
+        settle = g.envelope_time(limit - abs(g.limit))
+        if settle < horizon:
+            horizon, proved = settle, True
+    roots = [r for r in (first_root(upper, horizon, step, skip_start=False),
+                         first_root(lower, horizon, step, skip_start=False)) if r is not None]
+    if not roots:
+        return None, proved
+    return min(roots), False
+
+
+def _integrate(chain, friction, y0, t0, duration, direction, rtol, atol, method, terminal, record_step):
+    """Integrate a slip phase with speed-dependent friction (or the regularised law)."""
+    m = chain.size
+    bit = m + chain.bit
+    A, b = _free_matrices(chain)
+    J_bit = chain.node_inertias()[chain.bit]
+    law, normal = friction.law, friction.normal_torque
+    eps = law.regularisation
+
+    def torque(w):
+        if eps > 0:
+            return law.regularised_torque(w, normal)
+        return direction * normal * law.coefficient(w)
+
+    def dtorque(w):
+        if eps > 0:
+            mu = law.coefficient(w)
+            return normal * (law.slope(w) * np.sign(w) * np.tanh(w / eps) + mu / eps / np.cosh(w / eps) ** 2)
+        return normal * law.slope(w) * np.sign(w) * direction if w != 0 else normal * law.slope(w)
+
+    def rhs(_t, y):
+        dy = A @ y + b
+        dy[bit] -= torque(y[bit]) / J_bit
+        return dy
+
+    def jac(_t, y):
+        jm = A.copy()
+        jm[bit, bit] -= dtorque(y[bit]) / J_bit
+        return jm
+
+    events = None
+    if terminal:
+        offset = 1e-12 * max(1.0, abs(chain.rotary_speed))
+
+        def stop(_t, y):
+            return direction * y[bit] + offset
+
+        stop.terminal = True
+        stop.direction = -1
+        events = stop
+    kwargs = {"jac": jac} if method in ("Radau", "BDF", "LSODA") else {}
+    # keep the state every record_step (and at the event), not every solver step
+    grid = np.arange(t0, duration, record_step)
+    grid = np.append(grid[grid < duration], duration)
+    result = solve_ivp(rhs, (t0, duration), y0, method=method, rtol=rtol, atol=atol, t_eval=grid,
+                       dense_output=False, events=events, **kwargs)
+    if not result.success:
+        raise SolverError(f"integration failed at t = {result.t[-1]:.6g} s: {result.message}")
+    end = None
+    times, states = result.t, result.y
+    if terminal and result.t_events[0].size:
+        end = float(result.t_events[0][0])
+        keep = times < end
+        times = np.append(times[keep], end)
+        states = np.column_stack([states[:, keep], result.y_events[0][0]])
+    return _StepSamples(times, states, rhs), end
+
+
+_MATRICES: dict = {}
+
+
+def _free_matrices(chain: Chain):
+    """Friction-free slip matrices, shared by all integrated phases of a chain."""
+    key = id(chain)
+    cached = _MATRICES.get(key)
+    if cached is None or cached[0] is not chain:
+        _MATRICES.clear()
+        cached = (chain, *chain.matrices("slip", 0, 0.0))
+        _MATRICES[key] = cached
+    return cached[1], cached[2]
+
+
+class _StepSamples:
+    """Integrated phase kept on a record grid (T_1/2000, coarser for very big runs; the
+    integrator's own accuracy at those points) and evaluated in between by cubic Hermite
+    interpolation with the exact derivative (fourth order). Keeping solve_ivp's dense
+    output instead took ~800 MB for a 600 s run of a 75-element chain; event times and
+    event states are not affected."""
+
+    def __init__(self, times, states, rhs):
+        self.times = np.asarray(times, dtype=float)
+        self.states = np.asarray(states, dtype=float)
+        self.rhs = rhs
+        self._spline = None
+
+    def __call__(self, t):
+        if self._spline is None:
+            if len(self.times) < 2:
+                return np.repeat(self.states[:, :1], np.size(t), axis=1) if np.ndim(t) else self.states[:, 0]
+            derivatives = np.column_stack([self.rhs(tk, yk) for tk, yk in zip(self.times, self.states.T)])
+            self._spline = CubicHermiteSpline(self.times, self.states, derivatives, axis=1)
+        return self._spline(t)

@@ -1,0 +1,260 @@
+"""Exact propagation of an affine linear system y' = A y + b and exact event location.
+
+Between friction events every chain with Coulomb friction and a linear top boundary is
+such a system. With the eigen-decomposition A = V diag(lambda) V^-1 the solution is, in
+modal coordinates w = V^-1 y with beta = V^-1 b::
+
+    w_j(t) = (w_j(0) + beta_j / lambda_j) exp(lambda_j t) - beta_j / lambda_j   (lambda_j != 0)
+    w_j(t) = w_j(0) + beta_j t                                                   (lambda_j == 0)
+
+so any linear functional g(t) = c . y(t) + c0 is an exponential sum
+``a0 + a1 t + Re sum_j a_j exp(lambda_j t)`` (:class:`ExpSum`), evaluated at any time
+with no time step. Event times are the first sign change of such a sum, found by
+:func:`first_root`: on every interval a bound on |g'| either proves there is no root
+(|g(a)| + |g(b)| > max|g'| (b - a)) or the interval is split; a sign change is then
+polished by Brent's method. Accuracy is set by the root tolerance, not by a step.
+Defective (non-diagonalisable) A is refused with a clear error.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ..errors import SolverError
+
+ROOT_XTOL = 1e-13  # absolute tolerance on event times [s]
+
+
+@dataclass(frozen=True)
+class ExpSum:
+    """g(t) = g0 + a1 t + Re(sum_j a_j (exp(lambda_j t) - 1)) for t >= 0.
+
+    Written about the start value g0 (computed directly from the start state) with
+    ``expm1``, so g(0) is exact and small-t values keep their relative accuracy.
+    """
+
+    g0: float
+    a1: float
+    amplitudes: np.ndarray
+    rates: np.ndarray
+    error_scale: float = 1.0  # condition number of the modal basis the amplitudes came from
+
+    def __call__(self, t):
+        t = np.asarray(t, dtype=float)
+        terms = np.expm1(np.multiply.outer(t, self.rates)) @ self.amplitudes
+        return self.g0 + self.a1 * t + terms.real
+
+    @property
+    def noise(self) -> float:
+        """Round-off level of an evaluation, 64 eps kappa (|g0| + |a1| + sum |a_j|), kappa the
+        condition number of the modal basis (the amplitudes carry its error): sign changes
+        below it (an asymptotic approach to zero) are not events."""
+        scale = abs(self.g0) + abs(self.a1) + float(np.sum(np.abs(self.amplitudes)))
+        return 64 * np.finfo(float).eps * max(1.0, self.error_scale) * scale
+
+    @property
+    def limit(self) -> float:
+        """The constant part a0 = g0 - Re(sum a_j) (the value approached if all modes decay)."""
+        return self.g0 - float(np.sum(self.amplitudes).real)
+
+    def shifted(self, level: float, sign: float = 1.0) -> "ExpSum":
+        """sign * g - level."""
+        return ExpSum(sign * self.g0 - level, sign * self.a1, sign * self.amplitudes, self.rates, self.error_scale)
+
+    def derivative(self) -> "ExpSum":
+        """g'(t) as an ExpSum."""
+        weights = self.amplitudes * self.rates
+        return ExpSum(self.a1 + float(np.sum(weights).real), 0.0, weights, self.rates, self.error_scale)
+
+    def bound(self, a, b):
+        """Upper bound of |g| on each interval [a, b] (scalars or arrays):
+        |limit| + |a1| max(|a|, |b|) + sum |a_j| exp(Re lambda_j t*), t* the end where
+        the mode is largest."""
+        a = np.asarray(a, dtype=float)
+        b = np.asarray(b, dtype=float)
+        growth = self.rates.real
+        at = np.where(growth > 0, np.multiply.outer(b, growth), np.multiply.outer(a, growth))
+        return (abs(self.limit) + abs(self.a1) * np.maximum(np.abs(a), np.abs(b))
+                + np.exp(at) @ np.abs(self.amplitudes))
+
+    def envelope_time(self, level: float) -> float:
+        """A time after which |g - limit| < level for ever (inf if none is proved)."""
+        if self.a1 != 0.0 or level <= 0.0:
+            return math.inf
+        weights = np.abs(self.amplitudes)
+        if np.any((self.rates.real >= 0) & (weights > 0)):
+            return math.inf
+        if weights.sum() < level:
+            return 0.0
+        slowest = np.max(self.rates.real[weights > 0])  # sum w e^{r t} <= W e^{r_max t}
+        with np.errstate(over="ignore"):  # a decay rate near 0: no finite time, inf
+            return float(math.log(weights.sum() / level) / -slowest)
+
+
+def first_root(g: ExpSum, horizon: float, step: float, skip_start: bool = True) -> float | None:
+    """First t in (0, horizon] where g changes sign (or is exactly 0); None if none.
+
+    ``step`` [s] is the scan spacing. Intervals are first cleared in bulk (vectorised
+    bounds); the first interval that is not cleared is searched by :func:`_search`,
+    which bisects until the bounds decide, so no root is missed whatever ``step``.
+    """
+    if horizon <= 0.0:
+        return None
+    step = min(step, horizon)
+    slope = g.derivative()
+    curvature = slope.derivative()
+    t0 = 0.0
+    while t0 < horizon:
+        count = min(512, int(math.ceil((horizon - t0) / step)))
+        grid = np.minimum(t0 + step * np.arange(count + 1), horizon)
+        values = g(grid)
+        ga, gb = values[:-1], values[1:]
+        a, b = grid[:-1], grid[1:]
+        d = slope(grid)
+        quiet = np.maximum(np.abs(ga), np.abs(gb)) <= g.noise
+        crossing = (ga * gb < 0) | ((gb == 0) & (ga != 0))
+        open_ = crossing | ~(quiet | _cleared(a, b, ga, gb, d[:-1], d[1:], slope, curvature))
+        if t0 == 0.0 and skip_start and g.g0 == 0.0:
+            open_[0] = True
+        for i in np.flatnonzero(open_):
+            if i == 0 and t0 == 0.0 and skip_start and g.g0 == 0.0:
+                root = _search_from_zero(g, a[0], b[0], slope, curvature)
+            else:
+                root = _search(g, a[i], b[i], ga[i], gb[i], slope, curvature)
+            if root is not None:
+                return float(root)
+        t0 = float(grid[-1])
+    return None
+
+
+def _cleared(a, b, ga, gb, da, db, slope: ExpSum, curvature: ExpSum):
+    """True where [a, b] provably holds no root of g (scalars or arrays), from g and its
+    exact slope at the ends: first order, |g(a)| + |g(b)| > max|g'| (b - a); or second
+    order from an end e, |g(e)| + s |g'(e)| h > max|g''| h^2 / 2 (s = +1 if g moves away
+    from zero there, -1 towards it)."""
+    h = b - a
+    first = abs(ga) + abs(gb) > slope.bound(a, b) * h
+    if first.all():
+        return first  # no second-order bound needed (the common case inside a bisection)
+    bend = 0.5 * curvature.bound(a, b) * h * h
+    # +|g'| where g moves away from zero at that end, -|g'| where it moves towards it
+    away_a = abs(ga) + (2 * (da * ga > 0) - 1) * abs(da) * h
+    away_b = abs(gb) + (2 * (db * gb < 0) - 1) * abs(db) * h
+    return first | ((ga != 0) & (away_a > bend)) | ((gb != 0) & (away_b > bend))
+
+
+def _search(g: ExpSum, a: float, b: float, ga: float, gb: float, slope: ExpSum,
+            curvature: ExpSum) -> float | None:
+    """First root of g in (a, b] given g(a) = ga, g(b) = gb; None if provably none.
+
+    An interval is cleared by either bound of :func:`_cleared` (the same rule as the bulk
+    scan of :func:`first_root`); otherwise it is halved, left first.
+    A sign change is polished by Brent's method only once g is proved monotonic on the
+    bracket (|g'(a)| + |g'(b)| > max|g''| h, same signs), so the root found is the first.
+    """
+    noise = g.noise
+    stack = [(a, b, ga, gb)]
+    evaluations = 0
+    while stack:
+        a, b, ga, gb = stack.pop()
+        if max(abs(ga), abs(gb)) <= noise:
+            continue  # within round-off of zero: an asymptotic approach, not a crossing
+        h = b - a
+        da, db = float(slope(a)), float(slope(b))
+        if (gb == 0.0 and ga != 0.0) or ga * gb < 0.0:
+            # a sign change: the root is the first one only if g is monotonic on [a, b]
+            monotonic = da * db > 0.0 and abs(da) + abs(db) > float(curvature.bound(a, b)) * h
+            if monotonic or h < ROOT_XTOL:
+                return b if gb == 0.0 else brentq(g, a, b, xtol=ROOT_XTOL, rtol=4 * np.finfo(float).eps)
+            evaluations += 1
+            m = 0.5 * (a + b)
+            gm = float(g(m))
+            stack.append((m, b, gm, gb))
+            stack.append((a, m, ga, gm))
+            continue
+        if _cleared(a, b, ga, gb, da, db, slope, curvature):
+            continue
+        evaluations += 1
+        if h < ROOT_XTOL or evaluations > 100_000:
+            continue  # a tangential touch below the root tolerance: not a crossing
+        m = 0.5 * (a + b)
+        gm = float(g(m))
+        stack.append((m, b, gm, gb))
+        stack.append((a, m, ga, gm))
+    return None
+
+
+def _search_from_zero(g: ExpSum, a: float, b: float, slope: ExpSum, curvature: ExpSum) -> float | None:
+    """Like :func:`_search` on (a, b] when g(a) = 0 exactly (a phase that starts on its event)."""
+    lengths = (b - a) * 0.5 ** np.arange(0, 60)
+    # move away from the starting zero until g is clear of round-off, then search normally
+    level = 16.0 * g.noise
+    for h in lengths[::-1]:
+        if abs(float(g(a + h))) > level:
+            break
+    start = a + h
+    return _search(g, start, b, float(g(start)), float(g(b)), slope, curvature)
+
+
+class AffineFlow:
+    """Exact flow of y' = A y + b (module doc).
+
+    Parameters
+    ----------
+    matrix : (n, n) array
+    offset : (n,) array
+    """
+
+    def __init__(self, matrix, offset):
+        A = np.asarray(matrix, dtype=float)
+        self.matrix = A
+        self.offset = np.asarray(offset, dtype=float)
+        rates, vectors = np.linalg.eig(A)
+        try:
+            inverse = np.linalg.inv(vectors)
+        except np.linalg.LinAlgError:
+            inverse = None
+        # 1-norm condition number of the eigenvector matrix (cheap: the inverse is needed anyway)
+        condition = math.inf if inverse is None else np.linalg.norm(vectors, 1) * np.linalg.norm(inverse, 1)
+        if not np.isfinite(condition) or condition > 1e11:
+            raise SolverError("the phase matrix is (nearly) defective, e.g. a mode exactly at critical "
+                              "damping or a free string without any damping; perturb a damping value slightly")
+        self.rates = rates
+        self.vectors = vectors
+        self.inverse = inverse
+        self.condition = float(condition)
+        scale = max(1.0, float(np.max(np.abs(rates)))) if rates.size else 1.0
+        self.zero = np.abs(rates) < 1e-12 * scale
+        self.beta = self.inverse @ self.offset
+        safe = np.where(self.zero, 1.0, rates)
+        self.fixed = np.where(self.zero, 0.0, -self.beta / safe)
+
+    def modal(self, y0):
+        """(constant, linear, oscillating) modal coefficients of the solution from y0."""
+        w0 = self.inverse @ np.asarray(y0, dtype=float)
+        constant = np.where(self.zero, w0, self.fixed)
+        linear = np.where(self.zero, self.beta, 0.0)
+        moving = np.where(self.zero, 0.0, w0 - self.fixed)
+        return constant, linear, moving
+
+    def state(self, y0, t):
+        """y(t) for t (scalar or 1-D array) from y(0) = y0; shape (len(t), n) or (n,)."""
+        constant, linear, moving = self.modal(y0)
+        t = np.asarray(t, dtype=float)
+        w = constant + np.multiply.outer(t, linear) + np.exp(np.multiply.outer(t, self.rates)) * moving
+        return (w @ self.vectors.T).real
+
+    def functional(self, y0, row, const: float = 0.0) -> ExpSum:
+        """g(t) = row . y(t) + const as an :class:`ExpSum`."""
+        row = np.asarray(row, dtype=float)
+        _constant, linear, moving = self.modal(y0)
+        weights = row @ self.vectors
+        g0 = const + float(row @ np.asarray(y0, dtype=float))
+        a1 = float((weights @ linear).real)
+        amplitudes = weights * moving
+        keep = amplitudes != 0
+        return ExpSum(g0, a1, amplitudes[keep], self.rates[keep], self.condition)

@@ -1,0 +1,318 @@
+"""Lumped torsional chain: N inertias joined by springs and dampers (the ``lumped`` model).
+
+Nodes 1..N run from the top of the string down to the bit (node N). Spring i (stiffness
+k_i, parallel relative damper d_i) joins node i-1 to node i; node 0 is the rotary table,
+either kinematic (prescribed speed) or a degree of freedom of inertia J_t (motor or PI
+top drive, :mod:`stickslip.physics.topdrive`). Every node may also carry an absolute damper a_i
+(drag on the node; a_N is the bit damping). Units SI: kg m^2, N m/rad, N m s/rad.
+
+State (relative to the reference rotation phi t, phi the rotary speed or set-point)::
+
+    y = [x_0 .. x_{m-1}, w_0 .. w_{m-1}],   x_i = th_i - phi t,   w_i = th_i'
+
+over the m free nodes (the table is free node 0 for ``motor``/``pi``). Equations::
+
+    x_i' = w_i - phi
+    J_i w_i' = sum_springs [k (x_o - x_i) + d (w_o - w_i)] - a_i w_i + T_i
+
+with T = motor torque on the table (``motor``: T_m; ``pi``: k_p (phi - w_t) - k_i x_t,
+because int (phi - w_t) dt = -x_t) and T = -s T_f on the bit while it slips in direction
+s. While the bit is stuck its speed is held at 0 and the friction balances the reaction
+torque T_r = k_N (x_{N-1} - x_N) + d_N w_{N-1} (+ table terms); it breaks away when
+|T_r| reaches max(T_s, T_k) (so friction never drives it).
+
+Building from sections: each section is cut into elements of equal length; an element
+of inertia rho I_p l and stiffness G I_p / l puts half its inertia on each end node
+(lumped-mass discretisation, second-order accurate in l). With ``bha = "rigid"`` the
+bottom-hole-assembly sections are one rigid body lumped on the bit node.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.linalg import eigh
+
+from ..physics.topdrive import PRESCRIBED, TopDrive, pi_release_integral
+from ..errors import InputError, require_nonnegative, require_positive
+
+DEFAULT_ELEMENTS = 50  # elements of a sectioned string given neither elements nor element_length
+
+
+@dataclass(frozen=True)
+class Chain:
+    """Linear part of a lumped torsional chain (module doc).
+
+    Parameters
+    ----------
+    inertias : sequence of float
+        J_1..J_N [kg m^2], > 0; the last node is the bit.
+    stiffnesses : sequence of float
+        k_1..k_N [N m/rad], > 0; k_1 joins the table to node 1.
+    spring_damping : sequence of float, optional
+        d_1..d_N [N m s/rad], >= 0 (default 0).
+    node_damping : sequence of float, optional
+        a_1..a_N [N m s/rad], >= 0 (default 0); a_N is the bit damping.
+    top : TopDrive
+        Top boundary; ``top.inertia``/``top.damping`` are the table's J_t, c_t.
+    rotary_speed : float
+        phi [rad/s]: prescribed table speed, PI set-point, or the reference rotation of
+        the coordinates for ``motor``.
+    """
+
+    inertias: tuple
+    stiffnesses: tuple
+    spring_damping: tuple = ()
+    node_damping: tuple = ()
+    top: TopDrive = field(default=PRESCRIBED)
+    rotary_speed: float = 0.0
+
+    def __post_init__(self) -> None:
+        setf = object.__setattr__
+        n = len(self.inertias)
+        if n == 0:
+            raise InputError("chain.inertias", list(self.inertias), "at least one inertia")
+        setf(self, "inertias", tuple(require_positive(f"chain.inertias[{i}]", v) for i, v in enumerate(self.inertias)))
+        for name in ("stiffnesses", "spring_damping", "node_damping"):
+            values = tuple(getattr(self, name)) or ((0.0,) * n if name != "stiffnesses" else ())
+            if len(values) != n:
+                raise InputError(f"chain.{name}", list(values), f"{n} values, one per inertia")
+            check = require_positive if name == "stiffnesses" else require_nonnegative
+            setf(self, name, tuple(check(f"chain.{name}[{i}]", v) for i, v in enumerate(values)))
+
+    # -- sizes and indices -------------------------------------------------------------
+    @property
+    def size(self) -> int:
+        """Number of free nodes m (N, or N + 1 with a table degree of freedom)."""
+        return len(self.inertias) + (1 if self.top.is_dof else 0)
+
+    @property
+    def bit(self) -> int:
+        """Index of the bit among the free nodes."""
+        return self.size - 1
+
+    @property
+    def table(self) -> int | None:
+        """Index of the table among the free nodes, None if kinematic."""
+        return 0 if self.top.is_dof else None
+
+    def node_inertias(self) -> np.ndarray:
+        """Inertia of each free node [kg m^2]."""
+        J = list(self.inertias)
+        return np.array(([self.top.inertia] if self.top.is_dof else []) + J)
+
+    def node_absolute_damping(self) -> np.ndarray:
+        """Absolute damping of each free node [N m s/rad]."""
+        a = list(self.node_damping)
+        return np.array(([self.top.damping] if self.top.is_dof else []) + a)
+
+    def springs(self) -> list[tuple[int, int, float, float]]:
+        """(upper node, lower node, k, d); upper -1 is the kinematic table."""
+        shift = 1 if self.top.is_dof else 0
+        return [(i - 1 + shift if (i > 0 or shift) else -1, i + shift, k, d)
+                for i, (k, d) in enumerate(zip(self.stiffnesses, self.spring_damping))]
+
+    # -- matrices ------------------------------------------------------------------------
+    def matrices(self, mode: str, direction: int = 0, kinetic_torque: float = 0.0):
+        """(A, b) of y' = A y + b for ``mode`` ``slip`` (bit direction, T_k) or ``stick``."""
+        m = self.size
+        phi = self.rotary_speed
+        J = self.node_inertias()
+        a = self.node_absolute_damping()
+        force_x = np.zeros((m, m))
+        force_w = np.zeros((m, m))
+        force_0 = np.zeros(m)
+        for upper, lower, k, d in self.springs():
+            force_x[lower, lower] -= k
+            force_w[lower, lower] -= d
+            if upper < 0:
+                force_0[lower] += d * phi
+            else:
+                force_x[lower, upper] += k
+                force_w[lower, upper] += d
+                force_x[upper, upper] -= k
+                force_w[upper, upper] -= d
+                force_x[upper, lower] += k
+                force_w[upper, lower] += d
+        force_w -= np.diag(a)
+        top = self.top
+        if top.kind == "motor":
+            force_0[0] += top.torque
+        elif top.kind == "pi":
+            force_w[0, 0] -= top.kp
+            force_0[0] += top.kp * phi
+            force_x[0, 0] -= top.ki
+        if mode == "slip":
+            force_0[self.bit] -= direction * kinetic_torque
+        A = np.zeros((2 * m, 2 * m))
+        b = np.zeros(2 * m)
+        A[:m, m:] = np.eye(m)
+        b[:m] = -phi
+        A[m:, :m] = force_x / J[:, None]
+        A[m:, m:] = force_w / J[:, None]
+        b[m:] = force_0 / J
+        if mode == "stick":
+            A[self.bit, :] = 0.0
+            A[m + self.bit, :] = 0.0
+            b[m + self.bit] = 0.0
+        return A, b
+
+    def reaction(self) -> tuple[np.ndarray, float]:
+        """(row, const): torque of the string on the bit excluding friction and the bit's
+        own absolute damping, T_r = row . y + const [N m] (the stuck-bit reaction)."""
+        m = self.size
+        row = np.zeros(2 * m)
+        const = 0.0
+        for upper, lower, k, d in self.springs():
+            if lower != self.bit:
+                continue
+            row[lower] -= k
+            row[m + lower] -= d
+            if upper < 0:
+                const += d * self.rotary_speed
+            else:
+                row[upper] += k
+                row[m + upper] += d
+        return row, const
+
+    # -- modes ------------------------------------------------------------------------
+    def mass_stiffness(self) -> tuple[np.ndarray, np.ndarray]:
+        """(M, K) of the chain fixed at the table (table node clamped) [SI]."""
+        n = len(self.inertias)
+        M = np.diag(self.inertias)
+        K = np.zeros((n, n))
+        for i, k in enumerate(self.stiffnesses):
+            K[i, i] += k
+            if i > 0:
+                K[i - 1, i - 1] += k
+                K[i - 1, i] -= k
+                K[i, i - 1] -= k
+        return M, K
+
+    def natural_frequencies(self, count: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Undamped natural frequencies [rad/s] and mode shapes (columns, bit = 1) with the
+        table fixed and the bit free."""
+        M, K = self.mass_stiffness()
+        values, vectors = eigh(K, M)
+        omega = np.sqrt(np.maximum(values, 0.0))
+        if count is not None:
+            omega, vectors = omega[:count], vectors[:, :count]
+        tip = vectors[-1, :]
+        return omega, vectors / np.where(tip == 0, 1.0, tip)
+
+    def energy(self, y) -> np.ndarray:
+        """Stored energy (kinetic + spring) of states y (rows) [J]."""
+        y = np.atleast_2d(y)
+        m = self.size
+        x, w = y[:, :m], y[:, m:]
+        kinetic = 0.5 * (w**2) @ self.node_inertias()
+        spring = np.zeros(len(y))
+        for upper, lower, k, _d in self.springs():
+            stretch = x[:, lower] - (0.0 if upper < 0 else x[:, upper])
+            spring += 0.5 * k * stretch**2
+        return kinetic + spring
+
+
+@dataclass(frozen=True)
+class Discretisation:
+    """How a sectioned string becomes a chain.
+
+    ``elements`` (total, spread over the sections by length, >= 1 each) or
+    ``element_length`` [m] (neither: :data:`DEFAULT_ELEMENTS`); ``bha`` is
+    ``discretised`` or ``rigid``.
+    """
+
+    elements: int | None = None
+    element_length: float | None = None
+    bha: str = "discretised"
+
+    def __post_init__(self) -> None:
+        if self.elements is not None:
+            if isinstance(self.elements, bool) or int(self.elements) != self.elements or self.elements < 1:
+                raise InputError("elements", self.elements, "a whole number >= 1")
+            object.__setattr__(self, "elements", int(self.elements))
+        if self.element_length is not None:
+            object.__setattr__(self, "element_length", require_positive("element_length", self.element_length))
+        if self.elements is not None and self.element_length is not None:
+            raise InputError("elements", self.elements, "either elements or element_length, not both")
+        bha = str(self.bha).strip().lower()
+        if bha not in ("discretised", "rigid"):
+            raise InputError("bha", self.bha, "'discretised' or 'rigid'")
+        object.__setattr__(self, "bha", bha)
+
+    def counts(self, lengths: list[float]) -> list[int]:
+        """Elements per section."""
+        if self.element_length is not None:
+            return [max(1, math.ceil(L / self.element_length - 1e-9)) for L in lengths]
+        total = self.elements if self.elements is not None else DEFAULT_ELEMENTS
+        if total < len(lengths):
+            raise InputError("elements", total, f"at least one per meshed section ({len(lengths)})")
+        raw = [total * L / sum(lengths) for L in lengths]
+        counts = [max(1, int(math.floor(r))) for r in raw]
+        while sum(counts) < total:  # largest remainders first
+            k = max(range(len(raw)), key=lambda i: raw[i] - counts[i])
+            counts[k] += 1
+        while sum(counts) > total:
+            k = max((i for i in range(len(raw)) if counts[i] > 1), key=lambda i: counts[i] - raw[i])
+            counts[k] -= 1
+        return counts
+
+
+def chain_from_sections(sections, bha_flags, discretisation: Discretisation,
+                        bit_inertia: float = 0.0) -> tuple[list[float], list[float], float]:
+    """(inertias, stiffnesses, table_share) of the lumped chain of a sectioned string.
+
+    ``table_share`` is the half element of inertia that sits on the table node [kg m^2]
+    (added to the table's inertia when the table is a degree of freedom).
+    """
+    rigid_flags = [discretisation.bha == "rigid" and bool(flag) for flag in bha_flags]
+    meshed = [s for s, rigid in zip(sections, rigid_flags) if not rigid]
+    rigid_inertia = sum(s.mass_moment_of_inertia for s, rigid in zip(sections, rigid_flags) if rigid)
+    if not meshed:
+        raise InputError("bha", "rigid", "at least one section above the BHA to mesh")
+    counts = discretisation.counts([s.length for s in meshed])
+    element_inertia, stiffnesses = [], []
+    for section, n in zip(meshed, counts):
+        element_inertia += [section.mass_moment_of_inertia / n] * n
+        stiffnesses += [section.torsional_stiffness * n] * n
+    inertias = [0.0] * len(element_inertia)
+    table_share = element_inertia[0] / 2.0
+    for e, Je in enumerate(element_inertia):
+        if e > 0:
+            inertias[e - 1] += Je / 2.0
+        inertias[e] += Je / 2.0
+    inertias[-1] += rigid_inertia + bit_inertia
+    return inertias, stiffnesses, table_share
+
+
+def release_state(chain: Chain, torque: float) -> np.ndarray:
+    """State of steady winding against a stuck bit at the moment its reaction reaches ``torque``.
+
+    Every spring carries the same torque and the speeds fall linearly in compliance from
+    the table (phi) to the stuck bit (0): the chain form of the paper's release from
+    break-away (eq. 9). With relative dampers the spring part is reduced by the damper
+    torque d_i (w_{i-1} - w_i) so the total reaction equals ``torque``; the table of a
+    motor/PI drive starts at phi, a PI drive with its integral already delivering the
+    torque (x_t = -e, :func:`~stickslip.physics.topdrive.pi_release_integral`).
+    """
+    m = chain.size
+    phi = chain.rotary_speed
+    torque = abs(torque) * (-1.0 if phi < 0 else 1.0)  # wound up in the table's direction
+    compliance = np.cumsum([1.0 / k for k in chain.stiffnesses])
+    total = compliance[-1]
+    speeds = phi * (1.0 - compliance / total)
+    y = np.zeros(2 * m)
+    shift = 1 if chain.top.is_dof else 0
+    x_prev, w_prev = 0.0, phi
+    if shift:
+        y[m] = phi
+        if chain.top.kind == "pi" and chain.top.ki:  # the integrator already delivers the torque
+            x_prev = y[0] = -pi_release_integral(chain.top, torque, phi)
+    for i, (k, d) in enumerate(zip(chain.stiffnesses, chain.spring_damping)):
+        w = 0.0 if i == len(chain.stiffnesses) - 1 else speeds[i]
+        x = x_prev - (torque - d * (w_prev - w)) / k
+        y[i + shift], y[m + i + shift] = x, w
+        x_prev, w_prev = x, w
+    return y

@@ -1,0 +1,109 @@
+"""Models through the case files and the CLI: run, critical, show, modes, compare, errors."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from stickslip.config.casefile import load_case
+from stickslip.models import build_model
+from stickslip.systems.modes import distributed_frequencies
+
+
+def cli(*args):
+    return subprocess.run([sys.executable, "-m", "stickslip", *args], capture_output=True, text=True, timeout=300)
+
+
+def test_soft_torque_gains_follow_the_documented_rule():
+    """k_p = Z of the top section, k_i = omega_1^2 J_t (Kyllingstad & Nessjoen 2009)."""
+    case = load_case("tang2017", ["model.kind=lumped", "top.kind=pi", "top.inertia=2000", "top.tuning=soft-torque"])
+    chain = build_model(case).chain()
+    pipe = case.string.sections[0]
+    Z = pipe.polar_moment_of_area * math.sqrt(pipe.shear_modulus * pipe.density)
+    omega_1 = build_model(case).natural_frequencies(1)[0]
+    assert chain.top.kp == pytest.approx(Z, rel=1e-12)
+    assert chain.top.ki == pytest.approx(omega_1**2 * 2000.0, rel=1e-12)
+
+
+@pytest.mark.parametrize("kind", ["pendulum", "lumped", "distributed"])
+def test_pi_top_drive_holds_the_set_point(kind):
+    """Integral action: at 100 kN (no stick-slip) the table settles at the set-point."""
+    case = load_case("tang2017", [f"model.kind={kind}", "operation.wob=100 kN", "top.kind=pi",
+                                  "top.inertia=500", "top.kp=3000", "top.ki=6000", "model.elements=20"])
+    model = build_model(case)
+    run = model.simulate(200.0)
+    end = run.sample(np.linspace(190.0, 200.0, 101))["table_speed"]
+    assert np.allclose(end, case.rotary_speed, rtol=2e-3)
+
+
+def test_run_json_for_each_model():
+    for kind, extra in (("lumped", ["--elements", "10"]), ("distributed", ["--element-length", "20 m"])):
+        out = cli("run", "--model", kind, *extra, "--duration", "30 s", "--json")
+        assert out.returncode == 0, out.stderr
+        record = json.loads(out.stdout)
+        assert record["model"] == kind and "stick_slip" in record and "severity" in record
+        assert len(record["natural_frequencies_rad_s"]) == 3
+
+
+def test_run_writes_csv_and_plots_for_a_higher_model(tmp_path):
+    out = cli("run", "--model", "distributed", "--duration", "10", "--csv", str(tmp_path / "ts.csv"),
+              "--plot", str(tmp_path / "fig"))
+    assert out.returncode == 0, out.stderr
+    header = (tmp_path / "ts.csv").read_text().splitlines()[0]
+    assert "bit_speed_rad_s" in header and "top_torque_Nm" in header
+    assert (tmp_path / "fig" / "bit_speed.png").stat().st_size > 1000
+
+
+def test_modes_json_gives_the_exact_frequencies(tmp_path):
+    out = cli("modes", "--model", "distributed", "--count", "4", "--json", "--plot", str(tmp_path))
+    assert out.returncode == 0, out.stderr
+    record = json.loads(out.stdout)
+    expected = distributed_frequencies(load_case("tang2017").string.sections, 4)
+    assert np.allclose(record["natural_frequencies_rad_s"], expected, rtol=1e-12)
+    assert (tmp_path / "mode_shapes.png").exists()
+    lumped = json.loads(cli("modes", "--model", "lumped", "--elements", "200", "--count", "2", "--json").stdout)
+    assert np.allclose(lumped["natural_frequencies_rad_s"], expected[:2], rtol=1e-4)
+
+
+def test_compare_json_has_every_model(tmp_path):
+    out = cli("compare", "--duration", "40", "--no-critical", "--json", "--plot", str(tmp_path))
+    assert out.returncode == 0, out.stderr
+    rows = json.loads(out.stdout)["models"]
+    labels = [r["label"] for r in rows]
+    assert labels == ["pendulum (tang2017)", "pendulum (rigid-bha)", "pendulum (first-mode)", "lumped", "distributed"]
+    assert rows[0]["stick_slip"] is True
+    assert rows[2]["natural_frequency_rad_s"] == pytest.approx(rows[4]["natural_frequency_rad_s"], rel=1e-12)
+    assert (tmp_path / "compare_bit_speed.png").exists()
+
+
+def test_critical_by_bisection_brackets_the_outcome():
+    """The bisected critical WOB of the 1-DOF chain (Stribeck with a very fast decay,
+    i.e. Coulomb; relative damping) reproduces #2's exact onset within its 0.2 % tolerance."""
+    out = cli("critical", "--damping-model", "relative", "--set", "friction.law=stribeck",
+              "--set", "friction.decay=1e4", "--json")
+    assert out.returncode == 0, out.stderr
+    value = json.loads(out.stdout)["critical_wob_N"]
+    exact = load_case("tang2017").replace(damping_model="relative").critical_wob()  # 145.79 kN
+    assert value == pytest.approx(exact, rel=3e-3)
+
+
+@pytest.mark.parametrize("args, field", [
+    (["run", "--model", "spring"], "model"),
+    (["run", "--set", "friction.law=magic"], "friction.law"),
+    (["run", "--set", "top.kind=pi"], "top.kp"),
+    (["run", "--set", "nonsense"], "--set"),
+    (["run", "--model", "lumped", "--elements", "0"], "--elements"),
+    (["modes", "--count", "0"], "--count"),
+    (["run", "--model", "distributed", "--set", "damping.placement=string"], "damping.placement"),
+])
+def test_bad_model_input_is_one_line_exit_2(args, field):
+    out = cli(*args)
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error:") and field in lines[0], out.stderr
+    assert "Traceback" not in out.stderr

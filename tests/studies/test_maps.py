@@ -1,0 +1,261 @@
+"""Operating maps: the vectorised closed form against single runs, boundaries, axes, corners."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+from hypothesis import example, given, settings
+from hypothesis import strategies as st
+
+import stickslip as ss
+from stickslip.analysis.pendulum import analyse
+from stickslip.physics.critical import critical_friction_drop_number
+from stickslip.models import build_model
+from stickslip.studies.parameters import apply_values, parameter
+from stickslip.analysis.pendulum_map import critical_numbers
+from stickslip.solvers.closed_form import simulate
+from stickslip.studies.sweeps import REGIMES, PointTask, evaluate_points, parse_axis, sweep
+from stickslip.units import RPM
+
+# corners on purpose (zero WOB, mu_k > mu_s, overdamped): their PhysicsWarnings are expected
+pytestmark = pytest.mark.filterwarnings("ignore::stickslip.errors.PhysicsWarning")
+
+# outcome.summarise samples the bit speed every T_1/400: near a smooth peak the sampled
+# maximum sits below the exact one by at most (pi/400)^2/2 ~ 3.1e-5 of the amplitude.
+SAMPLED_PEAK = 4e-5
+
+
+def single_run(case):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ss.PhysicsWarning)
+        model = build_model(case)
+        return model.summary(model.simulate())
+
+
+def assert_point_matches(ds_point, summary, rotary_speed):
+    """One map point against the summary of a single run of the same case."""
+    assert int(ds_point["status"]) == 0
+    assert REGIMES[int(ds_point["regime"])] == summary.regime
+    assert bool(ds_point["stick_slip"]) == summary.stick_slip
+    assert int(ds_point["cycles"]) == summary.cycles
+    for name in ("period", "slip_duration", "stick_duration"):
+        expected = getattr(summary, name)
+        got = float(ds_point[name])
+        if expected is None:
+            assert math.isnan(got), name
+        else:  # event times: exact solver (1e-14 s) vs bracketed Newton (~1e-15 relative)
+            assert got == pytest.approx(expected, rel=1e-9, abs=1e-9), name
+    assert float(ds_point["stick_fraction"]) == pytest.approx(summary.stick_fraction, abs=1e-9)
+    swing = max(summary.max_bit_speed - summary.min_bit_speed, 1e-9)
+    for name in ("max_bit_speed", "min_bit_speed", "peak_bit_speed"):
+        got, expected = float(ds_point[name]), getattr(summary, name)
+        # the map is exact; the single run samples: its maxima are low, its minima high
+        assert abs(got - expected) <= SAMPLED_PEAK * swing + 1e-12 * abs(rotary_speed), name
+    if summary.severity is not None and rotary_speed != 0.0:
+        tolerance = SAMPLED_PEAK * swing / abs(rotary_speed)
+        assert float(ds_point["severity"]) == pytest.approx(summary.severity, abs=tolerance)
+
+
+def test_vectorised_map_matches_single_runs_point_for_point(tang):
+    """The default map (Tang Table 1 string) at 60 random points vs build_model(...).simulate()."""
+    ds = sweep(tang, "wob=50kN:250kN:41", "rpm=20:200:37")
+    assert ds.attrs["method"].startswith("closed form")
+    rng = np.random.default_rng(7)
+    for i, j in zip(rng.integers(0, 41, 60), rng.integers(0, 37, 60)):
+        point = ds.isel(wob=int(i), rpm=int(j))
+        case = tang.replace(wob=float(point.wob), rotary_speed=float(point.rpm))
+        assert_point_matches(point, single_run(case), case.rotary_speed)
+
+
+def test_map_matches_the_exact_solver_cycle_of_issue_2(tang):
+    """Stick-slip points carry #2's exact limit cycle: period and slip/stick times (analyse)."""
+    ds = sweep(tang, "wob=130kN,160kN,180kN,240kN", "rpm=60,100,140")
+    for point in (ds.isel(wob=i, rpm=j) for i in range(4) for j in range(3)):
+        case = tang.replace(wob=float(point.wob), rotary_speed=float(point.rpm))
+        summary = analyse(simulate(case.pendulum(), case.duration))
+        assert bool(point.stick_slip) == summary.stick_slip
+        if summary.stick_slip:
+            assert float(point.period) == pytest.approx(summary.period, rel=1e-10)
+            assert float(point.slip_duration) == pytest.approx(summary.slip_duration, rel=1e-10)
+            assert float(point.stick_duration) == pytest.approx(summary.stick_duration, rel=1e-9)
+            assert float(point.peak_bit_speed) == pytest.approx(summary.limit_cycle_max_bit_speed, rel=1e-12)
+
+
+def test_boundary_is_the_exact_critical_wob(tang):
+    """critical_wob per point equals Case.critical_wob() (same arithmetic), and the stick-slip
+    region starts exactly there along every WOB line (Tang et al. 2017: 125.9 kN at 100 rpm)."""
+    ds = sweep(tang, "wob=50kN:250kN:401", "rpm=40,100,160")
+    for j, rpm in enumerate(ds.rpm.values):
+        wc = tang.replace(rotary_speed=float(rpm)).critical_wob()
+        column = ds.isel(rpm=j)
+        assert np.all(column.critical_wob.values == wc)
+        above = column.wob.values > wc * (1 + 1e-9)
+        below = column.wob.values < wc * (1 - 1e-9)
+        assert np.all(column.stick_slip.values[above] == 1)
+        assert np.all(column.stick_slip.values[below] == 0)
+    assert float(ds.critical_wob.sel(rpm=100 * RPM, method="nearest")[0]) == pytest.approx(125.9e3, abs=0.1e3)
+
+
+@pytest.mark.parametrize("spec, field", [("length=1500:6000:10", "length"),
+                                         ("damping_ratio=0.02:0.5:9", "damping_ratio"),
+                                         ("rpm=30:180:6", "rotary_speed"),
+                                         ("mu_kinetic=0.3:0.7:5", "mu_kinetic")])
+def test_one_parameter_sweeps_agree_with_critical(tang, spec, field):
+    """A 1-D sweep's critical WOB equals `critical` (Case.critical_wob) of each swept case."""
+    ds = sweep(tang, spec)
+    axis = parse_axis(spec)
+    for value, wc in zip(axis.values, ds.critical_wob.values):
+        case = apply_values(tang, {axis.name: float(value)})
+        assert wc == pytest.approx(case.critical_wob(), rel=1e-14)
+
+
+def test_deep_wells_are_worse(tang):
+    """Critical WOB falls with depth for a fixed BHA: sqrt(K J) = sqrt(G I_p rho I_p / 3 + K J_BHA / 3)."""
+    ds = sweep(tang, "length=1000:8000:15")
+    wc = ds.critical_wob.values
+    assert np.all(np.diff(wc) < 0)
+    assert wc[0] > 1.3 * wc[-1]
+
+
+def test_non_primitive_axis_combinations_match_per_point_cases(tang):
+    """length x damping_ratio (one axis through the case, one direct) == cases built per point."""
+    ds = sweep(tang, "length=2000:5000:4", "damping_ratio=0.05:0.2:4")
+    for i in range(4):
+        for j in range(4):
+            point = ds.isel(length=i, damping_ratio=j)
+            case = apply_values(tang, {"length": float(point.length), "damping_ratio": float(point.damping_ratio)})
+            assert float(point.critical_wob) == pytest.approx(case.critical_wob(), rel=1e-13)
+            assert_point_matches(point, single_run(case), case.rotary_speed)
+
+
+_cases = st.fixed_dictionaries({
+    "wob": st.one_of(st.just(0.0), st.floats(1e3, 5e5)),
+    "rpm": st.one_of(st.floats(-250, -1), st.floats(1, 400), st.just(0.0)),
+    "zeta": st.one_of(st.just(0.0), st.floats(0.0, 0.95), st.floats(1.0, 3.0)),
+    "mu_s": st.floats(0.3, 1.0), "mu_k": st.floats(0.1, 0.9),
+    "model": st.sampled_from(["paper", "absolute", "relative"]),
+    "duration": st.floats(8.0, 80.0),
+})
+
+
+@settings(max_examples=60)
+@given(_cases)
+# friction rising with speed: the release has zero initial acceleration (found unseeded)
+@example(p={"wob": 300247.0, "rpm": 1.9, "zeta": 0.8659363545773836, "mu_s": 0.375, "mu_k": 0.5, "model": "paper",
+            "duration": 8.0})
+def test_kernel_equals_event_solver_on_random_pendulums(tang, p):
+    """Hypothesis: the closed-form kernel vs one exact run per point, over reverse rotation,
+    zero WOB, zero and very high rpm, undamped and overdamped strings (run by the solver)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ss.PhysicsWarning)
+        base = tang.replace(damping_model=p["model"], duration=p["duration"])
+    values = {"wob": np.array([p["wob"]]), "rpm": np.array([p["rpm"] * RPM]),
+              "damping_ratio": np.array([p["zeta"]]), "mu_static": np.array([p["mu_s"]]),
+              "mu_kinetic": np.array([p["mu_k"]])}
+    fast, _ = evaluate_points(PointTask(base, "pendulum", True, False), values)
+    slow, _ = evaluate_points(PointTask(base, "pendulum", False, False), values)
+    point = {k: v[0] for k, v in fast.items()}
+    case = apply_values(base, {k: float(v[0]) for k, v in values.items()})
+    assert int(slow["status"][0]) == 0
+    assert_point_matches(point, single_run(case), case.rotary_speed)
+    assert float(point["critical_wob"]) == pytest.approx(case.critical_wob(), rel=1e-14)
+
+
+def test_vectorised_critical_numbers_match_the_scalar_root():
+    """Many distinct zeta (Monte Carlo) use a vectorised bisection; it equals Brent's root."""
+    zeta = np.concatenate(([0.0, 1.0, 1.5], np.linspace(0.001, 0.99, 400)))
+    fast = critical_numbers(zeta)
+    slow = np.array([critical_friction_drop_number(float(z)) for z in zeta])
+    finite = np.isfinite(slow)
+    assert np.array_equal(np.isfinite(fast), finite)
+    np.testing.assert_allclose(fast[finite], slow[finite], rtol=1e-11, atol=0)
+
+
+def test_simulated_models_map_every_point_through_the_model_interface(tang):
+    """A distributed-model map runs build_model(case).simulate() per point (same summary)."""
+    case = tang.replace(model="distributed", element_length=50.0)
+    ds = sweep(case, "wob=120kN:480kN:3", "rpm=60,100")
+    assert ds.attrs["method"].startswith("one simulation per point")
+    assert np.all(ds.status.values == 0)
+    point = ds.isel(wob=2, rpm=1)
+    expected = single_run(case.replace(wob=float(point.wob), rotary_speed=float(point.rpm)))
+    assert bool(point.stick_slip) == expected.stick_slip
+    assert float(point.severity) == expected.severity
+    assert np.all(np.isnan(ds.critical_wob.values))  # not asked for: no bisection
+
+
+def test_failed_points_are_kept_not_fatal(tang, monkeypatch):
+    """A point whose run fails gets a status and a message; the other points complete."""
+    from stickslip import models
+
+    original = models.PendulumModel.simulate
+
+    def flaky(self, duration=None):
+        if self.case.wob > 150e3:
+            raise ss.SolverError("synthetic failure for the test")
+        return original(self, duration)
+
+    monkeypatch.setattr(models.PendulumModel, "simulate", flaky)
+    case = tang.replace(friction_law="stribeck", friction_decay=0.5, duration=12.0)
+    ds = sweep(case, "wob=100kN,200kN", workers=1)  # in this process: the patch applies
+    assert list(ds.status.values) == [0, 2]
+    assert list(ds.stick_slip.values)[1] == -1
+    assert "synthetic failure" in ds.attrs["failures"] and ds.attrs["failed_points"] == 1
+
+
+def test_one_dimensional_and_integer_axes(tang):
+    case = tang.replace(model="lumped")
+    ds = sweep(case, "elements=2:6:3", y=None)
+    assert list(ds.elements.values) == [2.0, 4.0, 6.0]
+    assert ds.stick_slip.dims == ("elements",)
+
+
+@pytest.mark.parametrize("spec, expected", [
+    ("wob=50kN:250kN:3", [50e3, 150e3, 250e3]),
+    ("wob=50:250 kN:3", [50e3, 150e3, 250e3]),
+    ("wob=10 klbf,20klbf", [44482.216152605, 88964.43230521]),
+    ("rpm=60:120:2", [2 * math.pi, 4 * math.pi]),
+    ("damping_ratio=0.01:1:3:log", [0.01, 0.1, 1.0]),
+    ("depth=3000 m,9843 ft", [3000.0, 3000.1464]),
+    ("sections.2.outer_diameter=6.5 in,7 in", [0.1651, 0.1778]),
+])
+def test_axis_syntax_with_units(spec, expected):
+    np.testing.assert_allclose(parse_axis(spec).values, expected, rtol=1e-6)
+
+
+@pytest.mark.parametrize("spec, field", [
+    ("wob", "--x"), ("torque=1:2:3", "--x"), ("wob=1:2", "--x"), ("wob=50kN:250kN:0", "--x"),
+    ("wob=5 m:10 m:3", "--x wob"), ("wob=1,1", "--x"), ("damping_ratio=0:1:3:log", "--x"),
+])
+def test_bad_axes_name_the_field(spec, field):
+    with pytest.raises(ss.InputError) as info:
+        parse_axis(spec)
+    assert info.value.field == field
+
+
+def test_axis_values_outside_the_case_range_are_refused_before_work(tang):
+    with pytest.raises(ss.InputError, match="wob"):
+        sweep(tang, "wob=-10kN:100kN:3")
+    with pytest.raises(ss.InputError, match="length"):
+        sweep(tang, "length=100:4000:3")  # below the 200 m BHA
+    with pytest.raises(ss.InputError, match="parameter name"):
+        parameter("colour")
+
+
+def test_simulated_map_bisects_the_critical_wob_once_per_line(tang):
+    """--critical on a simulated WOB map: one bisection per value of the other axis (the
+    critical WOB does not depend on the WOB), equal to the model's `critical` value."""
+    from stickslip.models import bisect_critical_wob
+
+    case = tang.replace(model="lumped", elements=4)
+    ds = sweep(case, "wob=100kN:400kN:3", "rpm=60,120", critical=True)
+    assert "per value of the other axis" in ds.attrs["method"]
+    for j, rpm in enumerate(ds.rpm.values):
+        column = ds.critical_wob.isel(rpm=j).values
+        assert np.all(column == column[0])
+        assert column[0] == bisect_critical_wob(case.replace(rotary_speed=float(rpm)))
+    one = sweep(case, "wob=100kN:400kN:3", critical=True)
+    assert np.all(one.critical_wob.values == bisect_critical_wob(case))
