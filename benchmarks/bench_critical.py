@@ -50,8 +50,10 @@ def main():
     w_bis, runs = bisection(case)
     t_bis = time.perf_counter() - start
     print(f"critical WOB (exact onset root): {w / 1e3:.7f} kN; cold {cold * 1e3:.3f} ms, cached {warm * 1e6:.1f} us")
-    print(f"bisection on {runs} simulations: {w_bis / 1e3:.7f} kN in {t_bis * 1e3:.1f} ms; "
-          f"relative difference {abs(w_bis - w) / w:.1e}; speed ratio {t_bis / cold:.0f}x")
+    print(
+        f"bisection on {runs} simulations: {w_bis / 1e3:.7f} kN in {t_bis * 1e3:.1f} ms; "
+        f"relative difference {abs(w_bis - w) / w:.1e}; speed ratio {t_bis / cold:.0f}x"
+    )
 
 
 if __name__ == "__main__":

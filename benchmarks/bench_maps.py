@@ -44,10 +44,14 @@ def pendulum_part(quick: bool) -> None:
         agree += summary.stick_slip == bool(ds.stick_slip.values[i, j])
     t_loop = (time.perf_counter() - start) / count
     full = t_loop * n * n
-    print(f"pendulum map {n} x {n} = {n * n:,} points (closed form, one process): {t_map:.3f} s "
-          f"({t_map / n / n * 1e9:.0f} ns/point); target < 1 s for 1000 x 1000")
-    print(f"  looped single runs of #2 (simulate + analyse): {t_loop * 1e3:.2f} ms/point on {count} random points "
-          f"-> {full:.0f} s for the grid; ratio {full / t_map:.0f}x; stick-slip verdicts agree on {agree}/{count}")
+    print(
+        f"pendulum map {n} x {n} = {n * n:,} points (closed form, one process): {t_map:.3f} s "
+        f"({t_map / n / n * 1e9:.0f} ns/point); target < 1 s for 1000 x 1000"
+    )
+    print(
+        f"  looped single runs of #2 (simulate + analyse): {t_loop * 1e3:.2f} ms/point on {count} random points "
+        f"-> {full:.0f} s for the grid; ratio {full / t_map:.0f}x; stick-slip verdicts agree on {agree}/{count}"
+    )
 
 
 def workers_part(quick: bool) -> None:
@@ -57,8 +61,10 @@ def workers_part(quick: bool) -> None:
     t1, one = best_of(lambda: ss.sweep(case, x, y, workers=1))
     t2, two = best_of(lambda: ss.sweep(case, x, y, workers=2))
     same = bool((one.severity.values == two.severity.values).all())
-    print(f"lumped map ({points} points, 50 elements, 60 s runs), cpus {os.cpu_count()}: "
-          f"1 worker {t1:.2f} s, 2 workers {t2:.2f} s -> scaling {t1 / t2:.2f}x (ideal 2); identical results: {same}")
+    print(
+        f"lumped map ({points} points, 50 elements, 60 s runs), cpus {os.cpu_count()}: "
+        f"1 worker {t1:.2f} s, 2 workers {t2:.2f} s -> scaling {t1 / t2:.2f}x (ideal 2); identical results: {same}"
+    )
     try:
         t3, three = best_of(lambda: ss.sweep(case, x, y, dask_local=2))
         same = bool((one.severity.values == three.severity.values).all())

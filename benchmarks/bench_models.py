@@ -20,9 +20,9 @@ import tracemalloc
 import numpy as np
 
 from stickslip.config.casefile import load_case
-from stickslip.systems.chain import release_state
-from stickslip.solvers.events import simulate_chain
 from stickslip.models import bit_friction, build_model
+from stickslip.solvers.events import simulate_chain
+from stickslip.systems.chain import release_state
 from stickslip.testing.reference import integrate_chain
 from timing import best_of
 
@@ -47,13 +47,22 @@ def compare(label, case_overrides, sizes, duration, plan):
         ours_time, ours = best_of(lambda: simulate_chain(chain, friction, duration, y0))
         stops, breaks = events(ours)
         for method, rtol in plan[n]:
-            base_time, base = best_of(lambda: integrate_chain(chain, friction, duration, y0, method=method,
-                                                            rtol=rtol, atol=rtol))
+            base_time, base = best_of(
+                lambda: integrate_chain(chain, friction, duration, y0, method=method, rtol=rtol, atol=rtol)
+            )
             same = len(base.stop_times) == len(stops) and len(base.break_times) == len(breaks)
-            error = (max(np.max(np.abs(np.array(base.stop_times) - stops), initial=0.0),
-                         np.max(np.abs(np.array(base.break_times) - breaks), initial=0.0)) if same else float("nan"))
-            print(f"| {n} | {ours_time:.3f} | {method} | {rtol:g} | {base_time:.2f} | "
-                  f"{error:.1e}{'' if same else ' (event count differs)'} | {base_time / ours_time:.0f}x |")
+            error = (
+                max(
+                    np.max(np.abs(np.array(base.stop_times) - stops), initial=0.0),
+                    np.max(np.abs(np.array(base.break_times) - breaks), initial=0.0),
+                )
+                if same
+                else float("nan")
+            )
+            print(
+                f"| {n} | {ours_time:.3f} | {method} | {rtol:g} | {base_time:.2f} | "
+                f"{error:.1e}{'' if same else ' (event count differs)'} | {base_time / ours_time:.0f}x |"
+            )
 
 
 def real_time(label, overrides, duration):
@@ -83,16 +92,27 @@ def main():
     sizes = [10, 50] if args.quick else [10, 50, 200]
     duration = 20.0 if args.quick else 60.0
     lsoda = [("LSODA", r) for r in (1e-8, 1e-10, 1e-12)]
-    exact_plan = {10: lsoda + [("Radau", 1e-8), ("Radau", 1e-10)], 50: lsoda + [("Radau", 1e-8)],
-                  200: lsoda[:2] + [("Radau", 1e-6)]}
+    exact_plan = {
+        10: lsoda + [("Radau", 1e-8), ("Radau", 1e-10)],
+        50: lsoda + [("Radau", 1e-8)],
+        200: lsoda[:2] + [("Radau", 1e-6)],
+    }
     if part in ("all", "exact"):
         compare("Exact N-DOF solver, Coulomb bit, bit damping", [], sizes, duration, exact_plan)
     stribeck = ["friction.law=stribeck", "friction.reference_speed=2", "model.bha=rigid"]
-    nonlinear_plan = {10: [("LSODA", 1e-8), ("LSODA", 1e-10), ("Radau", 1e-8)],
-                      50: [("LSODA", 1e-8), ("LSODA", 1e-10)], 200: [("LSODA", 1e-8)]}
+    nonlinear_plan = {
+        10: [("LSODA", 1e-8), ("LSODA", 1e-10), ("Radau", 1e-8)],
+        50: [("LSODA", 1e-8), ("LSODA", 1e-10)],
+        200: [("LSODA", 1e-8)],
+    }
     if part in ("all", "nonlinear"):
-        compare("Nonlinear integrator (Stribeck bit, rigid BHA; ours at rtol 1e-9)", stribeck, sizes, duration,
-                nonlinear_plan)
+        compare(
+            "Nonlinear integrator (Stribeck bit, rigid BHA; ours at rtol 1e-9)",
+            stribeck,
+            sizes,
+            duration,
+            nonlinear_plan,
+        )
     long = 120.0 if args.quick else 600.0
     if part in ("all", "realtime"):
         real_times(stribeck, long)
@@ -118,8 +138,11 @@ def memories(stribeck, long):
     print("| run | simulated [s] | peak |")
     print("|---|---|---|")
     memory("pendulum (closed form)", [], long)
-    memory("lumped 75, Coulomb, string damping 0.05",
-           ["model.kind=lumped", "model.elements=75", "damping.ratio=0.05", "damping.placement=string"], long)
+    memory(
+        "lumped 75, Coulomb, string damping 0.05",
+        ["model.kind=lumped", "model.elements=75", "damping.ratio=0.05", "damping.placement=string"],
+        long,
+    )
     memory("lumped 75, Stribeck", ["model.kind=lumped", "model.elements=75"] + stribeck, long)
     memory("distributed 1 m", ["model.kind=distributed", "model.element_length=1 m"], long)
 

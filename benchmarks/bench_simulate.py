@@ -32,21 +32,28 @@ def main():
     t_sample, _ = best_of(lambda: ss.simulate(p, args.duration).sample(grid), args.repeat)
 
     for rtol in (1e-8, 1e-10, 1e-12):
-        t_ivp, ref = best_of(lambda rtol=rtol: integrate(p, args.duration, rtol=rtol, atol=rtol),
-                               max(1, args.repeat // 2))
+        t_ivp, ref = best_of(
+            lambda rtol=rtol: integrate(p, args.duration, rtol=rtol, atol=rtol), max(1, args.repeat // 2)
+        )
         n = min(len(ref.stop_times), len(solution.stop_times))
         dev_stop = np.max(np.abs(np.array(ref.stop_times[:n]) - solution.stop_times[:n]))
         exact_breaks = solution.break_away_times[1:]
         m = min(len(ref.break_times), len(exact_breaks))
         dev_break = np.max(np.abs(np.array(ref.break_times[:m]) - exact_breaks[:m]))
         dev_peak = abs(ref.max_bit_speed - summary.max_bit_speed)
-        print(f"baseline solve_ivp DOP853 rtol={rtol:g}: {t_ivp * 1e3:9.2f} ms, {ref.evaluations} RHS evaluations, "
-              f"max |event time error| {max(dev_stop, dev_break):.2e} s, peak-speed error {dev_peak:.2e} rad/s")
-        print(f"    speed ratio (baseline / exact solver): {t_ivp / t_exact:8.1f}x   "
-              f"(/ exact solve+analysis: {t_ivp / t_analysis:.1f}x, / solve+sample 10 ms grid: {t_ivp / t_sample:.1f}x)")
-    print(f"exact solver: {t_exact * 1e3:.3f} ms for {args.duration:g} s simulated, {len(solution.phases)} phases, "
-          f"{len(solution.stop_times)} stops; solve+analysis {t_analysis * 1e3:.3f} ms; "
-          f"solve+sample {grid.size} points {t_sample * 1e3:.2f} ms")
+        print(
+            f"baseline solve_ivp DOP853 rtol={rtol:g}: {t_ivp * 1e3:9.2f} ms, {ref.evaluations} RHS evaluations, "
+            f"max |event time error| {max(dev_stop, dev_break):.2e} s, peak-speed error {dev_peak:.2e} rad/s"
+        )
+        print(
+            f"    speed ratio (baseline / exact solver): {t_ivp / t_exact:8.1f}x   "
+            f"(/ exact solve+analysis: {t_ivp / t_analysis:.1f}x, / solve+sample 10 ms grid: {t_ivp / t_sample:.1f}x)"
+        )
+    print(
+        f"exact solver: {t_exact * 1e3:.3f} ms for {args.duration:g} s simulated, {len(solution.phases)} phases, "
+        f"{len(solution.stop_times)} stops; solve+analysis {t_analysis * 1e3:.3f} ms; "
+        f"solve+sample {grid.size} points {t_sample * 1e3:.2f} ms"
+    )
     print(f"event times of the exact solver are root-found to {ss.solvers.closed_form.ROOT_XTOL:g} s")
 
 

@@ -17,17 +17,20 @@ def test_errors_are_value_errors():
         assert issubclass(cls, ValueError)
 
 
-@pytest.mark.parametrize("kwargs,match", [
-    (dict(length=-1.0), r"length = -1 .*greater than zero"),
-    (dict(length=0.0), r"length = 0 "),
-    (dict(outer_diameter=math.nan), r"outer_diameter = nan .*finite"),
-    (dict(outer_diameter=math.inf), r"outer_diameter = inf"),
-    (dict(inner_diameter=0.2), r"inner_diameter = 0.2 .*less than the outer diameter"),
-    (dict(inner_diameter=0.127), r"inner_diameter"),
-    (dict(inner_diameter=-0.01), r"inner_diameter = -0.01"),
-    (dict(density=0.0), r"density"),
-    (dict(shear_modulus=-8e10), r"shear_modulus"),
-])
+@pytest.mark.parametrize(
+    "kwargs,match",
+    [
+        (dict(length=-1.0), r"length = -1 .*greater than zero"),
+        (dict(length=0.0), r"length = 0 "),
+        (dict(outer_diameter=math.nan), r"outer_diameter = nan .*finite"),
+        (dict(outer_diameter=math.inf), r"outer_diameter = inf"),
+        (dict(inner_diameter=0.2), r"inner_diameter = 0.2 .*less than the outer diameter"),
+        (dict(inner_diameter=0.127), r"inner_diameter"),
+        (dict(inner_diameter=-0.01), r"inner_diameter = -0.01"),
+        (dict(density=0.0), r"density"),
+        (dict(shear_modulus=-8e10), r"shear_modulus"),
+    ],
+)
 def test_section_validation(kwargs, match):
     args = dict(name="dp", length=2800.0, outer_diameter=0.127, inner_diameter=0.1086)
     args.update(kwargs)
@@ -35,19 +38,22 @@ def test_section_validation(kwargs, match):
         ss.Section(**args)
 
 
-@pytest.mark.parametrize("change,match", [
-    (dict(wob=-1.0), r"^wob = -1 "),
-    (dict(wob=math.nan), r"^wob = nan"),
-    (dict(mu_static=-0.1), r"^mu_static = -0.1 "),
-    (dict(mu_kinetic=math.inf), r"^mu_kinetic = inf"),
-    (dict(damping_ratio=-0.1), r"^damping_ratio = -0.1"),
-    (dict(damping_coefficient=-3.0), r"^damping_coefficient = -3 "),
-    (dict(bit_radius=0.0), r"^bit_radius = 0 "),
-    (dict(rotary_speed=math.inf), r"^rotary_speed = inf"),
-    (dict(duration=-5.0), r"^duration = -5 "),
-    (dict(inertia=-1.0), r"^inertia = -1 "),
-    (dict(damping_model="viscous"), r"^damping_model = 'viscous' .*paper, absolute, relative"),
-])
+@pytest.mark.parametrize(
+    "change,match",
+    [
+        (dict(wob=-1.0), r"^wob = -1 "),
+        (dict(wob=math.nan), r"^wob = nan"),
+        (dict(mu_static=-0.1), r"^mu_static = -0.1 "),
+        (dict(mu_kinetic=math.inf), r"^mu_kinetic = inf"),
+        (dict(damping_ratio=-0.1), r"^damping_ratio = -0.1"),
+        (dict(damping_coefficient=-3.0), r"^damping_coefficient = -3 "),
+        (dict(bit_radius=0.0), r"^bit_radius = 0 "),
+        (dict(rotary_speed=math.inf), r"^rotary_speed = inf"),
+        (dict(duration=-5.0), r"^duration = -5 "),
+        (dict(inertia=-1.0), r"^inertia = -1 "),
+        (dict(damping_model="viscous"), r"^damping_model = 'viscous' .*paper, absolute, relative"),
+    ],
+)
 def test_case_validation(tang, change, match):
     with pytest.raises(ss.InputError, match=match):
         tang.replace(**change)
@@ -62,16 +68,19 @@ def test_pendulum_validation():
         ss.simulate(ss.Pendulum(1.0, 1.0, 0.1, 1.0, 1.0, 0.5), 0.0)
 
 
-@pytest.mark.parametrize("value,kind,match", [
-    ("3 blargs/min", "angular_speed", "not recognised"),
-    ("160 blorbs", "force", "not recognised"),
-    ("160 m", "force", "wrong dimension"),
-    ("100 Hz", "angular_speed", "not a frequency"),
-    ("nan kN", "force", "finite"),
-    ("", "force", "not recognised"),
-    (True, "force", "force"),
-    ([1, 2], "length", "length"),
-])
+@pytest.mark.parametrize(
+    "value,kind,match",
+    [
+        ("3 blargs/min", "angular_speed", "not recognised"),
+        ("160 blorbs", "force", "not recognised"),
+        ("160 m", "force", "wrong dimension"),
+        ("100 Hz", "angular_speed", "not a frequency"),
+        ("nan kN", "force", "finite"),
+        ("", "force", "not recognised"),
+        (True, "force", "force"),
+        ([1, 2], "length", "length"),
+    ],
+)
 def test_unit_errors(value, kind, match):
     with pytest.raises(ss.UnitError, match=match):
         parse_quantity("field", value, kind)
@@ -112,20 +121,27 @@ ratio = 0.1
 """
 
 
-@pytest.mark.parametrize("edit,match", [
-    (lambda s: s + "\n[nonsense]\nx = 1\n", r"^nonsense .*known table"),
-    (lambda s: s.replace("[bit]", "[bit]\ncolour = 'red'"), r"^bit.colour"),
-    (lambda s: s.replace('wob = "160 kN"', 'wob = "160 kPa"'), r"^operation.wob .*wrong dimension"),
-    (lambda s: s.replace('wob = "160 kN"', 'wob = "-160 kN"'), r"^wob = -160000 "),
-    (lambda s: s.replace("ratio = 0.1", ""), r"damping.ratio"),
-    (lambda s: s.replace("mu_static = 0.8", 'mu_static = "high"'), r"^friction.mu_static = 'high'"),
-    (lambda s: s.replace("[pendulum]\ninertia = 124.7\nstiffness = 335.6", ""), r"^sections"),
-    (lambda s: s.replace("rotary_speed = 100", "rotary_speed = [1"), r"valid TOML"),
-    (lambda s: s + "\n[[sections]]\nname='dp'\nlength='-3 m'\nouter_diameter='5 in'\ninner_diameter='4 in'\n",
-     r"length = -3 "),
-    (lambda s: s + "\n[[sections]]\nname='dp'\nlength='3 m'\nouter_diameter='5 in'\ninner_diameter='6 in'\n",
-     r"inner_diameter = 0.1524 .*less than the outer"),
-])
+@pytest.mark.parametrize(
+    "edit,match",
+    [
+        (lambda s: s + "\n[nonsense]\nx = 1\n", r"^nonsense .*known table"),
+        (lambda s: s.replace("[bit]", "[bit]\ncolour = 'red'"), r"^bit.colour"),
+        (lambda s: s.replace('wob = "160 kN"', 'wob = "160 kPa"'), r"^operation.wob .*wrong dimension"),
+        (lambda s: s.replace('wob = "160 kN"', 'wob = "-160 kN"'), r"^wob = -160000 "),
+        (lambda s: s.replace("ratio = 0.1", ""), r"damping.ratio"),
+        (lambda s: s.replace("mu_static = 0.8", 'mu_static = "high"'), r"^friction.mu_static = 'high'"),
+        (lambda s: s.replace("[pendulum]\ninertia = 124.7\nstiffness = 335.6", ""), r"^sections"),
+        (lambda s: s.replace("rotary_speed = 100", "rotary_speed = [1"), r"valid TOML"),
+        (
+            lambda s: s + "\n[[sections]]\nname='dp'\nlength='-3 m'\nouter_diameter='5 in'\ninner_diameter='4 in'\n",
+            r"length = -3 ",
+        ),
+        (
+            lambda s: s + "\n[[sections]]\nname='dp'\nlength='3 m'\nouter_diameter='5 in'\ninner_diameter='6 in'\n",
+            r"inner_diameter = 0.1524 .*less than the outer",
+        ),
+    ],
+)
 def test_case_file_errors(tmp_path, edit, match):
     with pytest.raises(ss.InputError, match=match):
         ss.load_case(_case_file(tmp_path, edit(GOOD)))
@@ -140,24 +156,27 @@ def _cli(*args):
     return subprocess.run([sys.executable, "-m", "stickslip", *args], capture_output=True, text=True, timeout=120)
 
 
-@pytest.mark.parametrize("args,field", [
-    (["run", "--wob", "-5 kN"], "--wob"),
-    (["run", "--wob", "5 furlongs"], "--wob"),
-    (["run", "--wob", "5 m"], "--wob"),
-    (["run", "--rpm", "nan"], "--rpm"),
-    (["run", "--rpm", "60 Hz"], "--rpm"),
-    (["run", "--mu-static", "-0.2"], "--mu-static"),
-    (["run", "--damping-ratio", "-0.1"], "--damping-ratio"),
-    (["run", "--damping-model", "magic"], "--damping-model"),
-    (["run", "--bit-radius", "0 in"], "--bit-radius"),
-    (["run", "--inertia", "-1"], "--inertia"),
-    (["run", "--stiffness", "inf"], "--stiffness"),
-    (["run", "--duration", "0 s"], "--duration"),
-    (["run", "missing.toml"], "CASE"),
-    (["critical", "--wob", "-1"], "--wob"),
-    (["show", "--bit-radius", "1 kg"], "--bit-radius"),
-    (["reproduce", "smith1999"], "PAPER"),
-])
+@pytest.mark.parametrize(
+    "args,field",
+    [
+        (["run", "--wob", "-5 kN"], "--wob"),
+        (["run", "--wob", "5 furlongs"], "--wob"),
+        (["run", "--wob", "5 m"], "--wob"),
+        (["run", "--rpm", "nan"], "--rpm"),
+        (["run", "--rpm", "60 Hz"], "--rpm"),
+        (["run", "--mu-static", "-0.2"], "--mu-static"),
+        (["run", "--damping-ratio", "-0.1"], "--damping-ratio"),
+        (["run", "--damping-model", "magic"], "--damping-model"),
+        (["run", "--bit-radius", "0 in"], "--bit-radius"),
+        (["run", "--inertia", "-1"], "--inertia"),
+        (["run", "--stiffness", "inf"], "--stiffness"),
+        (["run", "--duration", "0 s"], "--duration"),
+        (["run", "missing.toml"], "CASE"),
+        (["critical", "--wob", "-1"], "--wob"),
+        (["show", "--bit-radius", "1 kg"], "--bit-radius"),
+        (["reproduce", "smith1999"], "PAPER"),
+    ],
+)
 def test_cli_bad_input_one_line_exit_2(args, field):
     result = _cli(*args)
     assert result.returncode == 2
@@ -180,11 +199,14 @@ def test_cli_warns_without_failing():
     assert result.stderr.startswith("warning: mu_kinetic = 0.9 exceeds")
 
 
-@pytest.mark.parametrize("args,text", [
-    (["run", "--mu-static", "abc"], "--mu-static"),
-    (["run", "--bogus", "1"], "No such option: --bogus"),
-    (["runn"], "No such command 'runn'"),
-])
+@pytest.mark.parametrize(
+    "args,text",
+    [
+        (["run", "--mu-static", "abc"], "--mu-static"),
+        (["run", "--bogus", "1"], "No such option: --bogus"),
+        (["runn"], "No such command 'runn'"),
+    ],
+)
 def test_cli_usage_errors_are_one_line_too(args, text):
     result = _cli(*args)
     assert result.returncode == 2

@@ -89,11 +89,15 @@ def require_nonnegative(field: str, value: float) -> float:
 
 def friction_rise_note(mu_static: float, mu_kinetic: float) -> str:
     """Warning text for mu_k > mu_s (legal, but no friction drop)."""
-    return (f"mu_kinetic = {mu_kinetic} exceeds mu_static = {mu_static}: no friction drop, "
-            "so no stick-slip from this model's mechanism")
+    return (
+        f"mu_kinetic = {mu_kinetic} exceeds mu_static = {mu_static}: no friction drop, "
+        "so no stick-slip from this model's mechanism"
+    )
 
 
 def overdamped_note(damping_ratio: float) -> str:
     """Warning text for zeta >= 1 (legal, but no stick-slip under a prescribed table speed)."""
-    return (f"damping ratio {damping_ratio:.4g} >= 1: the string is critically or over-damped "
-            "and cannot sustain stick-slip under a prescribed table speed")
+    return (
+        f"damping ratio {damping_ratio:.4g} >= 1: the string is critically or over-damped "
+        "and cannot sustain stick-slip under a prescribed table speed"
+    )

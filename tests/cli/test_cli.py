@@ -21,8 +21,16 @@ def test_help_on_every_command():
 
 def test_run_json_keys_and_values():
     record = json.loads(_cli("run", "--json"))
-    for key in ("stick_slip", "slip_duration_s", "stick_duration_s", "period_s", "max_bit_speed_rad_s",
-                "severity", "steady_lag_rad", "critical_wob_N"):
+    for key in (
+        "stick_slip",
+        "slip_duration_s",
+        "stick_duration_s",
+        "period_s",
+        "max_bit_speed_rad_s",
+        "severity",
+        "steady_lag_rad",
+        "critical_wob_N",
+    ):
         assert key in record
     assert record["stick_slip"] is True
     assert record["steady_lag_rad"] is None
@@ -37,8 +45,9 @@ def test_run_overrides_with_units():
 
 
 def test_run_direct_inertia_stiffness():
-    record = json.loads(_cli("run", "--inertia", "124.69237068363786 kg*m^2", "--stiffness", "335.57431897678305",
-                             "--json"))
+    record = json.loads(
+        _cli("run", "--inertia", "124.69237068363786 kg*m^2", "--stiffness", "335.57431897678305", "--json")
+    )
     assert record["period_s"] == pytest.approx(4.3164, abs=1e-4)
 
 
@@ -48,8 +57,13 @@ def test_run_writes_csv_and_plots(tmp_path):
     with open(tmp_path / "series.csv") as stream:
         rows = list(csv.DictReader(stream))
     assert len(rows) == 6001
-    assert set(rows[0]) >= {"time_s", "bit_speed_rad_s", "relative_angle_rad", "driving_torque_Nm",
-                            "friction_torque_Nm"}
+    assert set(rows[0]) >= {
+        "time_s",
+        "bit_speed_rad_s",
+        "relative_angle_rad",
+        "driving_torque_Nm",
+        "friction_torque_Nm",
+    }
     assert float(rows[0]["relative_angle_rad"]) == pytest.approx(-27.4634, abs=1e-4)  # eq. 9
     for stem in ("bit_speed", "relative_angle", "driving_torque", "friction_torque", "phase_plane"):
         assert (tmp_path / "figs" / f"{stem}.png").stat().st_size > 1000
@@ -100,7 +114,8 @@ def test_version():
 def test_unwritable_output_is_one_line(tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("x")
-    result = subprocess.run([sys.executable, "-m", "stickslip", "run", "--plot", str(blocker)],
-                            capture_output=True, text=True)
+    result = subprocess.run(
+        [sys.executable, "-m", "stickslip", "run", "--plot", str(blocker)], capture_output=True, text=True
+    )
     assert result.returncode == 1
     assert result.stderr.startswith("error: cannot write output") and "Traceback" not in result.stderr

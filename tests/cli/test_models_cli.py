@@ -33,8 +33,18 @@ def test_soft_torque_gains_follow_the_documented_rule():
 @pytest.mark.parametrize("kind", ["pendulum", "lumped", "distributed"])
 def test_pi_top_drive_holds_the_set_point(kind):
     """Integral action: at 100 kN (no stick-slip) the table settles at the set-point."""
-    case = load_case("tang2017", [f"model.kind={kind}", "operation.wob=100 kN", "top.kind=pi",
-                                  "top.inertia=500", "top.kp=3000", "top.ki=6000", "model.elements=20"])
+    case = load_case(
+        "tang2017",
+        [
+            f"model.kind={kind}",
+            "operation.wob=100 kN",
+            "top.kind=pi",
+            "top.inertia=500",
+            "top.kp=3000",
+            "top.ki=6000",
+            "model.elements=20",
+        ],
+    )
     model = build_model(case)
     run = model.simulate(200.0)
     end = run.sample(np.linspace(190.0, 200.0, 101))["table_speed"]
@@ -51,8 +61,17 @@ def test_run_json_for_each_model():
 
 
 def test_run_writes_csv_and_plots_for_a_higher_model(tmp_path):
-    out = cli("run", "--model", "distributed", "--duration", "10", "--csv", str(tmp_path / "ts.csv"),
-              "--plot", str(tmp_path / "fig"))
+    out = cli(
+        "run",
+        "--model",
+        "distributed",
+        "--duration",
+        "10",
+        "--csv",
+        str(tmp_path / "ts.csv"),
+        "--plot",
+        str(tmp_path / "fig"),
+    )
     assert out.returncode == 0, out.stderr
     header = (tmp_path / "ts.csv").read_text().splitlines()[0]
     assert "bit_speed_rad_s" in header and "top_torque_Nm" in header
@@ -84,23 +103,34 @@ def test_compare_json_has_every_model(tmp_path):
 def test_critical_by_bisection_brackets_the_outcome():
     """The bisected critical WOB of the 1-DOF chain (Stribeck with a very fast decay,
     i.e. Coulomb; relative damping) reproduces #2's exact onset within its 0.2 % tolerance."""
-    out = cli("critical", "--damping-model", "relative", "--set", "friction.law=stribeck",
-              "--set", "friction.decay=1e4", "--json")
+    out = cli(
+        "critical",
+        "--damping-model",
+        "relative",
+        "--set",
+        "friction.law=stribeck",
+        "--set",
+        "friction.decay=1e4",
+        "--json",
+    )
     assert out.returncode == 0, out.stderr
     value = json.loads(out.stdout)["critical_wob_N"]
     exact = load_case("tang2017").replace(damping_model="relative").critical_wob()  # 145.79 kN
     assert value == pytest.approx(exact, rel=3e-3)
 
 
-@pytest.mark.parametrize("args, field", [
-    (["run", "--model", "spring"], "model"),
-    (["run", "--set", "friction.law=magic"], "friction.law"),
-    (["run", "--set", "top.kind=pi"], "top.kp"),
-    (["run", "--set", "nonsense"], "--set"),
-    (["run", "--model", "lumped", "--elements", "0"], "--elements"),
-    (["modes", "--count", "0"], "--count"),
-    (["run", "--model", "distributed", "--set", "damping.placement=string"], "damping.placement"),
-])
+@pytest.mark.parametrize(
+    "args, field",
+    [
+        (["run", "--model", "spring"], "model"),
+        (["run", "--set", "friction.law=magic"], "friction.law"),
+        (["run", "--set", "top.kind=pi"], "top.kp"),
+        (["run", "--set", "nonsense"], "--set"),
+        (["run", "--model", "lumped", "--elements", "0"], "--elements"),
+        (["modes", "--count", "0"], "--count"),
+        (["run", "--model", "distributed", "--set", "damping.placement=string"], "damping.placement"),
+    ],
+)
 def test_bad_model_input_is_one_line_exit_2(args, field):
     out = cli(*args)
     assert out.returncode == 2

@@ -24,7 +24,8 @@ def test_tang2017_case_is_table_1(tang):
 
 def test_direct_pendulum_and_field_units_give_the_same_run(tmp_path, tang):
     path = tmp_path / "direct.toml"
-    path.write_text(textwrap.dedent(f"""
+    path.write_text(
+        textwrap.dedent(f"""
         name = "direct"
         [pendulum]
         inertia = {tang.equivalent_inertia!r}
@@ -41,7 +42,8 @@ def test_direct_pendulum_and_field_units_give_the_same_run(tmp_path, tang):
         coefficient = "{tang.damping!r} N*m*s/rad"
         [simulation]
         duration = "1 min"
-    """))
+    """)
+    )
     direct = ss.load_case(path)
     assert direct.name == "direct"
     a = ss.analyse(ss.simulate(direct.pendulum(), direct.duration))

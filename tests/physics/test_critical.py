@@ -4,7 +4,8 @@ import math
 import warnings
 
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import stickslip as ss
 from stickslip.physics.critical import critical_friction_drop_number, first_minimum_speed
@@ -46,13 +47,24 @@ def test_tang2017_matches_bisection_to_1e_6(tang):
 
 @settings(max_examples=25, deadline=None)
 @given(
-    inertia=st.floats(20.0, 400.0), stiffness=st.floats(50.0, 3000.0), zeta=st.floats(0.01, 0.6),
-    rpm=st.floats(20.0, 250.0), mu_s=st.floats(0.4, 1.0), ratio=st.floats(0.3, 0.9),
+    inertia=st.floats(20.0, 400.0),
+    stiffness=st.floats(50.0, 3000.0),
+    zeta=st.floats(0.01, 0.6),
+    rpm=st.floats(20.0, 250.0),
+    mu_s=st.floats(0.4, 1.0),
+    ratio=st.floats(0.3, 0.9),
     model=st.sampled_from(sorted(ss.DAMPING_MODELS)),
 )
 def test_critical_wob_matches_bisection_over_random_strings(tang, inertia, stiffness, zeta, rpm, mu_s, ratio, model):
-    case = tang.replace(inertia=inertia, stiffness=stiffness, damping_ratio=zeta, rotary_speed=rpm * math.pi / 30,
-                        mu_static=mu_s, mu_kinetic=mu_s * ratio, damping_model=model)
+    case = tang.replace(
+        inertia=inertia,
+        stiffness=stiffness,
+        damping_ratio=zeta,
+        rotary_speed=rpm * math.pi / 30,
+        mu_static=mu_s,
+        mu_kinetic=mu_s * ratio,
+        damping_model=model,
+    )
     w = case.critical_wob()
     # the onset predicts the simulated outcome just either side of W_c
     assert _sticks(case, w * (1 + 1e-6))
@@ -99,7 +111,8 @@ def test_corners(tang):
     with pytest.warns(ss.PhysicsWarning):
         assert tang.replace(wob=0.0).critical_rotary_speed() == 0.0
     assert ss.critical_wob(124.7, 335.6, 0.1, -10.47, 0.8, 0.5, 0.072) == ss.critical_wob(
-        124.7, 335.6, 0.1, 10.47, 0.8, 0.5, 0.072)
+        124.7, 335.6, 0.1, 10.47, 0.8, 0.5, 0.072
+    )
 
 
 def test_undamped_string_always_sticks(tang):

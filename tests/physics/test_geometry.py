@@ -3,7 +3,8 @@
 import math
 
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 
 import stickslip as ss
 
@@ -37,14 +38,17 @@ def test_solid_bar_polar_moment():
 
 
 @given(
-    length=st.floats(1.0, 5000.0), od=st.floats(0.05, 0.3), ratio=st.floats(0.0, 0.95),
+    length=st.floats(1.0, 5000.0),
+    od=st.floats(0.05, 0.3),
+    ratio=st.floats(0.0, 0.95),
     split=st.floats(0.05, 0.95),
 )
 def test_splitting_a_section_changes_nothing(length, od, ratio, split):
     # a uniform section cut in two is the same string: J adds, 1/K adds (eqs. 1-4 for n sections)
     whole = ss.DrillString((ss.Section("a", length, od, od * ratio),))
-    parts = ss.DrillString((ss.Section("a1", length * split, od, od * ratio),
-                            ss.Section("a2", length * (1 - split), od, od * ratio)))
+    parts = ss.DrillString(
+        (ss.Section("a1", length * split, od, od * ratio), ss.Section("a2", length * (1 - split), od, od * ratio))
+    )
     assert parts.equivalent_inertia == pytest.approx(whole.equivalent_inertia, rel=1e-12)
     assert parts.stiffness == pytest.approx(whole.stiffness, rel=1e-12)
     assert parts.length == pytest.approx(whole.length, rel=1e-12)

@@ -2,7 +2,8 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.linalg import expm
 
 from stickslip.physics.oscillator import FreeOscillator
@@ -10,12 +11,11 @@ from stickslip.physics.oscillator import FreeOscillator
 zetas = st.one_of(st.sampled_from([0.0, 0.999999, 1.0, 1.000001, 3.0]), st.floats(0.0, 5.0))
 
 
-@given(zeta=zetas, wn=st.floats(0.1, 50.0), z0=st.floats(-10, 10), dz0=st.floats(-10, 10),
-       t=st.floats(0.0, 20.0))
+@given(zeta=zetas, wn=st.floats(0.1, 50.0), z0=st.floats(-10, 10), dz0=st.floats(-10, 10), t=st.floats(0.0, 20.0))
 def test_response_equals_matrix_exponential(zeta, wn, z0, dz0, t):
     osc = FreeOscillator(zeta * wn, wn)
     z, dz = osc.response(z0, dz0, t)
-    a = np.array([[0.0, 1.0], [-wn**2, -2 * zeta * wn]])
+    a = np.array([[0.0, 1.0], [-(wn**2), -2 * zeta * wn]])
     ref = expm(a * t) @ np.array([z0, dz0])
     scale = max(1.0, abs(z0) + abs(dz0) * (1 + t)) * max(1.0, wn)
     # both exact; expm's own error is ~1e-13 relative on this 2x2 problem

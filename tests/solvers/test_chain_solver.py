@@ -16,14 +16,14 @@ import pytest
 from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 
-from stickslip.physics.topdrive import TopDrive
 from stickslip.config.casefile import load_case
-from stickslip.systems.chain import Chain, release_state
 from stickslip.errors import PhysicsWarning
 from stickslip.physics.friction import FrictionLaw
-from stickslip.solvers.events import BitFriction, simulate_chain
-from stickslip.testing.reference import integrate_chain
+from stickslip.physics.topdrive import TopDrive
 from stickslip.solvers.closed_form import simulate
+from stickslip.solvers.events import BitFriction, simulate_chain
+from stickslip.systems.chain import Chain, release_state
+from stickslip.testing.reference import integrate_chain
 
 SLOW = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -57,11 +57,15 @@ def test_one_node_chain_is_the_closed_form_pendulum(model):
 @example(J=10.0, K=60.0, zeta=1.5, phi=0.0, mus=1.0, drop=1e-06, load=1000.0, relative=False)
 @example(J=10.0, K=50.0, zeta=0.9375, phi=0.0, mus=1.0, drop=1e-05, load=1000.0, relative=False)
 @given(
-    J=st.floats(10.0, 500.0), K=st.floats(50.0, 2000.0), zeta=st.floats(0.0, 1.5),
+    J=st.floats(10.0, 500.0),
+    K=st.floats(50.0, 2000.0),
+    zeta=st.floats(0.0, 1.5),
     phi=st.one_of(st.just(0.0), st.floats(0.01, 15.0), st.floats(-15.0, -0.01)),
     # a friction drop within ~1e-12 of zero sits on the break-away decision's round-off
     # threshold (1e-12 relative), where either outcome is right: exactly 0 or >= 1e-6
-    mus=st.floats(0.1, 1.0), drop=st.one_of(st.just(0.0), st.floats(1e-6, 0.9)), load=st.floats(1e3, 2e4),
+    mus=st.floats(0.1, 1.0),
+    drop=st.one_of(st.just(0.0), st.floats(1e-6, 0.9)),
+    load=st.floats(1e3, 2e4),
     relative=st.booleans(),
 )
 def test_one_node_chain_matches_closed_form_randomly(J, K, zeta, phi, mus, drop, load, relative):
@@ -103,6 +107,7 @@ def test_one_node_chain_matches_closed_form_randomly(J, K, zeta, phi, mus, drop,
     a = np.array([ph.end for ph in kept])
     b = np.array([ph.end for ph in chain.phases if ph.end - ph.start > 1e-12 and not round_off_stop(ph)])
     assert len(a) == len(b)
+
     # a stop time is the zero of the bit speed, so a speed round-off dv moves it by dv / |a|;
     # a bit creeping to rest against nearly balanced friction (table at rest, a tiny friction
     # drop: J = 10, K = 50, zeta = 0.94, drop = 1e-5) stops at ~2e-7 rad/s^2, where the
@@ -138,8 +143,19 @@ chains = st.tuples(
 # the speed dips 1.4e-5 rad/s below zero for ~1 ms at t = 12.974 s, within one solve_ivp
 # step (max_step 6.8 ms): the reference once missed that stop (it now finds the dip by the
 # speed minimum below zero), and the runs parted there by 0.2 s
-@example(values=(4, [5.0, 5.0, 5.0, 5.0], [751.0, 100.0, 585.125, 606.0], [1.375, 17.28125, 1.0, 0.0],
-                 [24.0, 0.0, 0.0, 0.0], 2.0), mus=0.5, drop=0.2, load=2000.0)
+@example(
+    values=(
+        4,
+        [5.0, 5.0, 5.0, 5.0],
+        [751.0, 100.0, 585.125, 606.0],
+        [1.375, 17.28125, 1.0, 0.0],
+        [24.0, 0.0, 0.0, 0.0],
+        2.0,
+    ),
+    mus=0.5,
+    drop=0.2,
+    load=2000.0,
+)
 @given(values=chains, mus=st.floats(0.5, 1.0), drop=st.floats(0.2, 0.6), load=st.floats(2e3, 2e4))
 def test_random_chains_agree_with_solve_ivp(values, mus, drop, load):
     """Event times agree to 1e-6 s and speed peaks to 1e-6 (relative) with solve_ivp at
@@ -153,8 +169,9 @@ def test_random_chains_agree_with_solve_ivp(values, mus, drop, load):
     duration = 8 * 2 * math.pi / omega_1
     y0 = release_state(chain, friction.break_away_torque)
     exact = simulate_chain(chain, friction, duration, y0)
-    ref = integrate_chain(chain, friction, duration, y0, method="DOP853", rtol=1e-11, atol=1e-11,
-                          max_step=2 * math.pi / omega_1 / 400)
+    ref = integrate_chain(
+        chain, friction, duration, y0, method="DOP853", rtol=1e-11, atol=1e-11, max_step=2 * math.pi / omega_1 / 400
+    )
     stops = [ph.end for ph in exact.phases if ph.kind == "slip" and ph.outcome == "stop"]
     breaks = [ph.end for ph in exact.phases if ph.kind == "stick" and ph.outcome == "break-away"]
     # grazing contacts (bit speed touching zero for < 1 ms) are seen by one method only
@@ -209,13 +226,15 @@ def _energy_terms(solution, points_per_piece=24):
     return stored[1] - stored[0], work, dissipated
 
 
-@pytest.mark.parametrize("top", [TopDrive(), TopDrive("motor", 900.0, 40.0, 9000.0),
-                                 TopDrive("pi", 900.0, 10.0, 0.0, 400.0, 900.0)])
+@pytest.mark.parametrize(
+    "top", [TopDrive(), TopDrive("motor", 900.0, 40.0, 9000.0), TopDrive("pi", 900.0, 10.0, 0.0, 400.0, 900.0)]
+)
 def test_energy_balance_is_exact(top):
     """Work in - dissipated = stored change over 40 s, to 1e-9 of the work (stick-slip
     with the prescribed speed; the motor run settles, the PI run sticks once)."""
-    chain = Chain((300.0, 150.0, 80.0), (900.0, 1200.0, 1500.0), (20.0, 10.0, 5.0), (0.0, 0.0, 30.0),
-                  top, rotary_speed=6.0)
+    chain = Chain(
+        (300.0, 150.0, 80.0), (900.0, 1200.0, 1500.0), (20.0, 10.0, 5.0), (0.0, 0.0, 30.0), top, rotary_speed=6.0
+    )
     friction = BitFriction(FrictionLaw("coulomb", 0.8, 0.5), 1.2e4)
     solution = simulate_chain(chain, friction, 40.0, release_state(chain, friction.break_away_torque))
     if top.kind == "speed":

@@ -7,13 +7,13 @@ import math
 import numpy as np
 import pytest
 
-from stickslip.physics.topdrive import TopDrive
 from stickslip.config.casefile import load_case
-from stickslip.solvers.characteristics import WaveString
+from stickslip.models import build_model
 from stickslip.physics.friction import FrictionLaw
 from stickslip.physics.geometry import Section
+from stickslip.physics.topdrive import TopDrive
+from stickslip.solvers.characteristics import WaveString
 from stickslip.solvers.events import BitFriction
-from stickslip.models import build_model
 
 PIPE = Section("pipe", 3000.0, 0.127, 0.1086)
 C = math.sqrt(PIPE.shear_modulus / PIPE.density)
@@ -34,7 +34,9 @@ def test_torque_step_reaches_free_bit_after_L_over_c_and_doubles_the_speed():
     t, bit, top = run.time, run.bit_speed, run.table_speed
     arrival = PIPE.length / C
     assert np.all(bit[t < arrival - 1.5 * ws.time_step] == 0.0)
-    assert np.allclose(bit[(t > arrival + 1.5 * ws.time_step) & (t < 3 * arrival - 1.5 * ws.time_step)], 2 * T / Z, rtol=1e-12)
+    assert np.allclose(
+        bit[(t > arrival + 1.5 * ws.time_step) & (t < 3 * arrival - 1.5 * ws.time_step)], 2 * T / Z, rtol=1e-12
+    )
     assert np.allclose(top[t < 2 * arrival - 1.5 * ws.time_step], T / Z, rtol=1e-12)
     assert np.allclose(top[(t > 2 * arrival + 1.5 * ws.time_step)], 3 * T / Z, rtol=1e-12)
 
@@ -68,8 +70,7 @@ def test_impedance_change_transmits_as_theory_says():
 def test_exact_on_the_lattice_when_lengths_are_whole_cells():
     """Table 1 string (2800 m + 200 m) at 10 m and 5 m cells: identical events (exact scheme)."""
     case = load_case("tang2017")
-    runs = [build_model(case.replace(model="distributed", element_length=cell)).simulate(30.0)
-            for cell in (10.0, 5.0)]
+    runs = [build_model(case.replace(model="distributed", element_length=cell)).simulate(30.0) for cell in (10.0, 5.0)]
     a = [ph.end for ph in runs[0].phases[:-1]]
     b = [ph.end for ph in runs[1].phases[:-1]]
     assert len(a) == len(b) and np.allclose(a, b, rtol=0, atol=1e-9)
@@ -83,8 +84,9 @@ def test_period_and_peak_converge_when_cells_do_not_fit():
     size (rigid BHA on a trapezoidal bit, second order in dt)."""
     from stickslip.physics.geometry import DrillString
 
-    case = load_case("tang2017", ["friction.law=stribeck", "friction.reference_speed=2", "model.bha=rigid",
-                                  "model.kind=distributed"])
+    case = load_case(
+        "tang2017", ["friction.law=stribeck", "friction.reference_speed=2", "model.bha=rigid", "model.kind=distributed"]
+    )
     pipe = Section("pipe", 2793.75, 0.127, 0.1086)
     collars = Section("collars", 206.25, 0.1651, 0.0572, bha=True)
     case = case.replace(string=DrillString((pipe, collars)))
@@ -111,8 +113,11 @@ def test_distributed_matches_a_fine_lumped_chain():
     irregular -- the string has many modes -- so mean periods are not compared.)"""
     case = load_case("tang2017", ["friction.law=stribeck", "friction.reference_speed=2", "model.bha=rigid"])
     out = {}
-    for label, kind, extra in (("wave", "distributed", {"element_length": 5.0}),
-                               ("60", "lumped", {"elements": 60}), ("120", "lumped", {"elements": 120})):
+    for label, kind, extra in (
+        ("wave", "distributed", {"element_length": 5.0}),
+        ("60", "lumped", {"elements": 60}),
+        ("120", "lumped", {"elements": 120}),
+    ):
         run = build_model(case.replace(model=kind, **extra)).simulate(12.0)
         events = np.array([ph.end for ph in run.phases if ph.end - ph.start > 0][:4])
         peak = run.sample(np.linspace(0.0, events[2], 20001))["bit_speed"].max()

@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from stickslip.physics.topdrive import TopDrive
 from stickslip.config.casefile import load_case
 from stickslip.models import build_model
+from stickslip.physics.topdrive import TopDrive
 
 # Table 1 string at 160 kN, 100 rpm. The pendulum uses the paper's Coulomb law. The lumped
 # and distributed strings put the collars' inertia on the bit (rigid BHA) and use an

@@ -12,11 +12,11 @@ from hypothesis import strategies as st
 
 import stickslip as ss
 from stickslip.analysis.pendulum import analyse
-from stickslip.physics.critical import critical_friction_drop_number
-from stickslip.models import build_model
-from stickslip.studies.parameters import apply_values, parameter
 from stickslip.analysis.pendulum_map import critical_numbers
+from stickslip.models import build_model
+from stickslip.physics.critical import critical_friction_drop_number
 from stickslip.solvers.closed_form import simulate
+from stickslip.studies.parameters import apply_values, parameter
 from stickslip.studies.sweeps import REGIMES, PointTask, evaluate_points, parse_axis, sweep
 from stickslip.units import RPM
 
@@ -99,10 +99,15 @@ def test_boundary_is_the_exact_critical_wob(tang):
     assert float(ds.critical_wob.sel(rpm=100 * RPM, method="nearest")[0]) == pytest.approx(125.9e3, abs=0.1e3)
 
 
-@pytest.mark.parametrize("spec, field", [("length=1500:6000:10", "length"),
-                                         ("damping_ratio=0.02:0.5:9", "damping_ratio"),
-                                         ("rpm=30:180:6", "rotary_speed"),
-                                         ("mu_kinetic=0.3:0.7:5", "mu_kinetic")])
+@pytest.mark.parametrize(
+    "spec, field",
+    [
+        ("length=1500:6000:10", "length"),
+        ("damping_ratio=0.02:0.5:9", "damping_ratio"),
+        ("rpm=30:180:6", "rotary_speed"),
+        ("mu_kinetic=0.3:0.7:5", "mu_kinetic"),
+    ],
+)
 def test_one_parameter_sweeps_agree_with_critical(tang, spec, field):
     """A 1-D sweep's critical WOB equals `critical` (Case.critical_wob) of each swept case."""
     ds = sweep(tang, spec)
@@ -131,30 +136,46 @@ def test_non_primitive_axis_combinations_match_per_point_cases(tang):
             assert_point_matches(point, single_run(case), case.rotary_speed)
 
 
-_cases = st.fixed_dictionaries({
-    "wob": st.one_of(st.just(0.0), st.floats(1e3, 5e5)),
-    "rpm": st.one_of(st.floats(-250, -1), st.floats(1, 400), st.just(0.0)),
-    "zeta": st.one_of(st.just(0.0), st.floats(0.0, 0.95), st.floats(1.0, 3.0)),
-    "mu_s": st.floats(0.3, 1.0), "mu_k": st.floats(0.1, 0.9),
-    "model": st.sampled_from(["paper", "absolute", "relative"]),
-    "duration": st.floats(8.0, 80.0),
-})
+_cases = st.fixed_dictionaries(
+    {
+        "wob": st.one_of(st.just(0.0), st.floats(1e3, 5e5)),
+        "rpm": st.one_of(st.floats(-250, -1), st.floats(1, 400), st.just(0.0)),
+        "zeta": st.one_of(st.just(0.0), st.floats(0.0, 0.95), st.floats(1.0, 3.0)),
+        "mu_s": st.floats(0.3, 1.0),
+        "mu_k": st.floats(0.1, 0.9),
+        "model": st.sampled_from(["paper", "absolute", "relative"]),
+        "duration": st.floats(8.0, 80.0),
+    }
+)
 
 
 @settings(max_examples=60)
 @given(_cases)
 # friction rising with speed: the release has zero initial acceleration (found unseeded)
-@example(p={"wob": 300247.0, "rpm": 1.9, "zeta": 0.8659363545773836, "mu_s": 0.375, "mu_k": 0.5, "model": "paper",
-            "duration": 8.0})
+@example(
+    p={
+        "wob": 300247.0,
+        "rpm": 1.9,
+        "zeta": 0.8659363545773836,
+        "mu_s": 0.375,
+        "mu_k": 0.5,
+        "model": "paper",
+        "duration": 8.0,
+    }
+)
 def test_kernel_equals_event_solver_on_random_pendulums(tang, p):
     """Hypothesis: the closed-form kernel vs one exact run per point, over reverse rotation,
     zero WOB, zero and very high rpm, undamped and overdamped strings (run by the solver)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ss.PhysicsWarning)
         base = tang.replace(damping_model=p["model"], duration=p["duration"])
-    values = {"wob": np.array([p["wob"]]), "rpm": np.array([p["rpm"] * RPM]),
-              "damping_ratio": np.array([p["zeta"]]), "mu_static": np.array([p["mu_s"]]),
-              "mu_kinetic": np.array([p["mu_k"]])}
+    values = {
+        "wob": np.array([p["wob"]]),
+        "rpm": np.array([p["rpm"] * RPM]),
+        "damping_ratio": np.array([p["zeta"]]),
+        "mu_static": np.array([p["mu_s"]]),
+        "mu_kinetic": np.array([p["mu_k"]]),
+    }
     fast, _ = evaluate_points(PointTask(base, "pendulum", True, False), values)
     slow, _ = evaluate_points(PointTask(base, "pendulum", False, False), values)
     point = {k: v[0] for k, v in fast.items()}
@@ -213,23 +234,34 @@ def test_one_dimensional_and_integer_axes(tang):
     assert ds.stick_slip.dims == ("elements",)
 
 
-@pytest.mark.parametrize("spec, expected", [
-    ("wob=50kN:250kN:3", [50e3, 150e3, 250e3]),
-    ("wob=50:250 kN:3", [50e3, 150e3, 250e3]),
-    ("wob=10 klbf,20klbf", [44482.216152605, 88964.43230521]),
-    ("rpm=60:120:2", [2 * math.pi, 4 * math.pi]),
-    ("damping_ratio=0.01:1:3:log", [0.01, 0.1, 1.0]),
-    ("depth=3000 m,9843 ft", [3000.0, 3000.1464]),
-    ("sections.2.outer_diameter=6.5 in,7 in", [0.1651, 0.1778]),
-])
+@pytest.mark.parametrize(
+    "spec, expected",
+    [
+        ("wob=50kN:250kN:3", [50e3, 150e3, 250e3]),
+        ("wob=50:250 kN:3", [50e3, 150e3, 250e3]),
+        ("wob=10 klbf,20klbf", [44482.216152605, 88964.43230521]),
+        ("rpm=60:120:2", [2 * math.pi, 4 * math.pi]),
+        ("damping_ratio=0.01:1:3:log", [0.01, 0.1, 1.0]),
+        ("depth=3000 m,9843 ft", [3000.0, 3000.1464]),
+        ("sections.2.outer_diameter=6.5 in,7 in", [0.1651, 0.1778]),
+    ],
+)
 def test_axis_syntax_with_units(spec, expected):
     np.testing.assert_allclose(parse_axis(spec).values, expected, rtol=1e-6)
 
 
-@pytest.mark.parametrize("spec, field", [
-    ("wob", "--x"), ("torque=1:2:3", "--x"), ("wob=1:2", "--x"), ("wob=50kN:250kN:0", "--x"),
-    ("wob=5 m:10 m:3", "--x wob"), ("wob=1,1", "--x"), ("damping_ratio=0:1:3:log", "--x"),
-])
+@pytest.mark.parametrize(
+    "spec, field",
+    [
+        ("wob", "--x"),
+        ("torque=1:2:3", "--x"),
+        ("wob=1:2", "--x"),
+        ("wob=50kN:250kN:0", "--x"),
+        ("wob=5 m:10 m:3", "--x wob"),
+        ("wob=1,1", "--x"),
+        ("damping_ratio=0:1:3:log", "--x"),
+    ],
+)
 def test_bad_axes_name_the_field(spec, field):
     with pytest.raises(ss.InputError) as info:
         parse_axis(spec)

@@ -25,8 +25,12 @@ def exact_probability(case, wob):
     """P(stick-slip) for mu_s ~ U(LOW, HIGH), paper damping (derived from stickslip.physics.critical):
     the limit cycle exists iff W > W_c = Pi_c(zeta) phi sqrt(K J) / ((mu_s - mu_k) R_bar), i.e.
     iff mu_s > mu_k + g(W), g(W) = Pi_c phi sqrt(K J) / (W R_bar)."""
-    g = (critical_friction_drop_number(case.zeta) * abs(case.rotary_speed)
-         * np.sqrt(case.equivalent_stiffness * case.equivalent_inertia) / (wob * case.equivalent_radius))
+    g = (
+        critical_friction_drop_number(case.zeta)
+        * abs(case.rotary_speed)
+        * np.sqrt(case.equivalent_stiffness * case.equivalent_inertia)
+        / (wob * case.equivalent_radius)
+    )
     return float(np.clip((HIGH - (case.mu_kinetic + g)) / (HIGH - LOW), 0.0, 1.0))
 
 
@@ -39,8 +43,11 @@ def test_probability_converges_at_the_monte_carlo_rate(tang):
     sizes = [100, 400, 1600, 6400, 25600]
     rms = []
     for n in sizes:
-        errors = [float(ss.risk(tang, [f"mu_static=uniform({LOW},{HIGH})"], "wob=160kN", samples=n, seed=s)
-                        .probability[0]) - p for s in range(30)]
+        errors = [
+            float(ss.risk(tang, [f"mu_static=uniform({LOW},{HIGH})"], "wob=160kN", samples=n, seed=s).probability[0])
+            - p
+            for s in range(30)
+        ]
         rms.append(float(np.sqrt(np.mean(np.square(errors)))))
     slope = np.polyfit(np.log(sizes), np.log(rms), 1)[0]
     assert slope == pytest.approx(-0.5, abs=0.12)
@@ -82,8 +89,9 @@ def test_wilson_interval_reference_values():
 def test_sensitivity_ranks_the_input_that_matters_first(tang):
     """W_c falls strictly with mu_s (rho = -1 exactly); the bit inertia does not enter the
     tang2017 pendulum (rho ~ 0)."""
-    ds = ss.risk(tang, ["bit_inertia=uniform(0,100)", f"mu_static=uniform({LOW},{HIGH})"], "wob=160kN",
-                 samples=2000, seed=5)
+    ds = ss.risk(
+        tang, ["bit_inertia=uniform(0,100)", f"mu_static=uniform({LOW},{HIGH})"], "wob=160kN", samples=2000, seed=5
+    )
     assert list(ds.input.values) == ["mu_static", "bit_inertia"]
     assert float(ds.sensitivity[0]) == pytest.approx(-1.0, abs=1e-12)
     assert abs(float(ds.sensitivity[1])) < 0.1
@@ -106,8 +114,17 @@ def test_simulated_model_risk_with_failed_samples(tang):
     assert np.all(np.isin(finite[np.isfinite(finite)], [200e3, 500e3]))
 
 
-@pytest.mark.parametrize("spec", ["mu_static=normal(0.8)", "mu_static=gauss(0.8,0.1)", "mu_static",
-                                  "mu_static=uniform(0.9,0.8)", "colour=normal(1,2)", "wob=lognormal(-1kN,0.1)"])
+@pytest.mark.parametrize(
+    "spec",
+    [
+        "mu_static=normal(0.8)",
+        "mu_static=gauss(0.8,0.1)",
+        "mu_static",
+        "mu_static=uniform(0.9,0.8)",
+        "colour=normal(1,2)",
+        "wob=lognormal(-1kN,0.1)",
+    ],
+)
 def test_bad_distributions_are_refused(spec):
     with pytest.raises(ss.InputError):
         parse_vary(spec)
@@ -126,17 +143,44 @@ def test_distribution_arguments_take_units():
 
 
 def test_risk_cli(tmp_path):
-    result = subprocess.run([sys.executable, "-m", "stickslip", "risk", "tang2017",
-                             "--vary", "mu_static=normal(0.8,0.05)", "--vary", "damping_ratio=uniform(0.05,0.15)",
-                             "--samples", "2000", "--seed", "4", "--x", "wob=50kN:250kN:11", "--out", str(tmp_path),
-                             "--csv", "--quiet", "--json"], capture_output=True, text=True, timeout=300)
+    result = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "stickslip",
+            "risk",
+            "tang2017",
+            "--vary",
+            "mu_static=normal(0.8,0.05)",
+            "--vary",
+            "damping_ratio=uniform(0.05,0.15)",
+            "--samples",
+            "2000",
+            "--seed",
+            "4",
+            "--x",
+            "wob=50kN:250kN:11",
+            "--out",
+            str(tmp_path),
+            "--csv",
+            "--quiet",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert result.returncode == 0, result.stderr
     record = json.loads(result.stdout)
     assert len(record["risk_curve"]) == 11
     assert record["risk_curve"][0]["probability"] < record["risk_curve"][-1]["probability"]
     for name in ("risk.nc", "risk_curve.csv", "risk_samples.csv", "risk_curve.png", "risk_sensitivity.png"):
         assert (tmp_path / name).is_file(), name
-    bad = subprocess.run([sys.executable, "-m", "stickslip", "risk", "--vary", "mu_static=normal(0.8)",
-                          "--out", str(tmp_path / "b")], capture_output=True, text=True, timeout=120)
+    bad = subprocess.run(
+        [sys.executable, "-m", "stickslip", "risk", "--vary", "mu_static=normal(0.8)", "--out", str(tmp_path / "b")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1
     assert bad.stderr.startswith("error: --vary")

@@ -21,8 +21,7 @@ FAST_DISTRIBUTED = ["model.kind=distributed", "model.element_length=50 m", "simu
 
 
 def cli(*args, **kw):
-    return subprocess.run([sys.executable, "-m", "stickslip", *args], capture_output=True, text=True,
-                          timeout=600, **kw)
+    return subprocess.run([sys.executable, "-m", "stickslip", *args], capture_output=True, text=True, timeout=600, **kw)
 
 
 def test_dask_local_cluster_gives_the_same_dataset(tang):
@@ -30,13 +29,15 @@ def test_dask_local_cluster_gives_the_same_dataset(tang):
     distributed = pytest.importorskip("distributed")
     case = ss.load_case("tang2017", FAST_DISTRIBUTED)
     serial = sweep(case, "wob=100kN:500kN:5", "rpm=60,120")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
-                                  dashboard_address=None) as cluster:
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None
+    ) as cluster:
         on_dask = sweep(case, "wob=100kN:500kN:5", "rpm=60,120", scheduler=cluster)
     xr.testing.assert_identical(serial, on_dask)
     # the closed-form pendulum through Dask too
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
-                                  dashboard_address=None) as cluster:
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None
+    ) as cluster:
         fast = sweep(tang, "wob=50kN:250kN:21", "rpm=20:200:19", scheduler=cluster, chunk_size=50)
     xr.testing.assert_identical(sweep(tang, "wob=50kN:250kN:21", "rpm=20:200:19"), fast)
 
@@ -54,11 +55,25 @@ def test_killed_sweep_resumes_without_recomputing(tmp_path):
     the dataset equals an uninterrupted run's."""
     # two workers whatever the machine's core count, so chunks finish a few at a time and
     # the kill lands half-way (all cores of a big machine could finish the grid in two bursts)
-    args = ["map", "tang2017", "--x", "wob=100kN:500kN:48", "--y", "rpm=60,100,140,180", "--no-plots", "--quiet",
-            "--json", "--workers", "2"] + [a for s in FAST_DISTRIBUTED for a in ("--set", s)]
+    args = [
+        "map",
+        "tang2017",
+        "--x",
+        "wob=100kN:500kN:48",
+        "--y",
+        "rpm=60,100,140,180",
+        "--no-plots",
+        "--quiet",
+        "--json",
+        "--workers",
+        "2",
+    ] + [a for s in FAST_DISTRIBUTED for a in ("--set", s)]
     out = tmp_path / "killed"
-    process = subprocess.Popen([sys.executable, "-m", "stickslip", *args, "--out", str(out)],
-                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    process = subprocess.Popen(
+        [sys.executable, "-m", "stickslip", *args, "--out", str(out)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     store = out / "store"
     deadline = time.monotonic() + 300
     while time.monotonic() < deadline and len(list(store.glob("chunk-*.npz"))) < 5:
@@ -82,8 +97,10 @@ def test_killed_sweep_resumes_without_recomputing(tmp_path):
 
     whole = cli(*args, "--out", str(tmp_path / "whole"))
     assert whole.returncode == 0, whole.stderr
-    with xr.open_dataset(out / "map.nc", engine="h5netcdf") as a, \
-            xr.open_dataset(tmp_path / "whole" / "map.nc", engine="h5netcdf") as b:
+    with (
+        xr.open_dataset(out / "map.nc", engine="h5netcdf") as a,
+        xr.open_dataset(tmp_path / "whole" / "map.nc", engine="h5netcdf") as b,
+    ):
         xr.testing.assert_identical(a.load(), b.load())
 
 
@@ -129,8 +146,19 @@ def test_changed_case_or_grid_is_refused_for_resume(tmp_path, tang):
 
 
 def test_map_cli_writes_dataset_csv_and_figures(tmp_path):
-    result = cli("map", "tang2017", "--x", "wob=50kN:250kN:21", "--y", "rpm=20:200:19", "--out", str(tmp_path),
-                 "--csv", "--quiet", "--json")
+    result = cli(
+        "map",
+        "tang2017",
+        "--x",
+        "wob=50kN:250kN:21",
+        "--y",
+        "rpm=20:200:19",
+        "--out",
+        str(tmp_path),
+        "--csv",
+        "--quiet",
+        "--json",
+    )
     assert result.returncode == 0, result.stderr
     record = json.loads(result.stdout)
     assert record["points"] == 21 * 19 and record["failed_points"] == 0
@@ -148,11 +176,17 @@ def test_map_cli_writes_dataset_csv_and_figures(tmp_path):
     assert (tmp_path / "one" / "sweep_length.png").is_file()
 
 
-@pytest.mark.parametrize("args, field", [
-    (["--x", "colour=1:2:3"], "--x"), (["--x", "wob=1:2"], "--x"), (["--workers", "0"], "--workers"),
-    (["--x", "wob=50kN:250kN:3", "--y", "wob=1:2:3"], "--y"), (["--x", "wob=-5kN:5kN:3"], "wob"),
-    (["--scheduler", "tcp://127.0.0.1:1", "--dask-local", "2"], "--scheduler"),
-])
+@pytest.mark.parametrize(
+    "args, field",
+    [
+        (["--x", "colour=1:2:3"], "--x"),
+        (["--x", "wob=1:2"], "--x"),
+        (["--workers", "0"], "--workers"),
+        (["--x", "wob=50kN:250kN:3", "--y", "wob=1:2:3"], "--y"),
+        (["--x", "wob=-5kN:5kN:3"], "wob"),
+        (["--scheduler", "tcp://127.0.0.1:1", "--dask-local", "2"], "--scheduler"),
+    ],
+)
 def test_map_cli_errors_are_one_line(tmp_path, args, field):
     result = cli("map", "--out", str(tmp_path), "--quiet", *args)
     assert result.returncode == 2
@@ -160,13 +194,21 @@ def test_map_cli_errors_are_one_line(tmp_path, args, field):
     assert len(lines) == 1 and lines[0].startswith(f"error: {field}"), result.stderr
 
 
-@pytest.mark.parametrize("backend, field", [
-    ({"workers": 0}, "--workers"), ({"workers": 1.5}, "--workers"), ({"workers": True}, "--workers"),
-    ({"dask_local": 0}, "--dask-local"), ({"scheduler": "tcp://127.0.0.1:1", "dask_local": 1}, "--scheduler"),
-])
+@pytest.mark.parametrize(
+    "backend, field",
+    [
+        ({"workers": 0}, "--workers"),
+        ({"workers": 1.5}, "--workers"),
+        ({"workers": True}, "--workers"),
+        ({"dask_local": 0}, "--dask-local"),
+        ({"scheduler": "tcp://127.0.0.1:1", "dask_local": 1}, "--scheduler"),
+    ],
+)
 def test_api_refuses_impossible_backends_before_any_work(tang, tmp_path, backend, field):
-    for run in (lambda: sweep(tang, "wob=50kN:250kN:3", store=tmp_path / "s", **backend),
-                lambda: ss.risk(tang, ["mu_static=uniform(0.6,1.0)"], samples=10, x="wob=50kN:250kN:3", **backend)):
+    for run in (
+        lambda: sweep(tang, "wob=50kN:250kN:3", store=tmp_path / "s", **backend),
+        lambda: ss.risk(tang, ["mu_static=uniform(0.6,1.0)"], samples=10, x="wob=50kN:250kN:3", **backend),
+    ):
         with pytest.raises(ss.InputError, match=f"^{field} = "):
             run()
     assert not (tmp_path / "s").exists()
@@ -179,8 +221,10 @@ def test_map_cli_on_a_local_dask_cluster(tmp_path):
     on_dask = cli(*args, "--dask-local", "1", "--out", str(tmp_path / "dask"))
     assert on_dask.returncode == 0, on_dask.stderr
     serial = cli(*args, "--out", str(tmp_path / "serial"))
-    with xr.open_dataset(tmp_path / "dask" / "map.nc", engine="h5netcdf") as a, \
-            xr.open_dataset(tmp_path / "serial" / "map.nc", engine="h5netcdf") as b:
+    with (
+        xr.open_dataset(tmp_path / "dask" / "map.nc", engine="h5netcdf") as a,
+        xr.open_dataset(tmp_path / "serial" / "map.nc", engine="h5netcdf") as b,
+    ):
         xr.testing.assert_identical(a.load(), b.load())
     assert serial.returncode == 0
 
@@ -196,11 +240,30 @@ def test_ctrl_c_stops_workers_and_keeps_finished_chunks(tmp_path):
     """SIGINT (Ctrl-C) to a 2-worker map: exit 130 with a one-line hint, promptly; the store
     keeps the finished chunks for a resume."""
     out = tmp_path / "map"
-    process = subprocess.Popen([sys.executable, "-m", "stickslip", "map", "tang2017", "--x", "wob=100kN:500kN:40",
-                                "--y", "rpm=60,100,140,180", "--workers", "2", "--no-plots", "--quiet",
-                                "--out", str(out)] + [a for s in FAST_DISTRIBUTED for a in ("--set", s)],
-                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                               preexec_fn=_interactive_sigint)
+    process = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "stickslip",
+            "map",
+            "tang2017",
+            "--x",
+            "wob=100kN:500kN:40",
+            "--y",
+            "rpm=60,100,140,180",
+            "--workers",
+            "2",
+            "--no-plots",
+            "--quiet",
+            "--out",
+            str(out),
+        ]
+        + [a for s in FAST_DISTRIBUTED for a in ("--set", s)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=_interactive_sigint,
+    )
     deadline = time.monotonic() + 300
     while time.monotonic() < deadline and len(list((out / "store").glob("chunk-*.npz"))) < 3:
         time.sleep(0.05)

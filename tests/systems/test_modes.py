@@ -9,8 +9,8 @@ import pytest
 from scipy.optimize import brentq
 
 from stickslip.config.casefile import load_case
-from stickslip.systems.chain import Chain, Discretisation, chain_from_sections
 from stickslip.physics.geometry import Section
+from stickslip.systems.chain import Chain, Discretisation, chain_from_sections
 from stickslip.systems.modes import distributed_frequencies, distributed_mode_shape
 
 PIPE = Section("pipe", 3000.0, 0.127, 0.1086)

@@ -8,12 +8,12 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings, strategies as st
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
 
 import stickslip as ss
-from stickslip.testing.reference import integrate
-
 from conftest import make_pendulum
+from stickslip.testing.reference import integrate
 
 EVENT_ATOL = 1e-6  # [s]; observed agreement ~1e-8 s
 
@@ -30,9 +30,14 @@ def systems(draw):
     model = draw(st.sampled_from(sorted(ss.DAMPING_MODELS)))
     radius = 0.072
     pendulum = make_pendulum(
-        inertia=inertia, stiffness=stiffness, damping=2 * zeta * math.sqrt(stiffness * inertia),
-        rotary_speed=phi, static_torque=mu_s * wob * radius, kinetic_torque=mu_k * wob * radius,
-        damping_model=model)
+        inertia=inertia,
+        stiffness=stiffness,
+        damping=2 * zeta * math.sqrt(stiffness * inertia),
+        rotary_speed=phi,
+        static_torque=mu_s * wob * radius,
+        kinetic_torque=mu_k * wob * radius,
+        damping_model=model,
+    )
     start = draw(st.sampled_from(["release", "fast", "backward", "rest"]))
     if start == "release":
         initial = None
@@ -82,12 +87,18 @@ def test_events_and_peaks_agree_with_solve_ivp(system):
     # max_step: solve_ivp only sees events as sign changes between steps; without a bound
     # it steps over brief dips of the bit speed below zero that the exact solver brackets
     ref = integrate(pendulum, duration, initial, rtol=1e-11, atol=1e-11, max_step=period / 200)
+
     def before_end(times):  # an event within the tolerance of the horizon may fall either side
         return [t for t in times if t < duration - EVENT_ATOL]
 
     stops = before_end(exact.stop_times)
-    breaks = before_end([ph.start for k, ph in enumerate(exact.phases)
-                         if k > 0 and exact.phases[k - 1].kind == "stick" and ph.kind == "slip"])
+    breaks = before_end(
+        [
+            ph.start
+            for k, ph in enumerate(exact.phases)
+            if k > 0 and exact.phases[k - 1].kind == "stick" and ph.kind == "slip"
+        ]
+    )
     assert len(stops) == len(before_end(ref.stop_times))
     np.testing.assert_allclose(stops, before_end(ref.stop_times), atol=EVENT_ATOL, rtol=0)
     assert len(breaks) == len(before_end(ref.break_times))

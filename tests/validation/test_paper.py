@@ -88,4 +88,6 @@ def test_absolute_damping_moves_critical_wob(tang):
     # and it equals the paper variant's plus 2 zeta |phi| sqrt(KJ) / (dmu Rbar) (derivation in critical.py)
     p = tang.pendulum()
     shift = 2 * p.damping_ratio * tang.rotary_speed * math.sqrt(p.stiffness * p.inertia) / (0.3 * 0.072)
-    assert tang.replace(damping_model="absolute").critical_wob() == pytest.approx(tang.critical_wob() + shift, rel=1e-12)
+    assert tang.replace(damping_model="absolute").critical_wob() == pytest.approx(
+        tang.critical_wob() + shift, rel=1e-12
+    )

@@ -91,7 +91,7 @@ def summarise(run, rotary_speed: float, first_period: float, window_fraction: fl
         period = (breaks[-1] - breaks[0]) / (len(breaks) - 1)
         i0 = next(k for k, ph in enumerate(phases) if ph.kind == "stick" and ph.end == breaks[-2])
         i1 = next(k for k, ph in enumerate(phases) if ph.kind == "stick" and ph.end == breaks[-1])
-        cycle = phases[i0 + 1:i1 + 1]
+        cycle = phases[i0 + 1 : i1 + 1]
         slip_d = sum(ph.end - ph.start for ph in cycle if ph.kind != "stick")
         stick_d = sum(ph.end - ph.start for ph in cycle if ph.kind == "stick")
     return RunSummary(

@@ -173,4 +173,3 @@ def analyse(solution: Solution) -> Summary:
         cycles=max(0, len(starts) - 1),
         slip_coefficients=coefficients,
     )
-

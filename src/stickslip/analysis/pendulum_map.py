@@ -40,8 +40,18 @@ from ..physics.geometry import equivalent_bit_radius
 from .outcome import STEADY_SWING, WINDOW_FRACTION
 
 #: Inputs of the kernel, SI (damping: exactly one of ratio / coefficient is finite per point).
-PRIMITIVES = ("inertia", "stiffness", "damping_ratio", "damping_coefficient", "rotary_speed", "wob",
-              "mu_static", "mu_kinetic", "bit_radius", "duration")
+PRIMITIVES = (
+    "inertia",
+    "stiffness",
+    "damping_ratio",
+    "damping_coefficient",
+    "rotary_speed",
+    "wob",
+    "mu_static",
+    "mu_kinetic",
+    "bit_radius",
+    "duration",
+)
 
 #: Regime codes of the map datasets (CF flag_values / flag_meanings).
 REGIMES = ("steady", "oscillating", "stick-slip", "stuck")
@@ -53,11 +63,16 @@ _NEWTON_STEPS = 60
 def case_primitives(case) -> dict[str, float]:
     """The kernel inputs of ``case`` (J and K_D by its ``equivalent`` rule)."""
     return {
-        "inertia": case.equivalent_inertia, "stiffness": case.equivalent_stiffness,
+        "inertia": case.equivalent_inertia,
+        "stiffness": case.equivalent_stiffness,
         "damping_ratio": math.nan if case.damping_ratio is None else case.damping_ratio,
         "damping_coefficient": math.nan if case.damping_coefficient is None else case.damping_coefficient,
-        "rotary_speed": case.rotary_speed, "wob": case.wob, "mu_static": case.mu_static,
-        "mu_kinetic": case.mu_kinetic, "bit_radius": case.bit_radius, "duration": case.duration,
+        "rotary_speed": case.rotary_speed,
+        "wob": case.wob,
+        "mu_static": case.mu_static,
+        "mu_kinetic": case.mu_kinetic,
+        "bit_radius": case.bit_radius,
+        "duration": case.duration,
     }
 
 
@@ -180,8 +195,19 @@ def evaluate(prims: dict[str, np.ndarray], model: DampingModel) -> dict[str, np.
     fallback = (zeta >= 1.0) | (Phi == 0.0)
     ok = ~fallback
     n = J.size
-    out = {key: np.full(n, np.nan) for key in ("period", "slip_duration", "stick_duration", "max_bit_speed",
-                                                "min_bit_speed", "peak_bit_speed", "speed_ratio", "severity")}
+    out = {
+        key: np.full(n, np.nan)
+        for key in (
+            "period",
+            "slip_duration",
+            "stick_duration",
+            "max_bit_speed",
+            "min_bit_speed",
+            "peak_bit_speed",
+            "speed_ratio",
+            "severity",
+        )
+    }
     out["stick_fraction"] = np.zeros(n)
     out["cycles"] = np.zeros(n)
     out["regime"] = np.zeros(n)

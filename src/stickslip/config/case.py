@@ -12,17 +12,24 @@ import math
 import warnings
 from dataclasses import dataclass
 
+from ..errors import (
+    InputError,
+    PhysicsWarning,
+    friction_rise_note,
+    overdamped_note,
+    quiet_physics,
+    require_finite,
+    require_nonnegative,
+    require_positive,
+)
 from ..physics import critical
-from ..physics.topdrive import PRESCRIBED, TopDrive
-from ..systems.chain import Chain, Discretisation
 from ..physics.damping import DampingModel, damping_coefficient, damping_model
-from ..errors import (InputError, PhysicsWarning, friction_rise_note, overdamped_note, quiet_physics,
-                     require_finite, require_nonnegative, require_positive)
 from ..physics.friction import CoulombFriction, FrictionLaw
 from ..physics.geometry import DrillString, equivalent_bit_radius
-from ..systems.pendulum import Pendulum
+from ..physics.topdrive import PRESCRIBED, TopDrive
 from ..solvers.closed_form import InitialState
-
+from ..systems.chain import Chain, Discretisation
+from ..systems.pendulum import Pendulum
 
 MODELS = ("pendulum", "lumped", "distributed")
 EQUIVALENTS = ("tang2017", "rigid-bha", "first-mode")
@@ -121,8 +128,12 @@ class Case:
 
     def __post_init__(self) -> None:
         setf = object.__setattr__
-        for field, allowed in (("model", MODELS), ("equivalent", EQUIVALENTS), ("damping_placement", PLACEMENTS),
-                               ("start", STARTS)):
+        for field, allowed in (
+            ("model", MODELS),
+            ("equivalent", EQUIVALENTS),
+            ("damping_placement", PLACEMENTS),
+            ("start", STARTS),
+        ):
             value = str(getattr(self, field)).strip().lower()
             if value not in allowed:
                 raise InputError(field, getattr(self, field), "one of " + ", ".join(allowed))
@@ -153,7 +164,8 @@ class Case:
             setf(self, "damping_ratio", 0.0)  # a direct chain carries its own dampers
         if (self.damping_ratio is None) == (self.damping_coefficient is None):
             raise InputError(
-                "damping", (self.damping_ratio, self.damping_coefficient),
+                "damping",
+                (self.damping_ratio, self.damping_coefficient),
                 "exactly one of damping_ratio and damping_coefficient",
             )
         if self.damping_ratio is not None:
@@ -211,8 +223,14 @@ class Case:
     @property
     def law(self) -> FrictionLaw:
         """The bit friction law with this case's coefficients."""
-        return FrictionLaw(self.friction_law, self.mu_static, self.mu_kinetic, self.friction_decay,
-                           self.friction_reference_speed, self.friction_regularisation)
+        return FrictionLaw(
+            self.friction_law,
+            self.mu_static,
+            self.mu_kinetic,
+            self.friction_decay,
+            self.friction_reference_speed,
+            self.friction_regularisation,
+        )
 
     @property
     def equivalent_radius(self) -> float:
@@ -265,18 +283,30 @@ class Case:
     def critical_wob(self) -> float:
         """Critical WOB [N] at this case's rotary speed (see :mod:`stickslip.physics.critical`)."""
         return critical.critical_wob(
-            self.equivalent_inertia, self.equivalent_stiffness, self.zeta, self.rotary_speed,
-            self.mu_static, self.mu_kinetic, self.equivalent_radius, self.damping_model,
+            self.equivalent_inertia,
+            self.equivalent_stiffness,
+            self.zeta,
+            self.rotary_speed,
+            self.mu_static,
+            self.mu_kinetic,
+            self.equivalent_radius,
+            self.damping_model,
         )
 
     def critical_rotary_speed(self) -> float:
         """Critical rotary speed [rad/s] at this case's WOB: stick-slip below it."""
         return critical.critical_rotary_speed(
-            self.equivalent_inertia, self.equivalent_stiffness, self.zeta, self.wob,
-            self.mu_static, self.mu_kinetic, self.equivalent_radius, self.damping_model,
+            self.equivalent_inertia,
+            self.equivalent_stiffness,
+            self.zeta,
+            self.wob,
+            self.mu_static,
+            self.mu_kinetic,
+            self.equivalent_radius,
+            self.damping_model,
         )
 
-    def replace(self, **changes) -> "Case":
+    def replace(self, **changes) -> Case:
         """A copy with fields changed (validated). ``damping_ratio``/``damping_coefficient``
         replace each other."""
         if "damping_ratio" in changes and changes["damping_ratio"] is not None:

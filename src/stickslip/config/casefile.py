@@ -85,34 +85,64 @@ import tomllib
 from importlib import resources
 from pathlib import Path
 
-from ..physics.topdrive import TopDrive
-from .case import Case
-from ..systems.chain import Chain
 from ..errors import CaseFileError, InputError
 from ..physics.geometry import DrillString, Section
+from ..physics.topdrive import TopDrive
 from ..solvers.closed_form import InitialState
+from ..systems.chain import Chain
 from ..units import parse_quantity
+from .case import Case
 
 _TABLES = {
     "sections": None,
     "pendulum": {"inertia": "inertia", "stiffness": "stiffness"},
     "bit": {"radius": "length", "diameter": "length"},
-    "friction": {"mu_static": None, "mu_kinetic": None, "law": "text", "decay": None,
-                 "reference_speed": "bit_speed", "regularisation": "bit_speed"},
+    "friction": {
+        "mu_static": None,
+        "mu_kinetic": None,
+        "law": "text",
+        "decay": None,
+        "reference_speed": "bit_speed",
+        "regularisation": "bit_speed",
+    },
     "operation": {"wob": "force", "rotary_speed": "angular_speed"},
     "damping": {"ratio": None, "coefficient": "damping", "model": "text", "placement": "text"},
     "simulation": {"duration": "time"},
     "initial": {"relative_angle": "angle", "bit_speed": "bit_speed"},
-    "model": {"kind": "text", "equivalent": "text", "elements": "integer", "element_length": "length",
-              "bha": "text", "bit_inertia": "inertia", "start": "text"},
-    "chain": {"inertias": ("list", "inertia"), "stiffnesses": ("list", "stiffness"),
-              "dampings": ("list", "damping"), "node_dampings": ("list", "damping"), "bit_damping": "damping"},
-    "top": {"kind": "text", "inertia": "inertia", "damping": "damping", "torque": "torque",
-            "kp": "damping", "ki": "stiffness", "tuning": "text"},
+    "model": {
+        "kind": "text",
+        "equivalent": "text",
+        "elements": "integer",
+        "element_length": "length",
+        "bha": "text",
+        "bit_inertia": "inertia",
+        "start": "text",
+    },
+    "chain": {
+        "inertias": ("list", "inertia"),
+        "stiffnesses": ("list", "stiffness"),
+        "dampings": ("list", "damping"),
+        "node_dampings": ("list", "damping"),
+        "bit_damping": "damping",
+    },
+    "top": {
+        "kind": "text",
+        "inertia": "inertia",
+        "damping": "damping",
+        "torque": "torque",
+        "kp": "damping",
+        "ki": "stiffness",
+        "tuning": "text",
+    },
 }
 _SECTION_KEYS = {
-    "name": "text", "length": "length", "outer_diameter": "length", "inner_diameter": "length",
-    "density": "density", "shear_modulus": "pressure", "bha": "boolean",
+    "name": "text",
+    "length": "length",
+    "outer_diameter": "length",
+    "inner_diameter": "length",
+    "density": "density",
+    "shear_modulus": "pressure",
+    "bha": "boolean",
 }
 
 
@@ -152,8 +182,9 @@ def load_case(source: str | Path = "tang2017", overrides: list[str] | None = Non
     else:
         path = Path(text_source)
         if not path.is_file():
-            raise CaseFileError("CASE", text_source,
-                                "a built-in case (" + ", ".join(builtin_cases()) + ") or an existing TOML file")
+            raise CaseFileError(
+                "CASE", text_source, "a built-in case (" + ", ".join(builtin_cases()) + ") or an existing TOML file"
+            )
         try:
             text = path.read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError) as exc:
@@ -175,8 +206,12 @@ def apply_override(data: dict, item: str) -> None:
     path, _, raw = item.partition("=")
     parts = [p.strip() for p in path.strip().split(".")]
     if len(parts) != 2 or not all(parts) or parts[0] == "sections":
-        raise CaseFileError("--set", item, "table.key=value with a table of the case-file schema "
-                            "(" + ", ".join(t for t in _TABLES if t != "sections") + ")")
+        raise CaseFileError(
+            "--set",
+            item,
+            "table.key=value with a table of the case-file schema "
+            "(" + ", ".join(t for t in _TABLES if t != "sections") + ")",
+        )
     table, key = parts
     if table not in _TABLES:
         raise CaseFileError("--set", item, "a known table: " + ", ".join(t for t in _TABLES if t != "sections"))
@@ -223,8 +258,9 @@ def _read_table(data: dict, table: str) -> dict:
     allowed = _TABLES[table]
     unknown = sorted(set(raw) - set(allowed))
     if unknown:
-        raise CaseFileError(f"{table}.{unknown[0]}", raw[unknown[0]],
-                            "a known key of [" + table + "]: " + ", ".join(allowed))
+        raise CaseFileError(
+            f"{table}.{unknown[0]}", raw[unknown[0]], "a known key of [" + table + "]: " + ", ".join(allowed)
+        )
     return {key: _value(table, key, value, allowed[key]) for key, value in raw.items()}
 
 
@@ -249,8 +285,9 @@ def case_from_dict(data: dict, default_name: str = "case") -> Case:
             raise CaseFileError(f"sections[{index}]", raw, "a table with name, length, outer/inner diameter")
         unknown = sorted(set(raw) - set(_SECTION_KEYS))
         if unknown:
-            raise CaseFileError(f"sections[{index}].{unknown[0]}", raw[unknown[0]],
-                                "one of " + ", ".join(_SECTION_KEYS))
+            raise CaseFileError(
+                f"sections[{index}].{unknown[0]}", raw[unknown[0]], "one of " + ", ".join(_SECTION_KEYS)
+            )
         values = {k: _value(f"sections[{index}]", k, v, _SECTION_KEYS[k]) for k, v in raw.items()}
         values.setdefault("name", f"section {index}")
         for key in ("length", "outer_diameter", "inner_diameter"):
@@ -289,8 +326,12 @@ def case_from_dict(data: dict, default_name: str = "case") -> Case:
         node = list(chain_table.get("node_dampings", [0.0] * n))
         if len(node) == n:
             node[-1] += chain_table.get("bit_damping", 0.0)
-        chain = Chain(tuple(inertias), tuple(_require(chain_table, "chain", "stiffnesses")),
-                      tuple(chain_table.get("dampings", [0.0] * n)), tuple(node))
+        chain = Chain(
+            tuple(inertias),
+            tuple(_require(chain_table, "chain", "stiffnesses")),
+            tuple(chain_table.get("dampings", [0.0] * n)),
+            tuple(node),
+        )
     top = TopDrive(**top_table) if top_table else TopDrive()
     try:
         return Case(
@@ -328,5 +369,7 @@ def case_from_dict(data: dict, default_name: str = "case") -> Case:
         raise
     except InputError as exc:
         if exc.field == "string":
-            raise CaseFileError("sections", [], "at least one [[sections]] table, or [pendulum] inertia and stiffness") from None
+            raise CaseFileError(
+                "sections", [], "at least one [[sections]] table, or [pendulum] inertia and stiffness"
+            ) from None
         raise

@@ -83,7 +83,9 @@ def summary_record(summary: Summary) -> dict:
         "severity": summary.severity,
         "steady_lag_rad": summary.steady_lag,
         "steady_relative_angle_rad": summary.steady_relative_angle,
-        "slip_coefficients": None if coefficients is None else {
+        "slip_coefficients": None
+        if coefficients is None
+        else {
             "amplitude_rad": coefficients.amplitude,
             "phase_rad": coefficients.phase,
             "decay_rate_1_s": coefficients.decay_rate,
@@ -168,6 +170,13 @@ def equivalents_record(case) -> list[dict]:
     for rule in EQUIVALENTS:
         variant = case.replace(equivalent=rule, inertia=None, stiffness=None, model="pendulum")
         J, K = variant.equivalent_inertia, variant.equivalent_stiffness
-        rows.append({"equivalent": rule, "inertia_kg_m2": J, "stiffness_N_m_rad": K,
-                     "natural_frequency_rad_s": math.sqrt(K / J), "critical_wob_N": variant.critical_wob()})
+        rows.append(
+            {
+                "equivalent": rule,
+                "inertia_kg_m2": J,
+                "stiffness_N_m_rad": K,
+                "natural_frequency_rad_s": math.sqrt(K / J),
+                "critical_wob_N": variant.critical_wob(),
+            }
+        )
     return rows

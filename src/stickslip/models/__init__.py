@@ -8,5 +8,15 @@ from .distributed import DistributedModel
 from .lumped import LumpedModel
 from .pendulum import PendulumModel
 
-__all__ = ["BaseModel", "DistributedModel", "LumpedModel", "Model", "PendulumModel", "bisect_critical_wob",
-           "bit_friction", "build_model", "model_names", "register_model"]
+__all__ = [
+    "BaseModel",
+    "DistributedModel",
+    "LumpedModel",
+    "Model",
+    "PendulumModel",
+    "bisect_critical_wob",
+    "bit_friction",
+    "build_model",
+    "model_names",
+    "register_model",
+]

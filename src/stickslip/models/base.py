@@ -22,8 +22,9 @@ d_i = (2 zeta / omega_1) k_i, giving ratio zeta on the first mode (a 1-element c
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable, Protocol, runtime_checkable
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
@@ -85,7 +86,9 @@ def top_drive(case: Case, impedance: float | None, omega_1: float) -> TopDrive:
     top = case.top
     if top.kind == "pi" and top.tuning:
         if impedance is None:
-            raise InputError("top.tuning", top.tuning, "a string of [[sections]] (soft-torque needs the pipe impedance)")
+            raise InputError(
+                "top.tuning", top.tuning, "a string of [[sections]] (soft-torque needs the pipe impedance)"
+            )
         return top.tuned(impedance, omega_1)
     return top
 
@@ -128,8 +131,9 @@ class BaseModel:
         return simulate_chain(chain, friction, duration, y0)
 
 
-def bisect_critical_wob(case: Case, model: str | None = None, rtol: float = 2e-3,
-                        duration: float | None = None, max_wob: float = 1e8) -> float:
+def bisect_critical_wob(
+    case: Case, model: str | None = None, rtol: float = 2e-3, duration: float | None = None, max_wob: float = 1e8
+) -> float:
     """Lowest WOB [N] at which the run is in stick-slip after its transient.
 
     Brackets by doubling from the pendulum's exact estimate, then bisects the

@@ -35,7 +35,9 @@ class DistributedModel(BaseModel):
             cell = sum(s.length for s in sections) / c.elements
         else:
             cell = c.element_length or DEFAULT_CELL
-        return WaveString(tuple(sections), bit_friction(c), c.rotary_speed, cell, top, c.damping, lumped + c.bit_inertia)
+        return WaveString(
+            tuple(sections), bit_friction(c), c.rotary_speed, cell, top, c.damping, lumped + c.bit_inertia
+        )
 
     def natural_frequencies(self, count: int = 5) -> np.ndarray:
         ws = self.wave_string()

@@ -50,8 +50,9 @@ class LumpedModel(BaseModel):
         if top.is_dof and table_share:
             top = TopDrive(top.kind, top.inertia + table_share, top.damping, top.torque, top.kp, top.ki, "")
         if c.chain is not None:
-            return Chain(c.chain.inertias, c.chain.stiffnesses, c.chain.spring_damping, c.chain.node_damping,
-                         top, c.rotary_speed)
+            return Chain(
+                c.chain.inertias, c.chain.stiffnesses, c.chain.spring_damping, c.chain.node_damping, top, c.rotary_speed
+            )
         n = len(J)
         if c.damping_placement == "string":
             spring = tuple(2.0 * c.zeta / omega_1 * k for k in K)

@@ -40,8 +40,8 @@ from functools import lru_cache
 
 from scipy.optimize import brentq
 
-from .damping import DampingModel, damping_model
 from ..errors import InputError, require_finite, require_nonnegative, require_positive
+from .damping import DampingModel, damping_model
 from .oscillator import FreeOscillator
 
 ONSET_RTOL = 1e-12  # relative tolerance on Pi_c (far below the 1e-6 asked for W_c)

@@ -48,7 +48,9 @@ class DampingModel:
 
 
 PAPER = DampingModel(
-    "paper", True, False,
+    "paper",
+    True,
+    False,
     "relative damping c(th'-phi) in slip, break-away on spring torque (Tang et al. 2017)",
 )
 ABSOLUTE = DampingModel("absolute", False, False, "absolute damping c*th' (drag on the bit) in both phases")

@@ -72,7 +72,7 @@ class FreeOscillator:
             decay = np.exp(-s * t)
             return decay, decay * t
         b = self.overdamped_rate
-        slow = -self.natural_frequency**2 / (s + b)  # -sigma + b, without cancellation
+        slow = -(self.natural_frequency**2) / (s + b)  # -sigma + b, without cancellation
         fast = -s - b
         bt = b * t
         with np.errstate(over="ignore", invalid="ignore"):
@@ -106,7 +106,7 @@ class FreeOscillator:
             return math.hypot(w0, p / self.damped_frequency), s
         if regime == "overdamped":
             b = self.overdamped_rate
-            slow = -self.natural_frequency**2 / (s + b)
+            slow = -(self.natural_frequency**2) / (s + b)
             fast = -s - b
             a_slow = (dw0 - fast * w0) / (slow - fast)
             a_fast = (slow * w0 - dw0) / (slow - fast)

@@ -92,7 +92,7 @@ class TopDrive:
         """True if the table is a degree of freedom (``motor``, ``pi``)."""
         return self.kind != "speed"
 
-    def tuned(self, impedance: float, frequency: float) -> "TopDrive":
+    def tuned(self, impedance: float, frequency: float) -> TopDrive:
         """Soft-torque gains k_p = Z, k_i = omega_s^2 J_t (module doc); self if not tuned."""
         if self.kind != "pi" or not self.tuning:
             return self

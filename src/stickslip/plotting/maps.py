@@ -15,8 +15,8 @@ import json
 
 import numpy as np
 
-from .figures import new_figure
 from ..units import RPM
+from .figures import new_figure
 
 #: Tang et al. (2017) Sec. 4: the five WOB cases at 100 rpm [N].
 PAPER_WOB_POINTS = (100e3, 120e3, 140e3, 160e3, 180e3)
@@ -45,8 +45,9 @@ def _boundary(axes, ds, dims, boundary, reference=None):
     xv, _, _ = _axis(ds, dims[0])
     yv, _, _ = _axis(ds, dims[1])
     if reference is not None:
-        _wob_curve(axes, ds, dims, reference, color="0.3", lw=1.2, ls=":",
-                   label="equivalent pendulum: exact critical WOB")
+        _wob_curve(
+            axes, ds, dims, reference, color="0.3", lw=1.2, ls=":", label="equivalent pendulum: exact critical WOB"
+        )
     label = "critical WOB (exact onset)"
     if boundary is None and "bisection per value" in ds.attrs.get("method", "") and "wob" in dims:
         other = dims[1] if dims[0] == "wob" else dims[0]
@@ -77,8 +78,15 @@ def _paper_points(axes, ds, dims):
     ys = float(ds[dims[1]].attrs["display_scale"])
     rpm = 100.0 * RPM
     pts = [(w, rpm) if dims[0] == "wob" else (rpm, w) for w in PAPER_WOB_POINTS]
-    axes.plot([p[0] / xs for p in pts], [p[1] / ys for p in pts], "o", mfc="white", mec="k", ms=6,
-              label="Tang et al. (2017) cases, 100 rpm")
+    axes.plot(
+        [p[0] / xs for p in pts],
+        [p[1] / ys for p in pts],
+        "o",
+        mfc="white",
+        mec="k",
+        ms=6,
+        label="Tang et al. (2017) cases, 100 rpm",
+    )
     for (px, py), w in zip(pts, PAPER_WOB_POINTS):
         axes.annotate(f"{w / 1e3:.0f}", (px / xs, py / ys), textcoords="offset points", xytext=(4, 4), fontsize=7)
 
@@ -125,8 +133,13 @@ def map_figures(ds, boundary=None, reference=None) -> dict:
             fig.colorbar(filled, ax=ax, label=label)
         _boundary(ax, ds, dims, boundary, reference)
         _paper_points(ax, ds, dims)
-        ax.set(xlabel=xlabel, ylabel=ylabel, title=f"{label.split(' [')[0].split(' (')[0].capitalize()}: {title}",
-               xlim=_limits(xv), ylim=_limits(yv))
+        ax.set(
+            xlabel=xlabel,
+            ylabel=ylabel,
+            title=f"{label.split(' [')[0].split(' (')[0].capitalize()}: {title}",
+            xlim=_limits(xv),
+            ylim=_limits(yv),
+        )
         handles = ax.get_legend_handles_labels()[0]
         if handles:
             ax.legend(fontsize=7, loc="best")
@@ -136,9 +149,13 @@ def map_figures(ds, boundary=None, reference=None) -> dict:
 
 def _sweep_figures(ds, dim, title, boundary) -> dict:
     xv, _, xlabel = _axis(ds, dim)
-    panels = [("stick_slip", "stick-slip (1 yes)", 1.0), ("severity", "severity", 1.0),
-              ("period", "period [s]", 1.0), ("peak_bit_speed", "peak bit speed [rad/s]", 1.0),
-              ("stick_fraction", "stick fraction", 1.0)]
+    panels = [
+        ("stick_slip", "stick-slip (1 yes)", 1.0),
+        ("severity", "severity", 1.0),
+        ("period", "period [s]", 1.0),
+        ("peak_bit_speed", "peak bit speed [rad/s]", 1.0),
+        ("stick_fraction", "stick fraction", 1.0),
+    ]
     if np.isfinite(ds.critical_wob.values).any():
         panels.append(("critical_wob", "critical WOB [kN]", 1e3))
     fig, axes = new_figure(7.5, 1.9 * len(panels), rows=len(panels))
@@ -167,11 +184,21 @@ def risk_figures(ds) -> dict:
     xv, _, xlabel = _axis(ds, dim)
     figures = {}
     fig, ax = new_figure()
-    ax.fill_between(xv, ds.probability_low.values, ds.probability_high.values, color="C0", alpha=0.25,
-                    label=f"Wilson {float(ds.attrs['confidence']):.0%} band")
+    ax.fill_between(
+        xv,
+        ds.probability_low.values,
+        ds.probability_high.values,
+        color="C0",
+        alpha=0.25,
+        label=f"Wilson {float(ds.attrs['confidence']):.0%} band",
+    )
     ax.plot(xv, ds.probability.values, color="C0", lw=1.6, label="P(stick-slip)")
-    ax.set(xlabel=xlabel, ylabel="probability of stick-slip", ylim=(-0.02, 1.02),
-           title=f"Stick-slip risk: {ds.attrs['case']} ({ds.attrs['samples']} samples)")
+    ax.set(
+        xlabel=xlabel,
+        ylabel="probability of stick-slip",
+        ylim=(-0.02, 1.02),
+        title=f"Stick-slip risk: {ds.attrs['case']} ({ds.attrs['samples']} samples)",
+    )
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     figures["risk_curve"] = fig
@@ -180,8 +207,11 @@ def risk_figures(ds) -> dict:
     if finite.size:
         fig, ax = new_figure()
         ax.hist(finite / 1e3, bins=min(60, max(10, finite.size // 50)), color="C1", alpha=0.8)
-        ax.set(xlabel="critical WOB [kN]", ylabel="samples",
-               title=f"Critical WOB distribution ({ds.critical_wob.attrs.get('method', '')})")
+        ax.set(
+            xlabel="critical WOB [kN]",
+            ylabel="samples",
+            title=f"Critical WOB distribution ({ds.critical_wob.attrs.get('method', '')})",
+        )
         ax.grid(alpha=0.3)
         figures["risk_critical_wob"] = fig
     fig, ax = new_figure(6.0, 0.6 + 0.5 * ds.sizes["input"])

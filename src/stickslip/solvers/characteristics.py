@@ -40,8 +40,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..physics.topdrive import PRESCRIBED, TopDrive, pi_release_integral
 from ..errors import InputError, SolverError, require_nonnegative, require_positive
+from ..physics.topdrive import PRESCRIBED, TopDrive, pi_release_integral
 from .events import BitFriction
 from .phases import phase_index
 
@@ -112,7 +112,7 @@ class WaveString:
         dt = self.time_step
         return [n * c * dt - s.length for n, s, c in zip(self.cells, self.sections, self.wave_speeds)]
 
-    def simulate(self, duration: float, start: str = "release", record_step: float | None = None) -> "WaveSolution":
+    def simulate(self, duration: float, start: str = "release", record_step: float | None = None) -> WaveSolution:
         """Run over [0, duration].
 
         ``start``: ``release`` (default) -- the bit stuck at the break-away torque with
@@ -133,8 +133,10 @@ class WaveString:
 
     def release_profile(self) -> tuple[float, list]:
         """(torque, speed at the top of each section) of the steady-winding release state."""
-        compliance = [n * c * self.time_step / (s.shear_modulus * s.polar_moment_of_area)
-                      for n, s, c in zip(self.cells, self.sections, self.wave_speeds)]
+        compliance = [
+            n * c * self.time_step / (s.shear_modulus * s.polar_moment_of_area)
+            for n, s, c in zip(self.cells, self.sections, self.wave_speeds)
+        ]
         total = sum(compliance)
         speeds, left = [], 1.0
         for comp in compliance:
@@ -159,10 +161,15 @@ class WaveSolution:
 
     def sample(self, t=None) -> dict[str, np.ndarray]:
         """Series on the recorded grid (``t`` None) or linearly interpolated onto ``t`` [s]."""
-        series = {"time": self.time, "bit_speed": self.bit_speed, "table_speed": self.table_speed,
-                  "top_torque": self.top_torque, "driving_torque": self.bit_torque,
-                  "friction_torque": self.bit_torque - self.model.bit_damping * self.bit_speed,
-                  "stuck": self.stuck_series}
+        series = {
+            "time": self.time,
+            "bit_speed": self.bit_speed,
+            "table_speed": self.table_speed,
+            "top_torque": self.top_torque,
+            "driving_torque": self.bit_torque,
+            "friction_torque": self.bit_torque - self.model.bit_damping * self.bit_speed,
+            "stuck": self.stuck_series,
+        }
         if t is None:
             return dict(series)
         t = np.asarray(t, dtype=float)
@@ -204,8 +211,10 @@ def _top_update(top: TopDrive, Z: float, dt: float, phi: float):
     ki = top.ki if top.kind == "pi" else 0.0
     torque = top.torque if top.kind == "motor" else kp * phi
     if J == 0.0:  # massless table, motor only: algebraic
+
         def algebraic(s, u_old, u_new):
             return np.array([(torque - u_new) / (c + Z), 0.0])
+
         return algebraic
     F = np.array([[-(c + Z + kp) / J, ki / J], [-1.0, 0.0]])
     h = np.array([torque / J, phi])
@@ -215,6 +224,7 @@ def _top_update(top: TopDrive, Z: float, dt: float, phi: float):
 
     def trapezoid(s, u_old, u_new):
         return left @ (right @ s + 0.5 * dt * G * (u_old + u_new) + dt * h)
+
     return trapezoid
 
 
@@ -260,8 +270,8 @@ def _run(model: WaveString, steps: int, every: int, release: bool) -> WaveSoluti
         ends = speeds[1:] + [0.0]
         for i in range(S):
             for j in range(n[i]):
-                w_down = ends[i] + (speeds[i] - ends[i]) * j / n[i]        # j cells above the bottom
-                w_up = speeds[i] + (ends[i] - speeds[i]) * j / n[i]        # j cells below the top
+                w_down = ends[i] + (speeds[i] - ends[i]) * j / n[i]  # j cells above the bottom
+                w_up = speeds[i] + (ends[i] - speeds[i]) * j / n[i]  # j cells below the top
                 down[i][j] = torque + Z[i] * w_down
                 up[i][j] = torque - Z[i] * w_up
         if top.kind == "pi" and top.ki:
@@ -298,6 +308,7 @@ def _run(model: WaveString, steps: int, every: int, release: bool) -> WaveSoluti
             if abs(step_w) <= 1e-13 * (abs(w1) + 1e-9):
                 break
         return w1
+
     r = 0
     for k in range(steps + 1):
         # waves arriving now
@@ -367,8 +378,15 @@ def _run(model: WaveString, steps: int, every: int, release: bool) -> WaveSoluti
         up[-1][pos[-1]] = d - 2.0 * Z[-1] * w_bit
         t = k * dt
         if stuck != was_stuck:
-            phases.append(WavePhase("stick" if was_stuck else "slip", phase_start, event_time,
-                                    0 if was_stuck else direction, "break-away" if was_stuck else "stop"))
+            phases.append(
+                WavePhase(
+                    "stick" if was_stuck else "slip",
+                    phase_start,
+                    event_time,
+                    0 if was_stuck else direction,
+                    "break-away" if was_stuck else "stop",
+                )
+            )
             phase_start = event_time
         if k % every == 0:
             time[r] = t
@@ -385,5 +403,6 @@ def _run(model: WaveString, steps: int, every: int, release: bool) -> WaveSoluti
     phases.append(WavePhase("stick" if stuck else "slip", phase_start, end, 0 if stuck else direction, "horizon"))
     if not np.all(np.isfinite(bit_speed[:r])):
         raise SolverError("the distributed run diverged (check the top-drive gains)")
-    return WaveSolution(model, end, time[:r], bit_speed[:r], table_speed[:r], top_torque[:r],
-                        bit_torque[:r], stuck_series[:r], phases)
+    return WaveSolution(
+        model, end, time[:r], bit_speed[:r], table_speed[:r], top_torque[:r], bit_torque[:r], stuck_series[:r], phases
+    )

@@ -187,8 +187,11 @@ class Solution:
     def break_away_indices(self) -> list[int]:
         """Indices of the slip phases that start from rest: after a stick, or at t = 0."""
         phases = self.phases
-        return [k for k, ph in enumerate(phases)
-                if ph.kind == "slip" and ph.bit_speed == 0.0 and (k == 0 or phases[k - 1].kind == "stick")]
+        return [
+            k
+            for k, ph in enumerate(phases)
+            if ph.kind == "slip" and ph.bit_speed == 0.0 and (k == 0 or phases[k - 1].kind == "stick")
+        ]
 
     @property
     def break_away_times(self) -> np.ndarray:
@@ -307,8 +310,10 @@ def simulate(
     zero_run = 0
     while t < duration:
         if len(phases) >= max_phases:
-            raise SolverError(f"more than max_phases = {max_phases} phases before t = {duration} s; "
-                              "increase max_phases or shorten the duration")
+            raise SolverError(
+                f"more than max_phases = {max_phases} phases before t = {duration} s; "
+                "increase max_phases or shorten the duration"
+            )
         if v == 0.0:
             direction = 1 if released and phi >= 0 else (-1 if released else pendulum.release_direction(x))
             released = False
@@ -325,8 +330,10 @@ def simulate(
                 else:
                     zero_run += 1
                     if zero_run > 1000:
-                        raise SolverError(f"zero-length stick/slip phases repeat at t = {t} s "
-                                          "(degenerate parameters: check friction and damping)")
+                        raise SolverError(
+                            f"zero-length stick/slip phases repeat at t = {t} s "
+                            "(degenerate parameters: check friction and damping)"
+                        )
                 t, x = end, x_break
                 direction = 1 if phi > 0 else -1
         else:

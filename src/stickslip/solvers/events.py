@@ -9,8 +9,8 @@ when the reaction torque |T_r| reaches the break-away limit max(T_s, T(0+)), loc
   an exponential sum, to ~1e-13 s;
 * integrated for speed-dependent laws (Stribeck, tanh) by ``scipy.integrate.solve_ivp``
   (DOP853, or Radau with the analytic Jacobian for stiff chains; ``rtol`` = 1e-9 and
-  ``atol`` = 1e-9 x the state scale by default) with a terminal event on the bit speed; the event is located by solve_ivp's
-  root finder on the dense output to ~1e-12 of the state scale.
+  ``atol`` = 1e-9 x the state scale by default) with a terminal event on the bit speed; the
+  event is located by solve_ivp's root finder on the dense output to ~1e-12 of the state scale.
 
 At a stop the bit is set exactly at rest; it sticks if |T_r| is below the limit and
 otherwise slips on in the direction of T_r (reversal). With ``regularisation`` > 0 the
@@ -26,9 +26,9 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicHermiteSpline
 
-from ..systems.chain import Chain
 from ..errors import InputError, SolverError, require_positive
 from ..physics.friction import FrictionLaw
+from ..systems.chain import Chain
 from .linear import AffineFlow, ExpSum, first_root
 from .phases import phase_index
 
@@ -314,8 +314,14 @@ def _first_threshold(g: ExpSum, limit: float, horizon: float, step: float) -> tu
         settle = g.envelope_time(limit - abs(g.limit))
         if settle < horizon:
             horizon, proved = settle, True
-    roots = [r for r in (first_root(upper, horizon, step, skip_start=False),
-                         first_root(lower, horizon, step, skip_start=False)) if r is not None]
+    roots = [
+        r
+        for r in (
+            first_root(upper, horizon, step, skip_start=False),
+            first_root(lower, horizon, step, skip_start=False),
+        )
+        if r is not None
+    ]
     if not roots:
         return None, proved
     return min(roots), False
@@ -365,8 +371,18 @@ def _integrate(chain, friction, y0, t0, duration, direction, rtol, atol, method,
     # keep the state every record_step (and at the event), not every solver step
     grid = np.arange(t0, duration, record_step)
     grid = np.append(grid[grid < duration], duration)
-    result = solve_ivp(rhs, (t0, duration), y0, method=method, rtol=rtol, atol=atol, t_eval=grid,
-                       dense_output=False, events=events, **kwargs)
+    result = solve_ivp(
+        rhs,
+        (t0, duration),
+        y0,
+        method=method,
+        rtol=rtol,
+        atol=atol,
+        t_eval=grid,
+        dense_output=False,
+        events=events,
+        **kwargs,
+    )
     if not result.success:
         raise SolverError(f"integration failed at t = {result.t[-1]:.6g} s: {result.message}")
     end = None

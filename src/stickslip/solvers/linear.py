@@ -61,11 +61,11 @@ class ExpSum:
         """The constant part a0 = g0 - Re(sum a_j) (the value approached if all modes decay)."""
         return self.g0 - float(np.sum(self.amplitudes).real)
 
-    def shifted(self, level: float, sign: float = 1.0) -> "ExpSum":
+    def shifted(self, level: float, sign: float = 1.0) -> ExpSum:
         """sign * g - level."""
         return ExpSum(sign * self.g0 - level, sign * self.a1, sign * self.amplitudes, self.rates, self.error_scale)
 
-    def derivative(self) -> "ExpSum":
+    def derivative(self) -> ExpSum:
         """g'(t) as an ExpSum."""
         weights = self.amplitudes * self.rates
         return ExpSum(self.a1 + float(np.sum(weights).real), 0.0, weights, self.rates, self.error_scale)
@@ -78,8 +78,7 @@ class ExpSum:
         b = np.asarray(b, dtype=float)
         growth = self.rates.real
         at = np.where(growth > 0, np.multiply.outer(b, growth), np.multiply.outer(a, growth))
-        return (abs(self.limit) + abs(self.a1) * np.maximum(np.abs(a), np.abs(b))
-                + np.exp(at) @ np.abs(self.amplitudes))
+        return abs(self.limit) + abs(self.a1) * np.maximum(np.abs(a), np.abs(b)) + np.exp(at) @ np.abs(self.amplitudes)
 
     def envelope_time(self, level: float) -> float:
         """A time after which |g - limit| < level for ever (inf if none is proved)."""
@@ -147,8 +146,7 @@ def _cleared(a, b, ga, gb, da, db, slope: ExpSum, curvature: ExpSum):
     return first | ((ga != 0) & (away_a > bend)) | ((gb != 0) & (away_b > bend))
 
 
-def _search(g: ExpSum, a: float, b: float, ga: float, gb: float, slope: ExpSum,
-            curvature: ExpSum) -> float | None:
+def _search(g: ExpSum, a: float, b: float, ga: float, gb: float, slope: ExpSum, curvature: ExpSum) -> float | None:
     """First root of g in (a, b] given g(a) = ga, g(b) = gb; None if provably none.
 
     An interval is cleared by either bound of :func:`_cleared` (the same rule as the bulk
@@ -221,8 +219,10 @@ class AffineFlow:
         # 1-norm condition number of the eigenvector matrix (cheap: the inverse is needed anyway)
         condition = math.inf if inverse is None else np.linalg.norm(vectors, 1) * np.linalg.norm(inverse, 1)
         if not np.isfinite(condition) or condition > 1e11:
-            raise SolverError("the phase matrix is (nearly) defective, e.g. a mode exactly at critical "
-                              "damping or a free string without any damping; perturb a damping value slightly")
+            raise SolverError(
+                "the phase matrix is (nearly) defective, e.g. a mode exactly at critical "
+                "damping or a free string without any damping; perturb a damping value slightly"
+            )
         self.rates = rates
         self.vectors = vectors
         self.inverse = inverse

@@ -14,8 +14,8 @@ import numpy as np
 
 from ..config.case import EQUIVALENTS, Case
 from ..errors import quiet_physics
-from ..models import build_model
 from ..io.records import run_summary_record
+from ..models import build_model
 
 
 def compare_models(case: Case, critical: bool = True, points: int = 6001) -> tuple[list[dict], dict]:
@@ -36,10 +36,13 @@ def compare_models(case: Case, critical: bool = True, points: int = 6001) -> tup
             model = build_model(variant)
             result = model.simulate()
             summary = model.summary(result)
-            row = {"label": label, "model": model.name,
-                   "natural_frequency_rad_s": float(model.natural_frequencies(1)[0]),
-                   **run_summary_record(summary),
-                   "critical_wob_N": model.critical_wob() if critical else None}
+            row = {
+                "label": label,
+                "model": model.name,
+                "natural_frequency_rad_s": float(model.natural_frequencies(1)[0]),
+                **run_summary_record(summary),
+                "critical_wob_N": model.critical_wob() if critical else None,
+            }
             rows.append(row)
             curves[label] = result.sample(grid)
     return rows, curves

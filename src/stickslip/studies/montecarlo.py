@@ -67,8 +67,10 @@ class Uncertain:
         return a[0] * np.exp(rng.normal(0.0, a[1], count))  # lognormal about its median
 
     def describe(self) -> str:
-        args = ", ".join(f"{self.parameter.display(v):.6g}" if i < 2 or self.distribution != "lognormal" else
-                         f"{v:.6g}" for i, v in enumerate(self.arguments))
+        args = ", ".join(
+            f"{self.parameter.display(v):.6g}" if i < 2 or self.distribution != "lognormal" else f"{v:.6g}"
+            for i, v in enumerate(self.arguments)
+        )
         return f"{self.name} = {self.distribution}({args}) [{self.parameter.unit}]"
 
 
@@ -80,11 +82,15 @@ def parse_vary(spec: str | Uncertain, field: str = "--vary") -> Uncertain:
     name, sep, body = text.partition("=")
     match = _DIST.match(body.lower()) if sep else None
     if match is None or match.group(1) not in DISTRIBUTIONS:
-        raise InputError(field, text, "NAME=DIST(ARGS) with DIST one of normal(mean,sd), uniform(low,high), "
-                         "triangular(low,mode,high), lognormal(median,log_sd)")
+        raise InputError(
+            field,
+            text,
+            "NAME=DIST(ARGS) with DIST one of normal(mean,sd), uniform(low,high), "
+            "triangular(low,mode,high), lognormal(median,log_sd)",
+        )
     par = parameter(name, field)
     kind = match.group(1)
-    raw = [p.strip() for p in body[body.index("(") + 1:body.rindex(")")].split(",")]
+    raw = [p.strip() for p in body[body.index("(") + 1 : body.rindex(")")].split(",")]
     if len(raw) != DISTRIBUTIONS[kind]:
         raise InputError(field, text, f"{DISTRIBUTIONS[kind]} arguments for {kind}")
     values = []
@@ -117,10 +123,25 @@ def wilson_interval(successes: np.ndarray, trials: np.ndarray, confidence: float
     return np.where(n > 0, centre - half, np.nan), np.where(n > 0, centre + half, np.nan)
 
 
-def risk(case="tang2017", vary=(), x=None, *, samples: int = 1000, seed: int = 0, model: str | None = None,
-         sets: list[str] | None = None, workers: int | None = None, scheduler=None, dask_local: int | None = None,
-         store=None, fresh: bool = False, progress: bool = False, confidence: float = 0.95,
-         chunk_size: int | None = None, stats: dict | None = None):
+def risk(
+    case="tang2017",
+    vary=(),
+    x=None,
+    *,
+    samples: int = 1000,
+    seed: int = 0,
+    model: str | None = None,
+    sets: list[str] | None = None,
+    workers: int | None = None,
+    scheduler=None,
+    dask_local: int | None = None,
+    store=None,
+    fresh: bool = False,
+    progress: bool = False,
+    confidence: float = 0.95,
+    chunk_size: int | None = None,
+    stats: dict | None = None,
+):
     """Monte Carlo stick-slip risk of ``case`` (module doc) -> :class:`xarray.Dataset`.
 
     Parameters
@@ -142,8 +163,21 @@ def risk(case="tang2017", vary=(), x=None, *, samples: int = 1000, seed: int = 0
 
     from .._version import __version__
     from .store import ChunkStore
-    from .sweeps import (POINT_CHUNK, VECTOR_CHUNK, PointTask, assignments_digest, case_description, check_backend,
-                         dataset_attrs, evaluate_points, is_vectorised, parse_axis, resolve_case, run_chunks, si_units)
+    from .sweeps import (
+        POINT_CHUNK,
+        VECTOR_CHUNK,
+        PointTask,
+        assignments_digest,
+        case_description,
+        check_backend,
+        dataset_attrs,
+        evaluate_points,
+        is_vectorised,
+        parse_axis,
+        resolve_case,
+        run_chunks,
+        si_units,
+    )
 
     check_backend(workers, scheduler, dask_local)
     case = resolve_case(case, sets, model)
@@ -182,14 +216,31 @@ def risk(case="tang2017", vary=(), x=None, *, samples: int = 1000, seed: int = 0
     keep = ("stick_slip", "status", "severity", "critical_wob")
     task = PointTask(case, case.model, vectorised, False, keep)
     size = chunk_size or (VECTOR_CHUNK if vectorised else POINT_CHUNK)
-    description = {"kind": "risk", "case": case_description(case), "model": case.model, "vectorised": vectorised,
-                   "vary": [u.describe() for u in uncertain], "seed": seed, "samples": samples,
-                   "axis": {axis.name: [repr(float(v)) for v in axis.values]}, "chunk_size": size,
-                   "points": assignments_digest(assignments), "version": __version__}
+    description = {
+        "kind": "risk",
+        "case": case_description(case),
+        "model": case.model,
+        "vectorised": vectorised,
+        "vary": [u.describe() for u in uncertain],
+        "seed": seed,
+        "samples": samples,
+        "axis": {axis.name: [repr(float(v)) for v in axis.values]},
+        "chunk_size": size,
+        "points": assignments_digest(assignments),
+        "version": __version__,
+    }
     with ChunkStore(store, description, fresh) if store is not None else contextlib.nullcontext() as chunk_store:
-        flat, failures, counts = run_chunks(task, assignments, chunk_size=size, store=chunk_store, workers=workers,
-                                            scheduler=scheduler, dask_local=dask_local, progress=progress,
-                                            label=f"risk {case.name} ({case.model})")
+        flat, failures, counts = run_chunks(
+            task,
+            assignments,
+            chunk_size=size,
+            store=chunk_store,
+            workers=workers,
+            scheduler=scheduler,
+            dask_local=dask_local,
+            progress=progress,
+            label=f"risk {case.name} ({case.model})",
+        )
     if stats is not None:
         stats.update(counts)
     grid = {k: flat[k].reshape(samples, nx) for k in keep}
@@ -222,8 +273,9 @@ def risk(case="tang2017", vary=(), x=None, *, samples: int = 1000, seed: int = 0
     rho = _spearman(draws, response)
     order = sorted(names, key=lambda n: -abs(rho[n]) if math.isfinite(rho[n]) else 0.0)
     finite = critical[~np.isnan(critical)]
-    quantiles = (np.quantile(finite, QUANTILES, method="inverted_cdf") if finite.size
-                 else np.full(len(QUANTILES), np.nan))  # no interpolation: inf ('none') stays inf
+    quantiles = (
+        np.quantile(finite, QUANTILES, method="inverted_cdf") if finite.size else np.full(len(QUANTILES), np.nan)
+    )  # no interpolation: inf ('none') stays inf
 
     sample_index = np.arange(samples)
     point, line = ("sample", axis.name), (axis.name,)
@@ -241,12 +293,14 @@ def risk(case="tang2017", vary=(), x=None, *, samples: int = 1000, seed: int = 0
         "valid_samples": var(line, trials, "1", "samples evaluated without failure"),
         "critical_wob": var(("sample",), critical, "N", "critical WOB of the sample", method=method),
         "critical_wob_quantile": var(("quantile",), quantiles, "N", "quantiles of the critical WOB"),
-        "sensitivity": var(("input",), np.array([rho[n] for n in order]), "1",
-                           f"Spearman rank correlation with {response_name}"),
+        "sensitivity": var(
+            ("input",), np.array([rho[n] for n in order]), "1", f"Spearman rank correlation with {response_name}"
+        ),
     }
     for u in uncertain:
-        data[u.name] = var(("sample",), draws[u.name], si_units(u.parameter), u.parameter.description,
-                           distribution=u.describe())
+        data[u.name] = var(
+            ("sample",), draws[u.name], si_units(u.parameter), u.parameter.description, distribution=u.describe()
+        )
     coords = {
         "sample": ("sample", sample_index),
         axis.name: axis.coordinate(),
@@ -254,10 +308,20 @@ def risk(case="tang2017", vary=(), x=None, *, samples: int = 1000, seed: int = 0
         "input": ("input", np.array(order, dtype=object)),
     }
     attrs = dataset_attrs(
-        case, "stick-slip risk", flat["status"], failures, samples=samples, seed=seed, generator="numpy PCG64",
-        confidence=confidence, vary="; ".join(u.describe() for u in uncertain), axis=axis.name,
+        case,
+        "stick-slip risk",
+        flat["status"],
+        failures,
+        samples=samples,
+        seed=seed,
+        generator="numpy PCG64",
+        confidence=confidence,
+        vary="; ".join(u.describe() for u in uncertain),
+        axis=axis.name,
         method="closed form, vectorised" if vectorised else "one simulation per point",
-        critical_wob_method=method, sensitivity_response=response_name)
+        critical_wob_method=method,
+        sensitivity_response=response_name,
+    )
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
@@ -276,4 +340,3 @@ def _spearman(draws: dict[str, np.ndarray], response: np.ndarray) -> dict[str, f
             warnings.simplefilter("ignore")
             out[name] = float(spearmanr(v, y).statistic)
     return out
-

@@ -27,8 +27,8 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 from ..config.case import Case
 from ..errors import InputError
@@ -86,6 +86,7 @@ def _top(name: str) -> Callable[[Case, float], Case]:
             if case.top.tuning and getattr(case.top, other) is None:
                 raise InputError(f"top_{name}", value, f"a case with top.{other} given (not top.tuning)")
         return case.replace(top=dataclasses.replace(case.top, **changes))
+
     return apply
 
 
@@ -100,8 +101,13 @@ def _string_length(case: Case, value: float) -> Case:
     return case.replace(string=dataclasses.replace(case.string, sections=tuple(sections)))
 
 
-_SECTION_KEYS = {"length": "length", "outer_diameter": "length", "inner_diameter": "length",
-                 "density": "density", "shear_modulus": "pressure"}
+_SECTION_KEYS = {
+    "length": "length",
+    "outer_diameter": "length",
+    "inner_diameter": "length",
+    "density": "density",
+    "shear_modulus": "pressure",
+}
 
 
 def _section(index: int, key: str) -> Callable[[Case, float], Case]:
@@ -113,48 +119,91 @@ def _section(index: int, key: str) -> Callable[[Case, float], Case]:
         sections = list(case.string.sections)
         sections[index - 1] = dataclasses.replace(sections[index - 1], **{key: value})
         return case.replace(string=dataclasses.replace(case.string, sections=tuple(sections)))
+
     return apply
 
 
 _P = Parameter
-PARAMETERS: dict[str, Parameter] = {p.name: p for p in (
-    _P("wob", "force", "kN", 1e3, "weight on bit", _field("wob"), "wob"),
-    _P("rpm", "angular_speed", "rpm", RPM, "rotary speed", _field("rotary_speed"), "rotary_speed"),
-    _P("mu_static", None, "-", 1.0, "static friction coefficient", _field("mu_static"), "mu_static"),
-    _P("mu_kinetic", None, "-", 1.0, "kinetic friction coefficient", _field("mu_kinetic"), "mu_kinetic"),
-    _P("damping_ratio", None, "-", 1.0, "damping ratio", _field("damping_ratio"), "damping_ratio"),
-    _P("damping_coefficient", "damping", "N·m·s/rad", 1.0, "damping coefficient", _field("damping_coefficient"),
-       "damping_coefficient"),
-    _P("bit_radius", "length", "mm", 1e-3, "bit radius", _field("bit_radius"), "bit_radius"),
-    _P("bit_diameter", "length", "in", 0.0254, "bit diameter", lambda c, v: c.replace(bit_radius=v / 2)),
-    _P("inertia", "inertia", "kg·m²", 1.0, "equivalent inertia J", _field("inertia"), "inertia"),
-    _P("stiffness", "stiffness", "N·m/rad", 1.0, "torsional stiffness K_D", _field("stiffness"), "stiffness"),
-    _P("length", "length", "m", 1.0, "string length (depth)", _string_length),
-    _P("decay", None, "-", 1.0, "Stribeck decay", _field("friction_decay")),
-    _P("reference_speed", "bit_speed", "rad/s", 1.0, "friction reference speed", _field("friction_reference_speed")),
-    _P("regularisation", "bit_speed", "rad/s", 1.0, "friction regularisation", _field("friction_regularisation")),
-    _P("top_kp", "damping", "N·m·s/rad", 1.0, "PI proportional gain", _top("kp")),
-    _P("top_ki", "stiffness", "N·m/rad", 1.0, "PI integral gain", _top("ki")),
-    _P("top_torque", "torque", "kN·m", 1e3, "motor torque", _top("torque")),
-    _P("top_inertia", "inertia", "kg·m²", 1.0, "top-drive inertia", _top("inertia")),
-    _P("top_damping", "damping", "N·m·s/rad", 1.0, "top-drive damping", _top("damping")),
-    _P("bit_inertia", "inertia", "kg·m²", 1.0, "extra bit inertia", _field("bit_inertia")),
-    _P("elements", None, "-", 1.0, "lumped elements", lambda c, v: c.replace(elements=int(v), element_length=None),
-       integer=True),
-    _P("element_length", "length", "m", 1.0, "element / cell length",
-       lambda c, v: c.replace(element_length=v, elements=None)),
-    _P("duration", "time", "s", 1.0, "simulated time", _field("duration"), "duration"),
-)}
+PARAMETERS: dict[str, Parameter] = {
+    p.name: p
+    for p in (
+        _P("wob", "force", "kN", 1e3, "weight on bit", _field("wob"), "wob"),
+        _P("rpm", "angular_speed", "rpm", RPM, "rotary speed", _field("rotary_speed"), "rotary_speed"),
+        _P("mu_static", None, "-", 1.0, "static friction coefficient", _field("mu_static"), "mu_static"),
+        _P("mu_kinetic", None, "-", 1.0, "kinetic friction coefficient", _field("mu_kinetic"), "mu_kinetic"),
+        _P("damping_ratio", None, "-", 1.0, "damping ratio", _field("damping_ratio"), "damping_ratio"),
+        _P(
+            "damping_coefficient",
+            "damping",
+            "N·m·s/rad",
+            1.0,
+            "damping coefficient",
+            _field("damping_coefficient"),
+            "damping_coefficient",
+        ),
+        _P("bit_radius", "length", "mm", 1e-3, "bit radius", _field("bit_radius"), "bit_radius"),
+        _P("bit_diameter", "length", "in", 0.0254, "bit diameter", lambda c, v: c.replace(bit_radius=v / 2)),
+        _P("inertia", "inertia", "kg·m²", 1.0, "equivalent inertia J", _field("inertia"), "inertia"),
+        _P("stiffness", "stiffness", "N·m/rad", 1.0, "torsional stiffness K_D", _field("stiffness"), "stiffness"),
+        _P("length", "length", "m", 1.0, "string length (depth)", _string_length),
+        _P("decay", None, "-", 1.0, "Stribeck decay", _field("friction_decay")),
+        _P(
+            "reference_speed", "bit_speed", "rad/s", 1.0, "friction reference speed", _field("friction_reference_speed")
+        ),
+        _P("regularisation", "bit_speed", "rad/s", 1.0, "friction regularisation", _field("friction_regularisation")),
+        _P("top_kp", "damping", "N·m·s/rad", 1.0, "PI proportional gain", _top("kp")),
+        _P("top_ki", "stiffness", "N·m/rad", 1.0, "PI integral gain", _top("ki")),
+        _P("top_torque", "torque", "kN·m", 1e3, "motor torque", _top("torque")),
+        _P("top_inertia", "inertia", "kg·m²", 1.0, "top-drive inertia", _top("inertia")),
+        _P("top_damping", "damping", "N·m·s/rad", 1.0, "top-drive damping", _top("damping")),
+        _P("bit_inertia", "inertia", "kg·m²", 1.0, "extra bit inertia", _field("bit_inertia")),
+        _P(
+            "elements",
+            None,
+            "-",
+            1.0,
+            "lumped elements",
+            lambda c, v: c.replace(elements=int(v), element_length=None),
+            integer=True,
+        ),
+        _P(
+            "element_length",
+            "length",
+            "m",
+            1.0,
+            "element / cell length",
+            lambda c, v: c.replace(element_length=v, elements=None),
+        ),
+        _P("duration", "time", "s", 1.0, "simulated time", _field("duration"), "duration"),
+    )
+}
 
 ALIASES = {
-    "rotary_speed": "rpm", "operation.rotary_speed": "rpm", "operation.wob": "wob", "zeta": "damping_ratio",
-    "friction.mu_static": "mu_static", "friction.mu_kinetic": "mu_kinetic", "damping.ratio": "damping_ratio",
-    "damping.coefficient": "damping_coefficient", "bit.radius": "bit_radius", "bit.diameter": "bit_diameter",
-    "pendulum.inertia": "inertia", "pendulum.stiffness": "stiffness", "depth": "length",
-    "friction.decay": "decay", "friction.reference_speed": "reference_speed",
-    "friction.regularisation": "regularisation", "top.kp": "top_kp", "top.ki": "top_ki", "top.torque": "top_torque",
-    "top.inertia": "top_inertia", "top.damping": "top_damping", "model.bit_inertia": "bit_inertia",
-    "model.elements": "elements", "model.element_length": "element_length", "simulation.duration": "duration",
+    "rotary_speed": "rpm",
+    "operation.rotary_speed": "rpm",
+    "operation.wob": "wob",
+    "zeta": "damping_ratio",
+    "friction.mu_static": "mu_static",
+    "friction.mu_kinetic": "mu_kinetic",
+    "damping.ratio": "damping_ratio",
+    "damping.coefficient": "damping_coefficient",
+    "bit.radius": "bit_radius",
+    "bit.diameter": "bit_diameter",
+    "pendulum.inertia": "inertia",
+    "pendulum.stiffness": "stiffness",
+    "depth": "length",
+    "friction.decay": "decay",
+    "friction.reference_speed": "reference_speed",
+    "friction.regularisation": "regularisation",
+    "top.kp": "top_kp",
+    "top.ki": "top_ki",
+    "top.torque": "top_torque",
+    "top.inertia": "top_inertia",
+    "top.damping": "top_damping",
+    "model.bit_inertia": "bit_inertia",
+    "model.elements": "elements",
+    "model.element_length": "element_length",
+    "simulation.duration": "duration",
 }
 
 _SECTION_RE = re.compile(r"^sections?[.\[](\d+)\]?\.(\w+)$")
@@ -170,10 +219,19 @@ def parameter(name: str, field: str = "parameter") -> Parameter:
     if match and match.group(2) in _SECTION_KEYS:
         index, attr = int(match.group(1)), match.group(2)
         kind = _SECTION_KEYS[attr]
-        unit, scale = ("mm", 1e-3) if "diameter" in attr else ({"length": "m", "density": "kg/m³"}.get(attr, "GPa"),
-                                                              1.0 if attr != "shear_modulus" else 1e9)
-        return Parameter(f"sections.{index}.{attr}", kind, unit, scale, f"{attr.replace('_', ' ')} of section {index}",
-                         _section(index, attr))
+        unit, scale = (
+            ("mm", 1e-3)
+            if "diameter" in attr
+            else ({"length": "m", "density": "kg/m³"}.get(attr, "GPa"), 1.0 if attr != "shear_modulus" else 1e9)
+        )
+        return Parameter(
+            f"sections.{index}.{attr}",
+            kind,
+            unit,
+            scale,
+            f"{attr.replace('_', ' ')} of section {index}",
+            _section(index, attr),
+        )
     allowed = ", ".join(PARAMETERS) + ", sections.N.(" + "|".join(_SECTION_KEYS) + ")"
     raise InputError(field, name, "a parameter name: " + allowed)
 

@@ -57,17 +57,22 @@ class ChunkStore:
         self.path = Path(path)
         self.key = fingerprint(description)
         manifest = self.path / "manifest.json"
-        if self.path.exists() and not manifest.is_file() and any(
-                p.name != self.LOCK and not is_temporary(p) for p in self.path.iterdir()):
+        if (
+            self.path.exists()
+            and not manifest.is_file()
+            and any(p.name != self.LOCK and not is_temporary(p) for p in self.path.iterdir())
+        ):
             raise InputError("store", str(self.path), "an empty folder or a stickslip sweep store")
         self.path.mkdir(parents=True, exist_ok=True)
         self._lock = FileLock(self.path / self.LOCK)
         try:
             self._lock.acquire(timeout=0)
         except Timeout:
-            raise InputError("store", str(self.path),
-                             "a store no other running sweep is writing (wait for it, or use another "
-                             "output folder)") from None
+            raise InputError(
+                "store",
+                str(self.path),
+                "a store no other running sweep is writing (wait for it, or use another output folder)",
+            ) from None
         try:
             self._open(manifest, description, fresh)
         except BaseException:
@@ -85,15 +90,20 @@ class ChunkStore:
                 old = None
             if old != self.key:
                 if not fresh:
-                    raise InputError("store", str(self.path),
-                                     "a store of this same case, model and grid (it holds another sweep: "
-                                     "use another output folder, or --fresh to discard it)")
+                    raise InputError(
+                        "store",
+                        str(self.path),
+                        "a store of this same case, model and grid (it holds another sweep: "
+                        "use another output folder, or --fresh to discard it)",
+                    )
                 for entry in self.path.iterdir():
                     if entry.name != self.LOCK:
                         shutil.rmtree(entry) if entry.is_dir() else entry.unlink()
         if not manifest.is_file():
-            atomic_write_text(manifest, json.dumps({"fingerprint": self.key, "sweep": description},
-                                                   indent=1, sort_keys=True, default=repr))
+            atomic_write_text(
+                manifest,
+                json.dumps({"fingerprint": self.key, "sweep": description}, indent=1, sort_keys=True, default=repr),
+            )
 
     def close(self) -> None:
         """Release the store's lock (the chunks stay)."""

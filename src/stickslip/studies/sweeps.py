@@ -42,12 +42,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.pendulum_map import REGIMES, case_primitives, evaluate
 from ..config.case import Case
 from ..errors import InputError, SolverError, quiet_physics
-from .parameters import Parameter, apply_values, parameter
-from ..analysis.pendulum_map import REGIMES, case_primitives, evaluate
-from .store import ChunkStore, fingerprint
 from ..units import KINDS
+from .parameters import Parameter, apply_values, parameter
+from .store import ChunkStore, fingerprint
 
 #: Output variables: name -> (dtype, units, long name).
 VARIABLES = {
@@ -85,8 +85,16 @@ class Axis:
     def coordinate(self) -> tuple:
         """(dims, values, attrs) of this axis as a dataset coordinate (SI, display unit in attrs)."""
         par = self.parameter
-        return (self.name, self.values, {"units": si_units(par), "long_name": par.description,
-                                         "display_unit": par.unit, "display_scale": par.scale})
+        return (
+            self.name,
+            self.values,
+            {
+                "units": si_units(par),
+                "long_name": par.description,
+                "display_unit": par.unit,
+                "display_scale": par.scale,
+            },
+        )
 
 
 def parse_axis(spec: str | Axis, field: str = "--x") -> Axis:
@@ -205,8 +213,17 @@ def _run_point(task: PointTask, values: dict[str, float], out: dict, i: int, fai
     out["status"][i] = 0
     out["stick_slip"][i] = int(summary.stick_slip)
     out["regime"][i] = REGIMES.index(summary.regime)
-    for name in ("severity", "period", "slip_duration", "stick_duration", "stick_fraction", "max_bit_speed",
-                 "min_bit_speed", "peak_bit_speed", "speed_ratio"):
+    for name in (
+        "severity",
+        "period",
+        "slip_duration",
+        "stick_duration",
+        "stick_fraction",
+        "max_bit_speed",
+        "min_bit_speed",
+        "peak_bit_speed",
+        "speed_ratio",
+    ):
         value = record[name]
         out[name][i] = np.nan if value is None else value
     out["cycles"][i] = summary.cycles
@@ -243,10 +260,18 @@ def primitives(case: Case, assignments: dict[str, np.ndarray]) -> tuple[dict[str
                 table[k][r] = v
         for k in base:
             prims[k] = table[k][inverse]
-    checks = {"wob": (0.0, True), "mu_static": (0.0, True), "mu_kinetic": (0.0, True),
-              "damping_ratio": (0.0, True), "damping_coefficient": (0.0, True), "inertia": (0.0, False),
-              "stiffness": (0.0, False), "bit_radius": (0.0, False), "duration": (0.0, False),
-              "rotary_speed": (-math.inf, True)}
+    checks = {
+        "wob": (0.0, True),
+        "mu_static": (0.0, True),
+        "mu_kinetic": (0.0, True),
+        "damping_ratio": (0.0, True),
+        "damping_coefficient": (0.0, True),
+        "inertia": (0.0, False),
+        "stiffness": (0.0, False),
+        "bit_radius": (0.0, False),
+        "duration": (0.0, False),
+        "rotary_speed": (-math.inf, True),
+    }
     for name, values in assignments.items():
         par = parameter(name)
         if par.primitive is None:
@@ -262,8 +287,9 @@ def primitives(case: Case, assignments: dict[str, np.ndarray]) -> tuple[dict[str
         if wrong.any():
             bad |= wrong
             what = ">= 0" if inclusive and low == 0 else ("> 0" if low == 0 else "finite")
-            messages.append(f"{name} = {v[wrong][0]:.6g} (and {int(wrong.sum()) - 1} more) is not allowed: "
-                            f"a finite number {what}")
+            messages.append(
+                f"{name} = {v[wrong][0]:.6g} (and {int(wrong.sum()) - 1} more) is not allowed: a finite number {what}"
+            )
     return prims, bad, messages
 
 
@@ -302,8 +328,9 @@ def _evaluate_points(task: PointTask, assignments: dict[str, np.ndarray]) -> tup
         out[name][fine] = result[name][keep]
     out["status"][fine] = 0
     for i in index[result["fallback"]]:
-        _run_point(dataclasses.replace(task, vectorised=False), _point_values(assignments, int(i)), out, int(i),
-                   failures)
+        _run_point(
+            dataclasses.replace(task, vectorised=False), _point_values(assignments, int(i)), out, int(i), failures
+        )
     return _subset(task, out), failures
 
 
@@ -327,13 +354,26 @@ class _Progress:
             return
         if self.bar is None and time.perf_counter() - self.start > 1.0:
             from rich.console import Console
-            from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
-                                       TimeRemainingColumn)
+            from rich.progress import (
+                BarColumn,
+                MofNCompleteColumn,
+                Progress,
+                TextColumn,
+                TimeElapsedColumn,
+                TimeRemainingColumn,
+            )
 
-            self.bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                                TextColumn("{task.fields[rate]} points/s"), TimeElapsedColumn(),
-                                TextColumn("ETA"), TimeRemainingColumn(),
-                                console=Console(stderr=True), transient=False)
+            self.bar = Progress(
+                TextColumn("{task.description}"),
+                BarColumn(),
+                MofNCompleteColumn(),
+                TextColumn("{task.fields[rate]} points/s"),
+                TimeElapsedColumn(),
+                TextColumn("ETA"),
+                TimeRemainingColumn(),
+                console=Console(stderr=True),
+                transient=False,
+            )
             self.bar.start()
             self.task = self.bar.add_task(self.label, total=self.total, completed=self.done - points, rate="—")
         if self.bar is not None:
@@ -349,10 +389,13 @@ def _dask_client(scheduler, dask_local):
     try:
         from distributed import Client, LocalCluster
     except ImportError:  # pragma: no cover -- a dependency of stickslip
-        raise InputError("--scheduler", scheduler, "dask[distributed] installed (pip install 'dask[distributed]')")
+        raise InputError(
+            "--scheduler", scheduler, "dask[distributed] installed (pip install 'stickslip[dask]')"
+        ) from None
     if dask_local is not None:
-        cluster = LocalCluster(n_workers=int(dask_local), threads_per_worker=1, processes=True,
-                               dashboard_address=None, host="127.0.0.1")
+        cluster = LocalCluster(
+            n_workers=int(dask_local), threads_per_worker=1, processes=True, dashboard_address=None, host="127.0.0.1"
+        )
         return Client(cluster), cluster
     if isinstance(scheduler, Client):
         return scheduler, None
@@ -383,8 +426,9 @@ def check_backend(workers, scheduler, dask_local) -> None:
         if value is not None and (isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1):
             raise InputError(flag, value, "a whole number of workers >= 1")
     if scheduler is not None and dask_local is not None:
-        raise InputError("--scheduler", scheduler, "either a scheduler or a local Dask cluster (--dask-local), "
-                                                   "not both")
+        raise InputError(
+            "--scheduler", scheduler, "either a scheduler or a local Dask cluster (--dask-local), not both"
+        )
 
 
 def local_workers(workers: int | None, task: PointTask, chunks: int) -> int:
@@ -396,9 +440,18 @@ def local_workers(workers: int | None, task: PointTask, chunks: int) -> int:
     return max(1, min(os.cpu_count() or 1, chunks))
 
 
-def run_chunks(task: PointTask, assignments: dict[str, np.ndarray], *, chunk_size: int, store=None,
-               workers: int | None = None, scheduler=None, dask_local: int | None = None, progress: bool = False,
-               label: str = "sweep") -> tuple[dict[str, np.ndarray], list[str], dict]:
+def run_chunks(
+    task: PointTask,
+    assignments: dict[str, np.ndarray],
+    *,
+    chunk_size: int,
+    store=None,
+    workers: int | None = None,
+    scheduler=None,
+    dask_local: int | None = None,
+    progress: bool = False,
+    label: str = "sweep",
+) -> tuple[dict[str, np.ndarray], list[str], dict]:
     """Evaluate all points in chunks on the chosen backend, saving each chunk to ``store``.
 
     Returns (flat arrays, failure messages, stats with ``computed``/``resumed`` chunk counts).
@@ -443,8 +496,12 @@ def run_chunks(task: PointTask, assignments: dict[str, np.ndarray], *, chunk_siz
             import multiprocessing
             from concurrent.futures import ProcessPoolExecutor, as_completed
 
-            pool = ProcessPoolExecutor(max_workers=int(workers), mp_context=multiprocessing.get_context("spawn"),
-                                       initializer=_watch_parent, initargs=(os.getpid(),))
+            pool = ProcessPoolExecutor(
+                max_workers=int(workers),
+                mp_context=multiprocessing.get_context("spawn"),
+                initializer=_watch_parent,
+                initargs=(os.getpid(),),
+            )
             try:
                 futures = {pool.submit(evaluate_points, task, piece(k)): k for k in todo}
                 for future in as_completed(futures):
@@ -504,10 +561,23 @@ def si_units(par: Parameter) -> str:
     return KINDS[par.kind].si_unit if par.kind else "1"
 
 
-def sweep(case="tang2017", x=None, y=None, *, model: str | None = None, sets: list[str] | None = None,
-          workers: int | None = None, scheduler=None, dask_local: int | None = None, store: str | Path | None = None,
-          fresh: bool = False, progress: bool = False, critical: bool = False, chunk_size: int | None = None,
-          stats: dict | None = None):
+def sweep(
+    case="tang2017",
+    x=None,
+    y=None,
+    *,
+    model: str | None = None,
+    sets: list[str] | None = None,
+    workers: int | None = None,
+    scheduler=None,
+    dask_local: int | None = None,
+    store: str | Path | None = None,
+    fresh: bool = False,
+    progress: bool = False,
+    critical: bool = False,
+    chunk_size: int | None = None,
+    stats: dict | None = None,
+):
     """Operating map of ``case`` over one or two parameters -> :class:`xarray.Dataset`.
 
     Parameters
@@ -569,31 +639,59 @@ def sweep(case="tang2017", x=None, y=None, *, model: str | None = None, sets: li
     per_line = bool(critical) and not vectorised and "wob" in assignments
     task = PointTask(case, case.model, vectorised, bool(critical) and not per_line)
     description = {
-        "kind": "map", "case": case_description(case), "model": case.model, "critical": bool(critical),
-        "axes": {ax.name: [repr(float(v)) for v in ax.values] for ax in axes}, "chunk_size": size,
-        "vectorised": vectorised, "version": __version__,
+        "kind": "map",
+        "case": case_description(case),
+        "model": case.model,
+        "critical": bool(critical),
+        "axes": {ax.name: [repr(float(v)) for v in ax.values] for ax in axes},
+        "chunk_size": size,
+        "vectorised": vectorised,
+        "version": __version__,
     }
     with ChunkStore(store, description, fresh) if store is not None else contextlib.nullcontext() as chunk_store:
-        flat, failures, counts = run_chunks(task, assignments, chunk_size=size, store=chunk_store, workers=workers,
-                                            scheduler=scheduler, dask_local=dask_local, progress=progress,
-                                            label=f"map {case.name} ({case.model})")
+        flat, failures, counts = run_chunks(
+            task,
+            assignments,
+            chunk_size=size,
+            store=chunk_store,
+            workers=workers,
+            scheduler=scheduler,
+            dask_local=dask_local,
+            progress=progress,
+            label=f"map {case.name} ({case.model})",
+        )
         if per_line:
-            flat["critical_wob"] = _critical_lines(case, axes, assignments, store, fresh, workers, scheduler,
-                                                   dask_local, progress, counts)
+            flat["critical_wob"] = _critical_lines(
+                case, axes, assignments, store, fresh, workers, scheduler, dask_local, progress, counts
+            )
     if stats is not None:
         stats.update(counts)
     shape = tuple(ax.values.size for ax in axes)
     dims = tuple(ax.name for ax in axes)
     coords = {ax.name: ax.coordinate() for ax in axes}
     data = {name: (dims, flat[name].reshape(shape), _attrs(name)) for name in VARIABLES}
-    method = ("closed form, vectorised (stickslip.analysis.pendulum_map); exact critical WOB" if vectorised else
-              "one simulation per point (stickslip.models)"
-              + (("; critical WOB by bisection" + (" per value of the other axis" if per_line else " per point"))
-                 if critical else ""))
+    method = (
+        "closed form, vectorised (stickslip.analysis.pendulum_map); exact critical WOB"
+        if vectorised
+        else "one simulation per point (stickslip.models)"
+        + (
+            ("; critical WOB by bisection" + (" per value of the other axis" if per_line else " per point"))
+            if critical
+            else ""
+        )
+    )
     attrs = dataset_attrs(
-        case, "operating map", flat["status"], failures, top=case.top.kind, damping_model=case.damping_model.name,
-        method=method, window="second half of each run (stickslip.analysis.outcome)", duration_s=case.duration,
-        fingerprint=fingerprint({k: v for k, v in description.items() if k != "chunk_size"}))
+        case,
+        "operating map",
+        flat["status"],
+        failures,
+        top=case.top.kind,
+        damping_model=case.damping_model.name,
+        method=method,
+        window="second half of each run (stickslip.analysis.outcome)",
+        duration_s=case.duration,
+        fingerprint=fingerprint({k: v for k, v in description.items() if k != "chunk_size"}),
+    )
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
@@ -602,19 +700,36 @@ def dataset_attrs(case: Case, what: str, status: np.ndarray, failures: list[str]
     model, friction law, whole case as JSON), failed points (the first 50 messages), ``extra``."""
     from .._version import __version__
 
-    return {"title": f"stickslip {what}: {case.name}", "Conventions": "CF-1.8", "stickslip_version": __version__,
-            "case": case.name, "model": case.model, "friction_law": case.law.name, **extra,
-            "case_json": json.dumps(case_description(case), sort_keys=True),
-            "failed_points": int((status != 0).sum()), "failures": json.dumps(failures[:50])}
+    return {
+        "title": f"stickslip {what}: {case.name}",
+        "Conventions": "CF-1.8",
+        "stickslip_version": __version__,
+        "case": case.name,
+        "model": case.model,
+        "friction_law": case.law.name,
+        **extra,
+        "case_json": json.dumps(case_description(case), sort_keys=True),
+        "failed_points": int((status != 0).sum()),
+        "failures": json.dumps(failures[:50]),
+    }
 
 
 def _critical_lines(case, axes, assignments, store, fresh, workers, scheduler, dask_local, progress, counts):
     """Bisected critical WOB per value of the non-WOB axis, broadcast over the WOB axis."""
     others = [a for a in axes if a.name != "wob"]
     if others:
-        line = sweep(case, others[0], workers=workers, scheduler=scheduler, dask_local=dask_local,
-                     store=None if store is None else Path(store) / "critical", fresh=fresh, progress=progress,
-                     critical=True, chunk_size=1)
+        line = sweep(
+            case,
+            others[0],
+            workers=workers,
+            scheduler=scheduler,
+            dask_local=dask_local,
+            store=None if store is None else Path(store) / "critical",
+            fresh=fresh,
+            progress=progress,
+            critical=True,
+            chunk_size=1,
+        )
         values = dict(zip(others[0].values.tolist(), line.critical_wob.values.tolist()))
         return np.array([values[v] for v in assignments[others[0].name].tolist()])
     from threadpoolctl import threadpool_limits
@@ -637,8 +752,11 @@ def _attrs(name: str) -> dict:
     dtype, units, long_name = VARIABLES[name]
     attrs = {"units": units, "long_name": long_name}
     if name == "regime":
-        attrs.update(flag_values=np.arange(len(REGIMES), dtype=np.int8), flag_meanings=" ".join(REGIMES),
-                     missing="-1: failed point")
+        attrs.update(
+            flag_values=np.arange(len(REGIMES), dtype=np.int8),
+            flag_meanings=" ".join(REGIMES),
+            missing="-1: failed point",
+        )
     if name == "status":
         attrs.update(flag_values=np.arange(len(STATUS), dtype=np.int8), flag_meanings=" ".join(STATUS))
     return attrs

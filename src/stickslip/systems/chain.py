@@ -35,8 +35,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.linalg import eigh
 
-from ..physics.topdrive import PRESCRIBED, TopDrive, pi_release_integral
 from ..errors import InputError, require_nonnegative, require_positive
+from ..physics.topdrive import PRESCRIBED, TopDrive, pi_release_integral
 
 DEFAULT_ELEMENTS = 50  # elements of a sectioned string given neither elements nor element_length
 
@@ -111,8 +111,10 @@ class Chain:
     def springs(self) -> list[tuple[int, int, float, float]]:
         """(upper node, lower node, k, d); upper -1 is the kinematic table."""
         shift = 1 if self.top.is_dof else 0
-        return [(i - 1 + shift if (i > 0 or shift) else -1, i + shift, k, d)
-                for i, (k, d) in enumerate(zip(self.stiffnesses, self.spring_damping))]
+        return [
+            (i - 1 + shift if (i > 0 or shift) else -1, i + shift, k, d)
+            for i, (k, d) in enumerate(zip(self.stiffnesses, self.spring_damping))
+        ]
 
     # -- matrices ------------------------------------------------------------------------
     def matrices(self, mode: str, direction: int = 0, kinetic_torque: float = 0.0):
@@ -260,8 +262,9 @@ class Discretisation:
         return counts
 
 
-def chain_from_sections(sections, bha_flags, discretisation: Discretisation,
-                        bit_inertia: float = 0.0) -> tuple[list[float], list[float], float]:
+def chain_from_sections(
+    sections, bha_flags, discretisation: Discretisation, bit_inertia: float = 0.0
+) -> tuple[list[float], list[float], float]:
     """(inertias, stiffnesses, table_share) of the lumped chain of a sectioned string.
 
     ``table_share`` is the half element of inertia that sits on the table node [kg m^2]

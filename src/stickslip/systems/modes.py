@@ -49,9 +49,11 @@ def _transfer(sections, omega: float):
 
 def frequency_function(sections, bit_inertia: float = 0.0):
     """f(omega) of the frequency equation (module doc); f(0+) > 0."""
+
     def f(omega: float) -> float:
         theta, torque = _transfer(sections, omega)
         return torque - bit_inertia * omega**2 * theta
+
     return f
 
 

@@ -22,8 +22,8 @@ import math
 import warnings
 from dataclasses import dataclass
 
-from ..physics.damping import PAPER, DampingModel, damping_model
 from ..errors import PhysicsWarning, overdamped_note, require_finite, require_nonnegative, require_positive
+from ..physics.damping import PAPER, DampingModel, damping_model
 from ..physics.oscillator import FreeOscillator
 
 
@@ -111,8 +111,9 @@ class Pendulum:
 
         ``direction`` may be an array of +1/-1.
         """
-        return ((self.slip_damping - self.damping) * self.rotary_speed
-                - direction * self.kinetic_torque) / self.stiffness
+        return (
+            (self.slip_damping - self.damping) * self.rotary_speed - direction * self.kinetic_torque
+        ) / self.stiffness
 
     def stuck_torque(self, relative_angle: float) -> float:
         """Torque the string applies to a stuck bit, -K x + c_s phi [N m]."""
@@ -128,8 +129,10 @@ class Pendulum:
         Needs the static limit reached (s T >= T_s, eq. 9) and a slip acceleration in that
         direction (s (-K x + c_r phi) > T_k), so friction never drives the bit.
         """
-        return (direction * self.stuck_torque(relative_angle) >= self.static_torque
-                and direction * self.slip_torque_at_rest(relative_angle) > self.kinetic_torque)
+        return (
+            direction * self.stuck_torque(relative_angle) >= self.static_torque
+            and direction * self.slip_torque_at_rest(relative_angle) > self.kinetic_torque
+        )
 
     def release_direction(self, relative_angle: float) -> int:
         """+1 or -1 if a bit at rest breaks away that way, 0 if it stays stuck."""

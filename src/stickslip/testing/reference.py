@@ -17,8 +17,8 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from ..errors import SolverError
-from ..systems.pendulum import Pendulum
 from ..solvers.closed_form import InitialState
+from ..systems.pendulum import Pendulum
 
 
 @dataclass
@@ -81,8 +81,16 @@ def integrate(
                     return s * p.stuck_torque(y[0]) - p.static_torque
 
                 gap.terminal, gap.direction = True, 1
-                sol = solve_ivp(lambda _t, y: [-phi], (t, duration), [x], method=method,
-                                rtol=rtol, atol=atol, max_step=max_step, events=gap)
+                sol = solve_ivp(
+                    lambda _t, y: [-phi],
+                    (t, duration),
+                    [x],
+                    method=method,
+                    rtol=rtol,
+                    atol=atol,
+                    max_step=max_step,
+                    events=gap,
+                )
                 result.evaluations += sol.nfev
                 if not sol.t_events[0].size:
                     x, t = float(sol.y[0, -1]), duration
@@ -103,16 +111,26 @@ def integrate(
             return slip_rhs(_t, y, s)[1]
 
         peak.terminal, peak.direction = False, 0
-        sol = solve_ivp(slip_rhs, (t, duration), [x, v], method=method, rtol=rtol, atol=atol, max_step=max_step,
-                        events=[stop, peak], args=(s,))
+        sol = solve_ivp(
+            slip_rhs,
+            (t, duration),
+            [x, v],
+            method=method,
+            rtol=rtol,
+            atol=atol,
+            max_step=max_step,
+            events=[stop, peak],
+            args=(s,),
+        )
         result.evaluations += sol.nfev
         if sol.status < 0:
             raise SolverError(f"solve_ivp failed: {sol.message}")
         for tp, yp in zip(sol.t_events[1], sol.y_events[1]):
             result.peak_times.append(float(tp))
             result.peak_speeds.append(float(yp[1]))
-        result.max_bit_speed = max(result.max_bit_speed, float(np.max(sol.y[1])),
-                                   max((float(y[1]) for y in sol.y_events[1]), default=-np.inf))
+        result.max_bit_speed = max(
+            result.max_bit_speed, float(np.max(sol.y[1])), max((float(y[1]) for y in sol.y_events[1]), default=-np.inf)
+        )
         if sol.t_events[0].size:
             t, x, v = float(sol.t_events[0][0]), float(sol.y_events[0][0][0]), 0.0
             result.stop_times.append(t)
@@ -122,9 +140,18 @@ def integrate(
     return result
 
 
-def integrate_chain(chain, friction, duration: float, initial_state=None, *, method: str = "LSODA",
-                    rtol: float = 1e-10, atol: float = 1e-10, max_step: float = float("inf"),
-                    max_phases: int = 100_000) -> IvpResult:
+def integrate_chain(
+    chain,
+    friction,
+    duration: float,
+    initial_state=None,
+    *,
+    method: str = "LSODA",
+    rtol: float = 1e-10,
+    atol: float = 1e-10,
+    max_step: float = float("inf"),
+    max_phases: int = 100_000,
+) -> IvpResult:
     """Integrate a chain with bit friction by solve_ivp + events (reference and baseline).
 
     Slip: the full equations with the friction torque s T(|w_b|); terminal event on the
@@ -170,8 +197,16 @@ def integrate_chain(chain, friction, duration: float, initial_state=None, *, met
 
             for event in (up, down):
                 event.terminal, event.direction = True, 1
-            sol = solve_ivp(lambda _t, z: A_stick @ z + b_stick, (t, duration), y, method=method, rtol=rtol,
-                            atol=atol, max_step=max_step, events=(up, down))
+            sol = solve_ivp(
+                lambda _t, z: A_stick @ z + b_stick,
+                (t, duration),
+                y,
+                method=method,
+                rtol=rtol,
+                atol=atol,
+                max_step=max_step,
+                events=(up, down),
+            )
             result.evaluations += sol.nfev
             if not sol.success:
                 raise SolverError(sol.message)
@@ -200,8 +235,9 @@ def integrate_chain(chain, friction, duration: float, initial_state=None, *, met
             return rhs(_t, z)[bit]
 
         stop.terminal, stop.direction = True, -1
-        sol = solve_ivp(rhs, (t, duration), y, method=method, rtol=rtol, atol=atol, max_step=max_step,
-                        events=(stop, peak))
+        sol = solve_ivp(
+            rhs, (t, duration), y, method=method, rtol=rtol, atol=atol, max_step=max_step, events=(stop, peak)
+        )
         result.evaluations += sol.nfev
         if not sol.success:
             raise SolverError(sol.message)
@@ -215,8 +251,16 @@ def integrate_chain(chain, friction, duration: float, initial_state=None, *, met
         dip = next((i for i, z in enumerate(peak_states) if stop(0.0, z) < 0.0), None)
         if dip is not None:
             t_lo, y_lo = (peak_times[dip - 1], peak_states[dip - 1]) if dip else (t_slip, y_slip)
-            fine = solve_ivp(rhs, (t_lo, peak_times[dip]), y_lo, method=method, rtol=rtol, atol=atol,
-                             max_step=max_step, dense_output=True)
+            fine = solve_ivp(
+                rhs,
+                (t_lo, peak_times[dip]),
+                y_lo,
+                method=method,
+                rtol=rtol,
+                atol=atol,
+                max_step=max_step,
+                dense_output=True,
+            )
             result.evaluations += fine.nfev
             t = brentq(lambda time: stop(time, fine.sol(time)), t_lo, peak_times[dip], xtol=1e-14, rtol=1e-15)
             y = fine.sol(t)

@@ -16,23 +16,34 @@ from .._version import __version__
 from ..analysis.pendulum import analyse, limit_cycle, slip_coefficients
 from ..config.casefile import load_case
 from ..io.files import atomic_directory, csv_text
-from ..plotting.figures import (bit_speed_figure, phase_plane_figure, relative_angle_figure, save_figure,
-                    torque_figure)
+from ..plotting.figures import bit_speed_figure, phase_plane_figure, relative_angle_figure, save_figure, torque_figure
 from ..solvers.closed_form import simulate
 
 # Printed in Tang et al. (2017): Table 2 (rows relabelled: the row printed P_s is the
 # slip duration, see PAPER_NOTES), eqs. 10-14, Sec. 3 and Sec. 4.
 PAPER_WOB_kN = (180, 160, 140, 120, 100)
 PAPER_TABLE2 = {  # WOB kN -> (slip, stick, period) [s]; None = "NA" (no stick-slip)
-    180: (2.71, 1.75, 4.46), 160: (2.81, 1.51, 4.32), 140: (2.96, 1.22, 4.18), 120: None, 100: None,
+    180: (2.71, 1.75, 4.46),
+    160: (2.81, 1.51, 4.32),
+    140: (2.96, 1.22, 4.18),
+    120: None,
+    100: None,
 }
 PAPER_COEFFICIENTS = {  # WOB kN -> (A [rad], psi [rad], offset [rad]); exponent 0.164, freq 1.63
-    180: (-13.85, 0.99, -19.31), 160: (-12.73, 0.94, -17.16), 140: (-11.62, 0.89, -15.02),
-    120: (-10.57, 0.82, -12.87), 100: (-9.56, 0.74, -10.73),
+    180: (-13.85, 0.99, -19.31),
+    160: (-12.73, 0.94, -17.16),
+    140: (-11.62, 0.89, -15.02),
+    120: (-10.57, 0.82, -12.87),
+    100: (-9.56, 0.74, -10.73),
 }
 PAPER_DECAY, PAPER_FREQUENCY = 0.164, 1.63
-PAPER_STOP = {"time_s": 2.81, "relative_angle_rad": -11.7, "threshold_rad": 27.5, "stick_s": 1.51,
-              "peak_speed_rad_s": 28.0}
+PAPER_STOP = {
+    "time_s": 2.81,
+    "relative_angle_rad": -11.7,
+    "threshold_rad": 27.5,
+    "stick_s": 1.51,
+    "peak_speed_rad_s": 28.0,
+}
 PAPER_CRITICAL_WOB_kN = 125.9
 PAPER_TRIALS = {130.0: True, 125.0: False, 127.5: True, 126.0: True}  # Sec. 4, trial and error
 
@@ -85,10 +96,13 @@ def reproduce_tang2017(out: str | Path) -> list[Path]:
             table_rows.append((w, name, p_value, o_value, diff))
         c = slip_coefficients(solutions[w], solutions[w].phases[0])
         pa, ppsi, poff = PAPER_COEFFICIENTS[w]
-        for name, p_value, o_value in (("amplitude_rad", pa, c.amplitude), ("phase_rad", ppsi, c.phase),
-                                       ("exponent_1_s", PAPER_DECAY, c.decay_rate),
-                                       ("damped_frequency_rad_s", PAPER_FREQUENCY, c.damped_frequency),
-                                       ("offset_rad", poff, c.offset)):
+        for name, p_value, o_value in (
+            ("amplitude_rad", pa, c.amplitude),
+            ("phase_rad", ppsi, c.phase),
+            ("exponent_1_s", PAPER_DECAY, c.decay_rate),
+            ("damped_frequency_rad_s", PAPER_FREQUENCY, c.damped_frequency),
+            ("offset_rad", poff, c.offset),
+        ):
             coefficient_rows.append((w, name, p_value, o_value, o_value - p_value, (o_value - p_value) / abs(p_value)))
 
     critical = {m: base.replace(damping_model=m).critical_wob() for m in ("paper", "absolute", "relative")}
@@ -100,26 +114,63 @@ def reproduce_tang2017(out: str | Path) -> list[Path]:
     s160, sol160 = summaries[160], solutions[160]
     files = []
     with atomic_directory(out) as folder:
+
         def put(name: str, text: str):
             (folder / name).write_text(text, encoding="utf-8")
             files.append(Path(out) / name)
 
-        put("table2.csv", csv_text({
-            "wob_kN": [r[0] for r in table_rows], "quantity": [r[1] for r in table_rows],
-            "paper_s": [_blank(r[2]) for r in table_rows], "stickslip_s": [_blank(r[3]) for r in table_rows],
-            "difference_s": [_blank(r[4]) for r in table_rows]}))
-        put("coefficients.csv", csv_text({
-            "wob_kN": [r[0] for r in coefficient_rows], "coefficient": [r[1] for r in coefficient_rows],
-            "paper": [r[2] for r in coefficient_rows], "stickslip": [r[3] for r in coefficient_rows],
-            "difference": [r[4] for r in coefficient_rows], "relative_difference": [r[5] for r in coefficient_rows]}))
-        put("trial_wob.csv", csv_text({
-            "wob_kN": [t[0] for t in trials], "paper_stick_slip": [t[1] for t in trials],
-            "stickslip_stick_slip": [t[2] for t in trials]}))
+        put(
+            "table2.csv",
+            csv_text(
+                {
+                    "wob_kN": [r[0] for r in table_rows],
+                    "quantity": [r[1] for r in table_rows],
+                    "paper_s": [_blank(r[2]) for r in table_rows],
+                    "stickslip_s": [_blank(r[3]) for r in table_rows],
+                    "difference_s": [_blank(r[4]) for r in table_rows],
+                }
+            ),
+        )
+        put(
+            "coefficients.csv",
+            csv_text(
+                {
+                    "wob_kN": [r[0] for r in coefficient_rows],
+                    "coefficient": [r[1] for r in coefficient_rows],
+                    "paper": [r[2] for r in coefficient_rows],
+                    "stickslip": [r[3] for r in coefficient_rows],
+                    "difference": [r[4] for r in coefficient_rows],
+                    "relative_difference": [r[5] for r in coefficient_rows],
+                }
+            ),
+        )
+        put(
+            "trial_wob.csv",
+            csv_text(
+                {
+                    "wob_kN": [t[0] for t in trials],
+                    "paper_stick_slip": [t[1] for t in trials],
+                    "stickslip_stick_slip": [t[2] for t in trials],
+                }
+            ),
+        )
         for name, figure in _figures(cases, solutions, base.rotary_speed).items():
             save_figure(figure, folder / f"{name}.png")
             files.append(Path(out) / f"{name}.png")
-        put("report.md", _markdown(base, pendulum, table_rows, coefficient_rows, critical, trials, s160, sol160,
-                                   _figure_checks(base, solutions, summaries)))
+        put(
+            "report.md",
+            _markdown(
+                base,
+                pendulum,
+                table_rows,
+                coefficient_rows,
+                critical,
+                trials,
+                s160,
+                sol160,
+                _figure_checks(base, solutions, summaries),
+            ),
+        )
     return files
 
 
@@ -149,8 +200,9 @@ def _figure_checks(base, solutions, summaries) -> list[str]:
     p160 = solutions[160].pendulum
     stuck = [ph for ph in solutions[160].phases if ph.kind == "stick"][0]
     loops = {w: limit_cycle(solutions[w]) for w in (180, 160, 140)}
-    centres = ", ".join(f"{w} kN: {0.5 * (loops[w]['relative_angle'].min() + loops[w]['relative_angle'].max()):.2f}"
-                        for w in loops)
+    centres = ", ".join(
+        f"{w} kN: {0.5 * (loops[w]['relative_angle'].min() + loops[w]['relative_angle'].max()):.2f}" for w in loops
+    )
     widths = ", ".join(f"{np.ptp(loops[w]['relative_angle']):.2f}" for w in loops)
     series = solutions[160].sample(np.linspace(0.0, 30.0, 3001))
     held = series["stuck"]
@@ -163,31 +215,33 @@ def _figure_checks(base, solutions, summaries) -> list[str]:
         f"| 5 | peak bit speed about 28 rad/s, table 10.47 rad/s | {summaries[160].max_bit_speed:.3f} rad/s "
         f"({summaries[160].speed_ratio:.3f} x table) |",
         "| 6-7 | stick-slip only for 180, 160, 140 kN | stick-slip: "
-        + ", ".join(f"{w} kN {'yes' if summaries[w].stick_slip else 'no'}" for w in PAPER_WOB_kN) + " |",
+        + ", ".join(f"{w} kN {'yes' if summaries[w].stick_slip else 'no'}" for w in PAPER_WOB_kN)
+        + " |",
         f"| 7 | relative speed -10.47 rad/s while stuck | {-base.rotary_speed:.4f} rad/s |",
         f"| 8 | in stick the driving torque equals the friction torque | max difference while stuck "
         f"{balance:.1e} N m (both grow at K_D phi = {p160.stiffness * base.rotary_speed:.1f} N m/s from "
         f"{-p160.stiffness * stuck.relative_angle:.0f} N m) |",
-        f"| 9 | friction: kinetic mu_k W R in slip, up to mu_s W R at break-away | 160 kN: {p160.kinetic_torque:.0f} N m "
-        f"in slip, {p160.static_torque:.0f} N m at break-away |",
-        f"| 10 | limit cycle enlarges and its centre moves left with WOB | centres {centres} rad; widths {widths} rad |",
+        f"| 9 | friction: kinetic mu_k W R in slip, up to mu_s W R at break-away | "
+        f"160 kN: {p160.kinetic_torque:.0f} N m in slip, {p160.static_torque:.0f} N m at break-away |",
+        f"| 10 | limit cycle enlarges and its centre moves left with WOB | "
+        f"centres {centres} rad; widths {widths} rad |",
         f"| 11 | spirals into foci that move left with WOB | foci (steady th_Br) {foci} |",
     ]
 
 
-def _markdown(base, pendulum, table_rows, coefficient_rows, critical, trials, s160, sol160,
-              figure_checks) -> str:
+def _markdown(base, pendulum, table_rows, coefficient_rows, critical, trials, s160, sol160, figure_checks) -> str:
     lines = [
         "# Reproduction of Tang, Zhu, Qian & Shi (2017)",
         "",
-        "\"Effects of weight on bit on torsional stick-slip vibration of oilwell drill string\",",
+        '"Effects of weight on bit on torsional stick-slip vibration of oilwell drill string",',
         "J. Mech. Sci. Tech. 31(10) (2017) 4589-4597. Generated by stickslip "
         f"{__version__} (`stickslip reproduce tang2017`), damping variant `paper`, exact",
         "event-driven closed-form solution (event times to ~1e-14 s).",
         "",
         "## Equivalent pendulum of Table 1 (not printed in the paper)",
         "",
-        "| quantity | value |", "|---|---|",
+        "| quantity | value |",
+        "|---|---|",
         f"| J = J_r/3 (eq. 1) | {pendulum.inertia:.6f} kg m^2 |",
         f"| K_D (eqs. 2-4) | {pendulum.stiffness:.6f} N m/rad |",
         f"| omega_n | {pendulum.natural_frequency:.6f} rad/s |",
@@ -199,7 +253,8 @@ def _markdown(base, pendulum, table_rows, coefficient_rows, critical, trials, s1
         "",
         "Rows labelled by content (the paper's P_s/P_K labels are swapped, note 1).",
         "",
-        "| WOB [kN] | quantity | paper | stickslip | difference |", "|---|---|---|---|---|",
+        "| WOB [kN] | quantity | paper | stickslip | difference |",
+        "|---|---|---|---|---|",
     ]
     for w, name, p_value, o_value, diff in table_rows:
         lines.append(f"| {w} | {name} | {_num(p_value, 2)} | {_num(o_value)} | {_num(diff)} |")
@@ -209,7 +264,8 @@ def _markdown(base, pendulum, table_rows, coefficient_rows, critical, trials, s1
         "",
         "## Eqs. 10-14: slip phase th_Br = A e^(-a t) sin(w t + psi) + offset",
         "",
-        "| WOB [kN] | coefficient | paper | stickslip | difference | relative |", "|---|---|---|---|---|---|",
+        "| WOB [kN] | coefficient | paper | stickslip | difference | relative |",
+        "|---|---|---|---|---|---|",
     ]
     for w, name, p_value, o_value, diff, rel in coefficient_rows:
         lines.append(f"| {w} | {name} | {p_value:g} | {o_value:.5f} | {diff:+.5f} | {rel:+.3%} |")
@@ -218,7 +274,8 @@ def _markdown(base, pendulum, table_rows, coefficient_rows, critical, trials, s1
         "",
         "## 160 kN in detail (Sec. 3)",
         "",
-        "| quantity | paper | stickslip |", "|---|---|---|",
+        "| quantity | paper | stickslip |",
+        "|---|---|---|",
         f"| bit stops (point M) | {PAPER_STOP['time_s']} s | {s160.first_stop_time:.6f} s |",
         f"| th_Br at the stop | {PAPER_STOP['relative_angle_rad']} rad | {stop_angle:.6f} rad |",
         f"| break-away threshold K_D|th_Br| = mu_s W R | {PAPER_STOP['threshold_rad']} rad | "
@@ -236,7 +293,8 @@ def _markdown(base, pendulum, table_rows, coefficient_rows, critical, trials, s1
         "",
         "The paper's trial WOB values, simulated (60 s from break-away):",
         "",
-        "| WOB [kN] | paper: stick-slip | stickslip: stick-slip |", "|---|---|---|",
+        "| WOB [kN] | paper: stick-slip | stickslip: stick-slip |",
+        "|---|---|---|",
     ]
     for w_kN, printed, ours in trials:
         lines.append(f"| {w_kN:g} | {'yes' if printed else 'no'} | {'yes' if ours else 'no'} |")
@@ -244,7 +302,8 @@ def _markdown(base, pendulum, table_rows, coefficient_rows, critical, trials, s1
         "",
         "## Figures, and what the paper says each one shows",
         "",
-        "| figure | the paper says | stickslip computes |", "|---|---|---|",
+        "| figure | the paper says | stickslip computes |",
+        "|---|---|---|",
         *figure_checks,
         "",
         *[f"![{caption}]({name}.png)\n\n*{caption}*\n" for name, caption in FIGURE_CAPTIONS.items()],
@@ -264,8 +323,11 @@ def _figures(cases, solutions, table_speed):
     t3 = np.linspace(0.0, 8.0, 1601)
     x3, v3 = sol.phase_state(first, t3)
     stop = first.end
-    fig = bit_speed_figure({"derivative of eq. 15": {"time": t3, "bit_speed": v3}}, table_speed,
-                               "Fig. 3: bit speed from eq. 15 (160 kN), M = bit stops")
+    fig = bit_speed_figure(
+        {"derivative of eq. 15": {"time": t3, "bit_speed": v3}},
+        table_speed,
+        "Fig. 3: bit speed from eq. 15 (160 kN), M = bit stops",
+    )
     ax = fig.axes[0]
     ax.plot([stop], [0.0], "ko")
     ax.annotate(f"M ({stop:.2f} s)", (stop, 0.0), textcoords="offset points", xytext=(6, 8))
@@ -282,18 +344,24 @@ def _figures(cases, solutions, table_speed):
     figures["fig04"] = fig
 
     figures["fig05"] = bit_speed_figure({"160 kN": samples[160]}, table_speed, "Fig. 5: bit speed at 160 kN")
-    figures["fig06"] = relative_angle_figure({label[w]: samples[w] for w in cases},
-                                             "Fig. 6: relative angle between bit and table")
-    figures["fig07"] = bit_speed_figure({label[w]: samples[w] for w in cases}, table_speed,
-                                        "Fig. 7: bit speed versus table speed")
-    figures["fig08"] = torque_figure({label[w]: samples[w] for w in cases}, "driving_torque",
-                                     "Fig. 8: driving torque on the bit")
-    figures["fig09"] = torque_figure({label[w]: samples[w] for w in cases}, "friction_torque",
-                                     "Fig. 9: friction torque on the bit")
-    figures["fig10"] = phase_plane_figure({label[w]: samples[w] for w in (180, 160, 140)},
-                                          "Fig. 10: phase plane, cases 1-3 (limit cycles)")
-    figures["fig11"] = phase_plane_figure({label[w]: samples[w] for w in (120, 100)},
-                                          "Fig. 11: phase plane, cases 4-5 (spirals)")
+    figures["fig06"] = relative_angle_figure(
+        {label[w]: samples[w] for w in cases}, "Fig. 6: relative angle between bit and table"
+    )
+    figures["fig07"] = bit_speed_figure(
+        {label[w]: samples[w] for w in cases}, table_speed, "Fig. 7: bit speed versus table speed"
+    )
+    figures["fig08"] = torque_figure(
+        {label[w]: samples[w] for w in cases}, "driving_torque", "Fig. 8: driving torque on the bit"
+    )
+    figures["fig09"] = torque_figure(
+        {label[w]: samples[w] for w in cases}, "friction_torque", "Fig. 9: friction torque on the bit"
+    )
+    figures["fig10"] = phase_plane_figure(
+        {label[w]: samples[w] for w in (180, 160, 140)}, "Fig. 10: phase plane, cases 1-3 (limit cycles)"
+    )
+    figures["fig11"] = phase_plane_figure(
+        {label[w]: samples[w] for w in (120, 100)}, "Fig. 11: phase plane, cases 4-5 (spirals)"
+    )
     return figures
 
 
