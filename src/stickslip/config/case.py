@@ -1,8 +1,15 @@
-"""A case: string, bit, friction, operating point, damping and simulation settings.
+"""A case: one stick-slip study, built from the parts a user thinks in.
 
-A :class:`Case` holds physical inputs in SI; :meth:`Case.pendulum` builds the solved
-system. Either ``string`` (sections, eqs. 1-4) or both ``inertia`` and ``stiffness``
-must be given; given J or K override the values computed from the string.
+A :class:`Case` is a frozen set of parts (:mod:`stickslip.config.parts`): the string and
+BHA (``structure``), the bit and its friction (``bit``), the top drive (``top``), the
+operating point (``operation``), the damping (``damping_spec``), the string model and its
+discretisation (``modelling``) and the run settings (``run``). Every part validates
+itself; the case checks what involves several parts. For convenience every input is also
+readable by its flat name (``case.wob``, ``case.mu_static``, ``case.model``: the names of
+:data:`~stickslip.config.parts.FLAT_FIELDS`), and :meth:`Case.replace` and
+:meth:`Case.from_values` take flat names too. :meth:`Case.pendulum` builds the solved
+system. Either ``structure.string`` (sections, eqs. 1-4), a direct chain, or both
+``inertia`` and ``stiffness`` must be given; given J or K override the string's values.
 """
 
 from __future__ import annotations
@@ -12,168 +19,120 @@ import math
 import warnings
 from dataclasses import dataclass
 
-from ..errors import (
-    InputError,
-    PhysicsWarning,
-    friction_rise_note,
-    overdamped_note,
-    quiet_physics,
-    require_finite,
-    require_nonnegative,
-    require_positive,
-)
+from ..errors import InputError, PhysicsWarning, friction_rise_note, overdamped_note, quiet_physics
 from ..physics import critical
-from ..physics.damping import DampingModel, damping_coefficient, damping_model
+from ..physics.damping import damping_coefficient
 from ..physics.friction import CoulombFriction, FrictionLaw
-from ..physics.geometry import DrillString, equivalent_bit_radius
+from ..physics.geometry import equivalent_bit_radius
 from ..physics.topdrive import PRESCRIBED, TopDrive
-from ..solvers.closed_form import InitialState
-from ..systems.chain import Chain, Discretisation
 from ..systems.pendulum import Pendulum
+from .parts import (
+    EQUIVALENTS,
+    FLAT_FIELDS,
+    MODELS,
+    PART_TYPES,
+    PLACEMENTS,
+    STARTS,
+    Bit,
+    DampingSpec,
+    Modelling,
+    Operation,
+    RunSettings,
+    Structure,
+)
 
-MODELS = ("pendulum", "lumped", "distributed")
-EQUIVALENTS = ("tang2017", "rigid-bha", "first-mode")
-PLACEMENTS = ("bit", "string")
-STARTS = ("release", "rest")
+__all__ = ["EQUIVALENTS", "MODELS", "PLACEMENTS", "STARTS", "Case"]
 
 
 @dataclass(frozen=True)
 class Case:
-    """Inputs of one stick-slip study (SI units).
+    """Inputs of one stick-slip study (SI units), as parts (module doc).
 
     Parameters
     ----------
     name : str
         Case name.
-    wob : float
-        Weight on bit W_B [N], >= 0.
-    rotary_speed : float
-        Rotary-table speed phi [rad/s], any sign.
-    bit_radius : float
-        Real bit radius R_B [m], > 0 (friction acts at 2 R_B / 3).
-    mu_static, mu_kinetic : float
-        Coulomb friction coefficients [-], >= 0.
-    string : DrillString, optional
-        Sections from the table to the bit.
-    inertia, stiffness : float, optional
-        Equivalent J [kg m^2] and K_D [N m/rad]; override the string's values.
-    damping_ratio : float, optional
-        zeta [-], >= 0. Exactly one of damping_ratio and damping_coefficient.
-    damping_coefficient : float, optional
-        c [N m s/rad], >= 0.
-    damping_model : str or DampingModel
-        ``paper``, ``absolute`` or ``relative``.
-    duration : float
-        Simulated time [s], > 0.
-    initial_state : InitialState, optional
-        Default: release from break-away at t = 0 (eq. 9).
-    description : str
-        Free text.
-    model : str
-        ``pendulum`` (default), ``lumped`` or ``distributed`` (:mod:`stickslip.models`).
-    equivalent : str
-        Pendulum from a string: ``tang2017`` (J_r/3, eq. 1), ``rigid-bha`` (J_BHA +
-        J_pipe/3, K of the pipe) or ``first-mode`` (K_D, J = K_D / omega_1^2 of the
-        distributed string).
-    elements, element_length, bha
-        Discretisation of the string for ``lumped`` (element count or length [m]) and
-        ``distributed`` (cell length [m], default 10 m); ``bha`` ``discretised`` or ``rigid``.
-    chain : Chain, optional
-        A lumped chain given directly (inertias, stiffnesses, dampings).
+    structure : Structure
+        String and BHA: sections, or J and K given directly, or a chain; bit inertia.
+    bit : Bit
+        Bit radius and friction law.
+    operation : Operation
+        WOB [N] and rotary speed [rad/s].
+    damping_spec : DampingSpec
+        Damping ratio or coefficient, variant and placement.
     top : TopDrive
         Top boundary (default: prescribed speed).
-    friction_law, friction_decay, friction_reference_speed, friction_regularisation
-        Bit friction law (:class:`~stickslip.physics.friction.FrictionLaw`).
-    damping_placement : str
-        For ``lumped``/``distributed`` built from a damping ratio: ``bit`` (default; the
-        pendulum's c as a damper on the bit) or ``string`` (stiffness-proportional
-        material damping giving zeta on the first mode; ``lumped`` only).
-    bit_inertia : float
-        Extra lumped inertia at the bit [kg m^2] (``lumped``, ``distributed``).
-    start : str
-        ``release`` (default: bit stuck at break-away, string winding steadily) or
-        ``rest`` (everything at rest, table starting at phi) for ``lumped``/``distributed``
-        and the pendulum run through the chain solver.
+    modelling : Modelling
+        String model, equivalent rule and discretisation.
+    run : RunSettings
+        Duration [s], start and initial state.
+    description : str
+        Free text.
     """
 
     name: str
-    wob: float
-    rotary_speed: float
-    bit_radius: float
-    mu_static: float
-    mu_kinetic: float
-    string: DrillString | None = None
-    inertia: float | None = None
-    stiffness: float | None = None
-    damping_ratio: float | None = None
-    damping_coefficient: float | None = None
-    damping_model: DampingModel = dataclasses.field(default_factory=lambda: damping_model("paper"))
-    duration: float = 60.0
-    initial_state: InitialState | None = None
-    description: str = ""
-    model: str = "pendulum"
-    equivalent: str = "tang2017"
-    elements: int | None = None
-    element_length: float | None = None
-    bha: str = "discretised"
-    chain: Chain | None = None
+    structure: Structure
+    bit: Bit
+    operation: Operation
+    damping_spec: DampingSpec = DampingSpec()
     top: TopDrive = PRESCRIBED
-    friction_law: str = "coulomb"
-    friction_decay: float = 1.0
-    friction_reference_speed: float = 1.0
-    friction_regularisation: float = 0.0
-    damping_placement: str = "bit"
-    bit_inertia: float = 0.0
-    start: str = "release"
+    modelling: Modelling = Modelling()
+    run: RunSettings = RunSettings()
+    description: str = ""
 
     def __post_init__(self) -> None:
-        setf = object.__setattr__
-        for field, allowed in (
-            ("model", MODELS),
-            ("equivalent", EQUIVALENTS),
-            ("damping_placement", PLACEMENTS),
-            ("start", STARTS),
+        for field, kind in (
+            ("structure", Structure),
+            ("bit", Bit),
+            ("operation", Operation),
+            ("damping_spec", DampingSpec),
+            ("modelling", Modelling),
+            ("run", RunSettings),
+            ("top", TopDrive),
         ):
-            value = str(getattr(self, field)).strip().lower()
-            if value not in allowed:
-                raise InputError(field, getattr(self, field), "one of " + ", ".join(allowed))
-            setf(self, field, value)
-        Discretisation(self.elements, self.element_length, self.bha)  # validates
-        setf(self, "bha", str(self.bha).strip().lower())
-        if self.elements is not None:
-            setf(self, "elements", int(self.elements))
-        setf(self, "bit_inertia", require_nonnegative("bit_inertia", self.bit_inertia))
-        if not isinstance(self.top, TopDrive):
-            raise InputError("top", self.top, "a TopDrive")
-        _ = self.law  # validates the friction law parameters
-        setf(self, "wob", require_nonnegative("wob", self.wob))
-        setf(self, "rotary_speed", require_finite("rotary_speed", self.rotary_speed))
-        setf(self, "bit_radius", require_positive("bit_radius", self.bit_radius))
-        setf(self, "duration", require_positive("duration", self.duration))
-        setf(self, "damping_model", damping_model(self.damping_model))
-        with quiet_physics():  # warned once below, with context
-            friction = CoulombFriction(self.mu_static, self.mu_kinetic)
-        setf(self, "mu_static", friction.mu_static)
-        setf(self, "mu_kinetic", friction.mu_kinetic)
-        for field in ("inertia", "stiffness"):
-            if getattr(self, field) is not None:
-                setf(self, field, require_positive(field, getattr(self, field)))
-        if self.string is None and self.chain is None and (self.inertia is None or self.stiffness is None):
+            if not isinstance(getattr(self, field), kind):
+                raise InputError(field, getattr(self, field), f"a {kind.__name__}")
+        structure = self.structure
+        if (
+            structure.string is None
+            and structure.chain is None
+            and (structure.inertia is None or structure.stiffness is None)
+        ):
             raise InputError("string", None, "a list of sections, or both inertia and stiffness")
-        if self.chain is not None and self.damping_ratio is None and self.damping_coefficient is None:
-            setf(self, "damping_ratio", 0.0)  # a direct chain carries its own dampers
-        if (self.damping_ratio is None) == (self.damping_coefficient is None):
+        damping = self.damping_spec
+        if structure.chain is not None and damping.ratio is None and damping.coefficient is None:
+            # a direct chain carries its own dampers
+            object.__setattr__(self, "damping_spec", dataclasses.replace(damping, ratio=0.0))
+            damping = self.damping_spec
+        if (damping.ratio is None) == (damping.coefficient is None):
             raise InputError(
                 "damping",
-                (self.damping_ratio, self.damping_coefficient),
+                (damping.ratio, damping.coefficient),
                 "exactly one of damping_ratio and damping_coefficient",
             )
-        if self.damping_ratio is not None:
-            setf(self, "damping_ratio", require_nonnegative("damping_ratio", self.damping_ratio))
-        else:
-            setf(self, "damping_coefficient", require_nonnegative("damping_coefficient", self.damping_coefficient))
         for note in self.warnings():
             warnings.warn(note, PhysicsWarning, stacklevel=3)
+
+    @classmethod
+    def from_values(cls, name: str, *, top: TopDrive = PRESCRIBED, description: str = "", **values) -> Case:
+        """A case from flat names (those of :data:`~stickslip.config.parts.FLAT_FIELDS`),
+        e.g. ``Case.from_values("x", wob=160e3, rotary_speed=10.47, bit_radius=0.108,
+        mu_static=0.8, mu_kinetic=0.5, inertia=124.7, stiffness=335.6, damping_ratio=0.1)``;
+        parts not named take their defaults."""
+        parts: dict[str, dict] = {}
+        for key, value in values.items():
+            if key not in FLAT_FIELDS:
+                raise TypeError(f"Case.from_values() got an unexpected keyword argument {key!r}")
+            part, attr = FLAT_FIELDS[key]
+            parts.setdefault(part, {})[attr] = value
+        for required, names in (("bit", ("radius", "mu_static", "mu_kinetic")), ("operation", ("wob", "rotary_speed"))):
+            for attr in names:
+                if attr not in parts.get(required, {}):
+                    flat = next(k for k, v in FLAT_FIELDS.items() if v == (required, attr))
+                    raise TypeError(f"Case.from_values() missing required keyword argument {flat!r}")
+        built = {part: PART_TYPES[part](**attrs) for part, attrs in parts.items()}
+        built.setdefault("structure", Structure())
+        return cls(name=name, top=top, description=description, **built)
 
     def warnings(self) -> list[str]:
         """Legal but unusual physics, one line each (the CLI prints them)."""
@@ -223,14 +182,7 @@ class Case:
     @property
     def law(self) -> FrictionLaw:
         """The bit friction law with this case's coefficients."""
-        return FrictionLaw(
-            self.friction_law,
-            self.mu_static,
-            self.mu_kinetic,
-            self.friction_decay,
-            self.friction_reference_speed,
-            self.friction_regularisation,
-        )
+        return self.bit.friction_law()
 
     @property
     def equivalent_radius(self) -> float:
@@ -306,11 +258,50 @@ class Case:
             self.damping_model,
         )
 
+    def flat_values(self) -> dict:
+        """The case as plain data under its flat names (nested dataclasses as dicts), the
+        form of the case in fingerprints and dataset metadata."""
+        out = {"name": self.name}
+        for key in FLAT_FIELDS:
+            out[key] = getattr(self, key)
+        out["top"] = self.top
+        out["description"] = self.description
+        return {k: dataclasses.asdict(v) if dataclasses.is_dataclass(v) else v for k, v in out.items()}
+
     def replace(self, **changes) -> Case:
-        """A copy with fields changed (validated). ``damping_ratio``/``damping_coefficient``
-        replace each other."""
+        """A copy with inputs changed (validated), by flat name (``wob``, ``mu_static``,
+        ``model``, ...) or by part (``bit=Bit(...)``, ``top=TopDrive(...)``).
+        ``damping_ratio``/``damping_coefficient`` replace each other."""
         if "damping_ratio" in changes and changes["damping_ratio"] is not None:
             changes.setdefault("damping_coefficient", None)
         if "damping_coefficient" in changes and changes["damping_coefficient"] is not None:
             changes.setdefault("damping_ratio", None)
-        return dataclasses.replace(self, **changes)
+        direct = {}
+        parts: dict[str, dict] = {}
+        own = {f.name for f in dataclasses.fields(self)}
+        for key, value in changes.items():
+            if key in FLAT_FIELDS:
+                part, attr = FLAT_FIELDS[key]
+                parts.setdefault(part, {})[attr] = value
+            elif key in own:
+                direct[key] = value
+            else:
+                raise TypeError(f"Case.replace() got an unexpected keyword argument {key!r}")
+        for part, attrs in parts.items():
+            base = direct.get(part, getattr(self, part))
+            direct[part] = dataclasses.replace(base, **attrs)
+        return dataclasses.replace(self, **direct)
+
+
+def _flat(part: str, attr: str, flat: str) -> property:
+    def get(self):
+        return getattr(getattr(self, part), attr)
+
+    get.__name__ = flat
+    get.__doc__ = f"``{part}.{attr}``: read by its flat name (:mod:`stickslip.config.parts`)."
+    return property(get)
+
+
+for _flat_name, (_part, _attr) in FLAT_FIELDS.items():
+    setattr(Case, _flat_name, _flat(_part, _attr, _flat_name))
+del _flat_name, _part, _attr

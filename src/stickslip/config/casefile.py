@@ -92,6 +92,7 @@ from ..solvers.closed_form import InitialState
 from ..systems.chain import Chain
 from ..units import parse_quantity
 from .case import Case
+from .parts import FLAT_FIELDS, part_defaults
 
 _TABLES = {
     "sections": None,
@@ -135,6 +136,39 @@ _TABLES = {
         "tuning": "text",
     },
 }
+#: Case-file keys that are one flat input of the case each (``Case.from_values``); the
+#: defaults of the ones left out live in :mod:`stickslip.config.parts`, nowhere else.
+FLAT_KEYS = {
+    ("pendulum", "inertia"): "inertia",
+    ("pendulum", "stiffness"): "stiffness",
+    ("friction", "mu_static"): "mu_static",
+    ("friction", "mu_kinetic"): "mu_kinetic",
+    ("friction", "law"): "friction_law",
+    ("friction", "decay"): "friction_decay",
+    ("friction", "reference_speed"): "friction_reference_speed",
+    ("friction", "regularisation"): "friction_regularisation",
+    ("operation", "wob"): "wob",
+    ("operation", "rotary_speed"): "rotary_speed",
+    ("damping", "ratio"): "damping_ratio",
+    ("damping", "coefficient"): "damping_coefficient",
+    ("damping", "model"): "damping_model",
+    ("damping", "placement"): "damping_placement",
+    ("simulation", "duration"): "duration",
+    ("model", "kind"): "model",
+    ("model", "equivalent"): "equivalent",
+    ("model", "elements"): "elements",
+    ("model", "element_length"): "element_length",
+    ("model", "bha"): "bha",
+    ("model", "bit_inertia"): "bit_inertia",
+    ("model", "start"): "start",
+}
+#: Keys every case file gives, in the order they are checked.
+REQUIRED_KEYS = (
+    ("friction", "mu_static"),
+    ("friction", "mu_kinetic"),
+    ("operation", "wob"),
+    ("operation", "rotary_speed"),
+)
 _SECTION_KEYS = {
     "name": "text",
     "length": "length",
@@ -333,37 +367,27 @@ def case_from_dict(data: dict, default_name: str = "case") -> Case:
             tuple(node),
         )
     top = TopDrive(**top_table) if top_table else TopDrive()
+    tables = {
+        "pendulum": pendulum,
+        "friction": friction,
+        "operation": operation,
+        "damping": damping,
+        "simulation": simulation,
+        "model": model,
+    }
+    values = {flat: tables[table][key] for (table, key), flat in FLAT_KEYS.items() if key in tables[table]}
+    for table, key in REQUIRED_KEYS:
+        _require(tables[table], table, key)
     try:
-        return Case(
-            name=name,
+        return Case.from_values(
+            name,
             description=str(data.get("description", "")),
             string=DrillString(tuple(sections)) if sections else None,
-            inertia=pendulum.get("inertia"),
-            stiffness=pendulum.get("stiffness"),
             bit_radius=radius,
-            mu_static=_require(friction, "friction", "mu_static"),
-            mu_kinetic=_require(friction, "friction", "mu_kinetic"),
-            wob=_require(operation, "operation", "wob"),
-            rotary_speed=_require(operation, "operation", "rotary_speed"),
-            damping_ratio=damping.get("ratio"),
-            damping_coefficient=damping.get("coefficient"),
-            damping_model=damping.get("model", "paper"),
-            duration=simulation.get("duration", 60.0),
             initial_state=initial_state,
-            model=model.get("kind", "pendulum"),
-            equivalent=model.get("equivalent", "tang2017"),
-            elements=model.get("elements"),
-            element_length=model.get("element_length"),
-            bha=model.get("bha", "discretised"),
-            bit_inertia=model.get("bit_inertia", 0.0),
-            start=model.get("start", "release"),
             chain=chain,
             top=top,
-            friction_law=friction.get("law", "coulomb"),
-            friction_decay=friction.get("decay", 1.0),
-            friction_reference_speed=friction.get("reference_speed", 1.0),
-            friction_regularisation=friction.get("regularisation", 0.0),
-            damping_placement=damping.get("placement", "bit"),
+            **values,
         )
     except CaseFileError:
         raise
@@ -373,3 +397,91 @@ def case_from_dict(data: dict, default_name: str = "case") -> Case:
                 "sections", [], "at least one [[sections]] table, or [pendulum] inertia and stiffness"
             ) from None
         raise
+
+
+# -- writing -----------------------------------------------------------------------------
+_SECTION_DEFAULTS = {"density": 7850.0, "shear_modulus": 8.0e10, "bha": None}
+_TOP_DEFAULTS = {"inertia": 0.0, "damping": 0.0, "torque": 0.0, "kp": None, "ki": None, "tuning": ""}
+
+
+def _file_value(table: str, key: str, value):
+    """A case's SI value as the case file writes it: bare SI numbers, except a rotary
+    speed (bare numbers there are rpm), written exactly with its SI unit."""
+    if (table, key) == ("operation", "rotary_speed"):
+        return f"{float(value)!r} rad/s"
+    if hasattr(value, "name") and table == "damping":  # a DampingModel
+        return value.name
+    return value
+
+
+def case_to_dict(case: Case) -> dict:
+    """The case-file dict of ``case`` (:func:`case_from_dict` reads it back to an equal case).
+
+    Values equal to their defaults (:mod:`stickslip.config.parts`) are left out; numbers
+    are SI (the rotary speed carries ``rad/s``) and written with all their digits.
+    """
+    data: dict = {"name": case.name}
+    if case.description:
+        data["description"] = case.description
+    data["bit"] = {"radius": case.bit_radius}
+    if case.string is not None:
+        rows = []
+        for s in case.string.sections:
+            row = {
+                "name": s.name,
+                "length": s.length,
+                "outer_diameter": s.outer_diameter,
+                "inner_diameter": s.inner_diameter,
+            }
+            row.update({k: getattr(s, k) for k, d in _SECTION_DEFAULTS.items() if getattr(s, k) != d})
+            rows.append(row)
+        data["sections"] = rows
+    for (table, key), flat in FLAT_KEYS.items():
+        part, attr = FLAT_FIELDS[flat]
+        value = getattr(case, flat)
+        default = part_defaults(part).get(attr, object())
+        if value is None or (value == default and (table, key) not in REQUIRED_KEYS):
+            continue
+        data.setdefault(table, {})[key] = _file_value(table, key, value)
+    if case.initial_state is not None:
+        data["initial"] = {
+            "relative_angle": case.initial_state.relative_angle,
+            "bit_speed": case.initial_state.bit_speed,
+        }
+    if case.chain is not None:
+        c = case.chain
+        data["chain"] = {
+            "inertias": list(c.inertias),
+            "stiffnesses": list(c.stiffnesses),
+            "dampings": list(c.spring_damping),
+            "node_dampings": list(c.node_damping),
+        }
+    top = case.top
+    if top.kind != "speed":
+        data["top"] = {"kind": top.kind}
+        data["top"].update({k: getattr(top, k) for k, d in _TOP_DEFAULTS.items() if getattr(top, k) != d})
+    return data
+
+
+def case_toml(case: Case) -> str:
+    """The case as TOML text (:func:`case_to_dict`)."""
+    import tomli_w
+
+    return tomli_w.dumps(case_to_dict(case))
+
+
+def write_case(case: Case, path: str | Path) -> Path:
+    """Write ``case`` as a TOML case file (atomically: a temporary file, then a rename)."""
+    import os
+    import tempfile
+
+    path = Path(path)
+    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
+    try:
+        with os.fdopen(handle, "w", encoding="utf-8") as stream:
+            stream.write(case_toml(case))
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+    return path

@@ -1,0 +1,281 @@
+"""The parts of a case, as a user thinks of them; every default is written here once.
+
+A :class:`~stickslip.config.case.Case` is built from these frozen, validated parts, each
+the counterpart of case-file tables (:mod:`stickslip.config.casefile`):
+
+=================  ================================  ===========================================
+part               case-file tables                  holds
+=================  ================================  ===========================================
+:class:`Structure` ``[[sections]]``, ``[pendulum]``, the string and BHA: sections, or J and K given
+                   ``[chain]``, ``model.bit_inertia`` directly, or a chain; extra bit inertia
+:class:`Bit`       ``[bit]``, ``[friction]``         bit radius and the bit friction law
+:class:`~stickslip.physics.topdrive.TopDrive`
+                   ``[top]``                         the top boundary (prescribed speed, motor, PI)
+:class:`Operation` ``[operation]``                   WOB and rotary speed
+:class:`DampingSpec` ``[damping]``                   ratio or coefficient, variant, placement
+:class:`Modelling` ``[model]``                       string model, equivalent rule, discretisation
+:class:`RunSettings` ``[simulation]``, ``[initial]``, duration, start, initial state
+                   ``model.start``
+=================  ================================  ===========================================
+
+Units SI throughout: N, m, s, kg m^2, N m/rad, N m s/rad, rad/s.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+from ..errors import InputError, require_finite, require_nonnegative, require_positive
+from ..physics.damping import PAPER, DampingModel, damping_model
+from ..physics.friction import FrictionLaw
+from ..physics.geometry import DrillString
+from ..solvers.closed_form import InitialState
+from ..systems.chain import Chain, Discretisation
+
+MODELS = ("pendulum", "lumped", "distributed")
+EQUIVALENTS = ("tang2017", "rigid-bha", "first-mode")
+PLACEMENTS = ("bit", "string")
+STARTS = ("release", "rest")
+
+
+def _word(field: str, value, allowed: tuple[str, ...]) -> str:
+    word = str(value).strip().lower()
+    if word not in allowed:
+        raise InputError(field, value, "one of " + ", ".join(allowed))
+    return word
+
+
+@dataclass(frozen=True)
+class Structure:
+    """The drill string as built (``[[sections]]``), or its equivalent given directly.
+
+    Parameters
+    ----------
+    string : DrillString, optional
+        Sections from the table to the bit.
+    inertia, stiffness : float, optional
+        Equivalent pendulum J [kg m^2] and K_D [N m/rad], > 0; override the string's values.
+    chain : Chain, optional
+        A lumped chain given directly (inertias, stiffnesses, dampings), top to bit.
+    bit_inertia : float
+        Extra lumped inertia at the bit [kg m^2], >= 0 (``lumped``, ``distributed``).
+    """
+
+    string: DrillString | None = None
+    inertia: float | None = None
+    stiffness: float | None = None
+    chain: Chain | None = None
+    bit_inertia: float = 0.0
+
+    def __post_init__(self) -> None:
+        setf = object.__setattr__
+        setf(self, "bit_inertia", require_nonnegative("bit_inertia", self.bit_inertia))
+        for field in ("inertia", "stiffness"):
+            if getattr(self, field) is not None:
+                setf(self, field, require_positive(field, getattr(self, field)))
+
+
+@dataclass(frozen=True)
+class Bit:
+    """The bit and its friction law (``[bit]``, ``[friction]``).
+
+    Parameters
+    ----------
+    radius : float
+        Real bit radius R_B [m], > 0 (friction acts at R_B_bar = 2 R_B / 3).
+    mu_static, mu_kinetic : float
+        Static and kinetic (high-speed) friction coefficients [-], >= 0.
+    law : str
+        Friction law name (:class:`~stickslip.physics.friction.FrictionLaw`).
+    decay : float
+        Stribeck exponent gamma [-], > 0.
+    reference_speed : float
+        Speed scale v_f [rad/s], > 0.
+    regularisation : float
+        eps [rad/s], >= 0; 0 means true set-valued sticking.
+    """
+
+    radius: float
+    mu_static: float
+    mu_kinetic: float
+    law: str = "coulomb"
+    decay: float = 1.0
+    reference_speed: float = 1.0
+    regularisation: float = 0.0
+
+    def __post_init__(self) -> None:
+        _ = self.friction_law()  # validates the law and its parameters
+        setf = object.__setattr__
+        setf(self, "law", str(self.law).strip().lower())
+        setf(self, "radius", require_positive("bit_radius", self.radius))
+        setf(self, "mu_static", require_nonnegative("mu_static", self.mu_static))
+        setf(self, "mu_kinetic", require_nonnegative("mu_kinetic", self.mu_kinetic))
+
+    def friction_law(self) -> FrictionLaw:
+        """The bit friction law with these coefficients."""
+        return FrictionLaw(
+            self.law, self.mu_static, self.mu_kinetic, self.decay, self.reference_speed, self.regularisation
+        )
+
+
+@dataclass(frozen=True)
+class Operation:
+    """The operating point (``[operation]``).
+
+    Parameters
+    ----------
+    wob : float
+        Weight on bit W_B [N], >= 0.
+    rotary_speed : float
+        Rotary-table speed (or top-drive set-point) phi [rad/s], any sign.
+    """
+
+    wob: float
+    rotary_speed: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "wob", require_nonnegative("wob", self.wob))
+        object.__setattr__(self, "rotary_speed", require_finite("rotary_speed", self.rotary_speed))
+
+
+@dataclass(frozen=True)
+class DampingSpec:
+    """How the string loses energy (``[damping]``).
+
+    Exactly one of ``ratio`` and ``coefficient`` is given (checked by the case, which
+    lets a direct chain carry its own dampers).
+
+    Parameters
+    ----------
+    ratio : float, optional
+        Damping ratio zeta [-], >= 0.
+    coefficient : float, optional
+        Damping coefficient c [N m s/rad], >= 0.
+    model : str or DampingModel
+        Variant ``paper``, ``absolute`` or ``relative`` (:mod:`stickslip.physics.damping`).
+    placement : str
+        ``bit`` or ``string`` for models built from a damping ratio (:mod:`stickslip.models`).
+    """
+
+    ratio: float | None = None
+    coefficient: float | None = None
+    model: DampingModel = PAPER
+    placement: str = "bit"
+
+    def __post_init__(self) -> None:
+        setf = object.__setattr__
+        setf(self, "placement", _word("damping_placement", self.placement, PLACEMENTS))
+        setf(self, "model", damping_model(self.model))
+        if self.ratio is not None:
+            setf(self, "ratio", require_nonnegative("damping_ratio", self.ratio))
+        if self.coefficient is not None:
+            setf(self, "coefficient", require_nonnegative("damping_coefficient", self.coefficient))
+
+
+@dataclass(frozen=True)
+class Modelling:
+    """Which string model and how it is discretised (``[model]``).
+
+    Parameters
+    ----------
+    kind : str
+        ``pendulum`` (default), ``lumped`` or ``distributed`` (:mod:`stickslip.models`).
+    equivalent : str
+        Pendulum from a string: ``tang2017`` (J_r/3, eq. 1), ``rigid-bha`` (J_BHA + J_pipe/3,
+        K of the pipe) or ``first-mode`` (K_D, J = K_D / omega_1^2 of the distributed string).
+    elements : int, optional
+        Lumped element count (distributed: cells over the string), >= 1.
+    element_length : float, optional
+        Lumped element / distributed cell length [m], > 0 (distributed default 10 m).
+    bha : str
+        ``discretised`` or ``rigid`` (BHA sections lumped on the bit).
+    """
+
+    kind: str = "pendulum"
+    equivalent: str = "tang2017"
+    elements: int | None = None
+    element_length: float | None = None
+    bha: str = "discretised"
+
+    def __post_init__(self) -> None:
+        setf = object.__setattr__
+        setf(self, "kind", _word("model", self.kind, MODELS))
+        setf(self, "equivalent", _word("equivalent", self.equivalent, EQUIVALENTS))
+        disc = Discretisation(self.elements, self.element_length, self.bha)  # validates
+        setf(self, "bha", disc.bha)
+        setf(self, "elements", disc.elements)
+        setf(self, "element_length", disc.element_length)
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """How a run starts and how long it lasts (``[simulation]``, ``[initial]``, ``model.start``).
+
+    Parameters
+    ----------
+    duration : float
+        Simulated time [s], > 0.
+    start : str
+        ``release`` (bit stuck at break-away, string winding steadily) or ``rest``.
+    initial_state : InitialState, optional
+        Pendulum start (default: release from break-away at t = 0, eq. 9).
+    """
+
+    duration: float = 60.0
+    start: str = "release"
+    initial_state: InitialState | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "start", _word("start", self.start, STARTS))
+        object.__setattr__(self, "duration", require_positive("duration", self.duration))
+
+
+#: Flat names of the case (``Case.wob``, ``case.replace(wob=...)``, CLI flags, sweep
+#: parameters) -> (part field of the case, attribute of the part).
+FLAT_FIELDS: dict[str, tuple[str, str]] = {
+    "string": ("structure", "string"),
+    "inertia": ("structure", "inertia"),
+    "stiffness": ("structure", "stiffness"),
+    "chain": ("structure", "chain"),
+    "bit_inertia": ("structure", "bit_inertia"),
+    "bit_radius": ("bit", "radius"),
+    "mu_static": ("bit", "mu_static"),
+    "mu_kinetic": ("bit", "mu_kinetic"),
+    "friction_law": ("bit", "law"),
+    "friction_decay": ("bit", "decay"),
+    "friction_reference_speed": ("bit", "reference_speed"),
+    "friction_regularisation": ("bit", "regularisation"),
+    "wob": ("operation", "wob"),
+    "rotary_speed": ("operation", "rotary_speed"),
+    "damping_ratio": ("damping_spec", "ratio"),
+    "damping_coefficient": ("damping_spec", "coefficient"),
+    "damping_model": ("damping_spec", "model"),
+    "damping_placement": ("damping_spec", "placement"),
+    "model": ("modelling", "kind"),
+    "equivalent": ("modelling", "equivalent"),
+    "elements": ("modelling", "elements"),
+    "element_length": ("modelling", "element_length"),
+    "bha": ("modelling", "bha"),
+    "duration": ("run", "duration"),
+    "start": ("run", "start"),
+    "initial_state": ("run", "initial_state"),
+}
+
+PART_TYPES = {
+    "structure": Structure,
+    "bit": Bit,
+    "operation": Operation,
+    "damping_spec": DampingSpec,
+    "modelling": Modelling,
+    "run": RunSettings,
+}
+
+
+def part_defaults(part: str) -> dict:
+    """The defaults of a part's fields (the one place they are written)."""
+    out = {}
+    for f in dataclasses.fields(PART_TYPES[part]):
+        if f.default is not dataclasses.MISSING:
+            out[f.name] = f.default
+    return out
