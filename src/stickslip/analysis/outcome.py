@@ -27,6 +27,14 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+#: The regimes, one vocabulary for every summary, map and record (codes = positions, the
+#: CF flag_values of map datasets): ``steady`` (no sticking, bit-speed swing below
+#: STEADY_SWING |phi|), ``oscillating`` (torsional vibration without sticking),
+#: ``stick-slip`` (the bit sticks and slips again), ``stuck`` (it never slips in the
+#: window), ``undetermined`` (the exact pendulum's run ended before the motion settled or
+#: repeated: lengthen the run).
+REGIMES = ("steady", "oscillating", "stick-slip", "stuck", "undetermined")
+
 #: The window: the last half of a run (after the transient).
 WINDOW_FRACTION = 0.5
 #: Largest bit-speed swing, as a fraction of |phi|, of a ``steady`` regime.

@@ -37,7 +37,7 @@ import numpy as np
 from ..physics.critical import critical_friction_drop_number
 from ..physics.damping import DampingModel
 from ..physics.geometry import equivalent_bit_radius
-from .outcome import STEADY_SWING, WINDOW_FRACTION
+from .outcome import REGIMES, STEADY_SWING, WINDOW_FRACTION
 
 #: Inputs of the kernel, SI (damping: exactly one of ratio / coefficient is finite per point).
 PRIMITIVES = (
@@ -53,8 +53,8 @@ PRIMITIVES = (
     "duration",
 )
 
-#: Regime codes of the map datasets (CF flag_values / flag_meanings).
-REGIMES = ("steady", "oscillating", "stick-slip", "stuck")
+#: Regime codes of the map datasets (CF flag_values / flag_meanings): the positions in
+#: the one vocabulary :data:`stickslip.analysis.outcome.REGIMES`.
 REGIME_CODE = {name: code for code, name in enumerate(REGIMES)}
 
 _NEWTON_STEPS = 60

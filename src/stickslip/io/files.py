@@ -134,15 +134,23 @@ def _unit_suffix(units: str) -> str:
 
 
 def dataset_columns(dataset, names=None) -> dict[str, np.ndarray]:
-    """Columns of a gridded dataset in long form: one row per point, unit-suffixed names."""
+    """Columns of a gridded dataset in long form: one row per point, unit-suffixed names
+    (a coordinate's ``column_name`` attribute, if any, names its column); a flag variable
+    (CF ``flag_values``/``flag_meanings``, e.g. the regime) is written as its words."""
     names = list(names or dataset.data_vars)
     first = dataset[names[0]]
     dims = first.dims
     grids = np.meshgrid(*(dataset[d].values for d in dims), indexing="ij")
     columns = {}
     for d, grid in zip(dims, grids):
-        columns[d + _unit_suffix(dataset[d].attrs.get("units", ""))] = grid.ravel()
+        attrs = dataset[d].attrs
+        columns[attrs.get("column_name", d) + _unit_suffix(attrs.get("units", ""))] = grid.ravel()
     for name in names:
         if dataset[name].dims == dims:
-            columns[name + _unit_suffix(dataset[name].attrs.get("units", ""))] = dataset[name].values.ravel()
+            attrs = dataset[name].attrs
+            values = dataset[name].values.ravel()
+            if "flag_meanings" in attrs:
+                words = dict(zip(np.asarray(attrs["flag_values"]).tolist(), str(attrs["flag_meanings"]).split()))
+                values = np.array([words.get(int(v), "") if v == v else "" for v in values], dtype=object)
+            columns[name + _unit_suffix(attrs.get("units", ""))] = values
     return columns

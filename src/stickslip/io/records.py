@@ -4,19 +4,25 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from ..analysis.pendulum import Summary
 from ..config.case import Case
 
+#: CSV columns of a run, the same for every model: each key of
+#: :data:`~stickslip.solvers.phases.SAMPLE_UNITS` with its SI unit.
 TIMESERIES_COLUMNS = {
     "time": "time_s",
     "table_angle": "table_angle_rad",
+    "table_speed": "table_speed_rad_s",
     "bit_angle": "bit_angle_rad",
-    "relative_angle": "relative_angle_rad",
     "bit_speed": "bit_speed_rad_s",
+    "relative_angle": "relative_angle_rad",
     "relative_speed": "relative_speed_rad_s",
     "driving_torque": "driving_torque_Nm",
     "damping_torque": "damping_torque_Nm",
     "friction_torque": "friction_torque_Nm",
+    "top_torque": "top_torque_Nm",
     "stuck": "stuck",
 }
 
@@ -100,19 +106,9 @@ def timeseries_columns(samples: dict) -> dict:
     return {TIMESERIES_COLUMNS[key]: samples[key] for key in TIMESERIES_COLUMNS}
 
 
-MODEL_TIMESERIES_COLUMNS = {
-    "time": "time_s",
-    "bit_speed": "bit_speed_rad_s",
-    "table_speed": "table_speed_rad_s",
-    "driving_torque": "driving_torque_Nm",
-    "friction_torque": "friction_torque_Nm",
-    "top_torque": "top_torque_Nm",
-    "stuck": "stuck",
-}
-
-
 def model_record(model) -> dict:
-    """The model, its discretisation, boundaries, friction law and first frequencies."""
+    """The model, its discretisation, boundaries, friction law and first frequencies; the
+    same keys for every model (None where a key does not apply to it)."""
     case = model.case
     record = {
         "model": model.name,
@@ -120,6 +116,14 @@ def model_record(model) -> dict:
         "top": case.top.kind,
         "start": case.start,
         "natural_frequencies_rad_s": [float(w) for w in model.natural_frequencies(3)],
+        "equivalent": None,
+        "solver": None,
+        "elements": None,
+        "bha": None,
+        "damping_placement": None,
+        "cells": None,
+        "time_step_s": None,
+        "section_length_errors_m": None,
     }
     if model.name == "pendulum":
         record["equivalent"] = case.equivalent if case.inertia is None else "given"
@@ -129,12 +133,14 @@ def model_record(model) -> dict:
         record["elements"] = len(chain.inertias)
         record["bha"] = case.bha
         record["damping_placement"] = "given" if case.chain is not None else case.damping_placement
+        record["solver"] = "chain (exact stick, event-driven)"
     if model.name == "distributed":
         ws = model.wave_string()
         record["cells"] = ws.cells
         record["time_step_s"] = ws.time_step
         record["section_length_errors_m"] = ws.length_errors
         record["bha"] = case.bha
+        record["solver"] = "method of characteristics"
     return record
 
 
@@ -158,8 +164,8 @@ def run_summary_record(summary) -> dict:
 
 
 def model_timeseries_columns(samples: dict) -> dict:
-    """Sampled run of any model renamed to unit-suffixed CSV columns."""
-    return {MODEL_TIMESERIES_COLUMNS[k]: samples[k] for k in MODEL_TIMESERIES_COLUMNS if k in samples}
+    """Sampled run of any model renamed to unit-suffixed CSV columns (:data:`TIMESERIES_COLUMNS`)."""
+    return timeseries_columns(samples)
 
 
 def equivalents_record(case) -> list[dict]:
@@ -180,3 +186,83 @@ def equivalents_record(case) -> list[dict]:
             }
         )
     return rows
+
+
+#: Outcome keys of :func:`run_record`, the same for every model.
+OUTCOME_KEYS = (
+    "stick_slip",
+    "regime",
+    "slip_duration_s",
+    "stick_duration_s",
+    "period_s",
+    "cycles",
+    "stick_fraction",
+    "first_stop_time_s",
+    "first_stop_relative_angle_rad",
+    "max_bit_speed_rad_s",
+    "min_bit_speed_rad_s",
+    "peak_bit_speed_rad_s",
+    "limit_cycle_max_bit_speed_rad_s",
+    "speed_ratio",
+    "severity",
+    "steady_lag_rad",
+    "steady_relative_angle_rad",
+    "slip_coefficients",
+    "window_start_s",
+    "critical_wob_N",
+    "summary",
+)
+
+
+def _first_stop(run) -> tuple[float | None, float | None]:
+    """Time [s] and relative angle [rad] of the first bit stop of any model's run."""
+    for phase in run.phases:
+        if phase.kind == "slip" and phase.outcome == "stop":
+            return float(phase.end), float(run.sample([phase.end])["relative_angle"][0])
+    return None, None
+
+
+def run_record(model, run) -> dict:
+    """Everything ``stickslip run --json`` prints about a run: the case, the model and the
+    outcome, with the same keys for every model (None, JSON null, where a value does not
+    apply or is not known).
+
+    The exact pendulum (Coulomb friction, prescribed speed) is summarised exactly from its
+    events (:func:`stickslip.analysis.pendulum.analyse`; ``summary = "exact"``), every
+    other run over the window of :mod:`stickslip.analysis.outcome` (``summary =
+    "window"``); ``stick_fraction``, ``peak_bit_speed`` and ``window_start`` are those of
+    the window for every model. ``critical_wob_N`` is the exact onset where a closed form
+    exists, None otherwise (``stickslip critical`` bisects the simulated models).
+    """
+    from ..analysis.pendulum import analyse
+
+    case = model.case
+    window = model.summary(run)
+    outcome = dict.fromkeys(OUTCOME_KEYS)
+    outcome.update(
+        stick_fraction=window.stick_fraction,
+        peak_bit_speed_rad_s=window.peak_bit_speed,
+        window_start_s=window.window_start,
+    )
+    exact = model.name == "pendulum" and model.closed_form
+    if exact:
+        outcome.update(summary_record(analyse(run)), summary="exact", critical_wob_N=case.critical_wob())
+    else:
+        outcome.update({k: v for k, v in run_summary_record(window).items() if k in outcome})
+        first_time, first_angle = _first_stop(run)
+        end = run.sample([run.duration])
+        steady = window.regime == "steady"
+        limit_cycle_max = None
+        if window.cycles >= 2:
+            breaks = [ph.end for ph in run.phases if ph.kind == "stick" and ph.outcome == "break-away"]
+            t = np.linspace(breaks[-2], breaks[-1], 4001)
+            limit_cycle_max = float(np.max(run.sample(t)["bit_speed"]))
+        outcome.update(
+            summary="window",
+            first_stop_time_s=first_time,
+            first_stop_relative_angle_rad=first_angle,
+            limit_cycle_max_bit_speed_rad_s=limit_cycle_max,
+            steady_lag_rad=-float(end["relative_angle"][0]) if steady else None,
+            steady_relative_angle_rad=float(end["relative_angle"][0]) if steady else None,
+        )
+    return {**case_record(case), **model_record(model), **outcome}

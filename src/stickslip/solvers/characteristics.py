@@ -43,7 +43,7 @@ import numpy as np
 from ..errors import InputError, SolverError, require_nonnegative, require_positive
 from ..physics.topdrive import PRESCRIBED, TopDrive, pi_release_integral
 from .events import BitFriction
-from .phases import phase_index
+from .phases import SampledRun, phase_index
 
 
 @dataclass(frozen=True)
@@ -146,7 +146,7 @@ class WaveString:
 
 
 @dataclass
-class WaveSolution:
+class WaveSolution(SampledRun):
     """Recorded series of a distributed run and its stick/slip phases."""
 
     model: WaveString
@@ -160,14 +160,27 @@ class WaveSolution:
     phases: list
 
     def sample(self, t=None) -> dict[str, np.ndarray]:
-        """Series on the recorded grid (``t`` None) or linearly interpolated onto ``t`` [s]."""
+        """Series on the recorded grid (``t`` None) or linearly interpolated onto ``t`` [s]:
+        the keys of :data:`~stickslip.solvers.phases.SAMPLE_UNITS`. The angles are the
+        trapezoidal integrals of the recorded speeds (second order in the record step;
+        exact for the table at a prescribed constant speed); ``driving_torque`` is the
+        string's torque on the bit, ``damping_torque`` the bit damper -c_b w."""
+        damping = -self.model.bit_damping * self.bit_speed
+        table_angle = _cumulative_trapezoid(self.time, self.table_speed)
+        bit_angle = _cumulative_trapezoid(self.time, self.bit_speed)
+        reference = self.model.rotary_speed * self.time
         series = {
             "time": self.time,
-            "bit_speed": self.bit_speed,
+            "table_angle": table_angle,
             "table_speed": self.table_speed,
-            "top_torque": self.top_torque,
+            "bit_angle": bit_angle,
+            "bit_speed": self.bit_speed,
+            "relative_angle": bit_angle - reference,
+            "relative_speed": self.bit_speed - self.table_speed,
             "driving_torque": self.bit_torque,
-            "friction_torque": self.bit_torque - self.model.bit_damping * self.bit_speed,
+            "damping_torque": damping,
+            "friction_torque": self.bit_torque + damping,
+            "top_torque": self.top_torque,
             "stuck": self.stuck_series,
         }
         if t is None:
@@ -179,8 +192,18 @@ class WaveSolution:
                 out[key] = np.interp(t, self.time, values)
         # stuck from the event times (step resolution), so a stuck bit reads exactly 0
         out["stuck"] = np.array([ph.kind == "stick" for ph in self.phases])[phase_index(self.phases, t)]
-        out["bit_speed"] = np.where(out["stuck"], 0.0, out["bit_speed"])
+        for key in ("bit_speed", "damping_torque"):
+            out[key] = np.where(out["stuck"], 0.0, out[key])
+        out["relative_speed"] = out["bit_speed"] - out["table_speed"]
         return out
+
+
+def _cumulative_trapezoid(time: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """int_0^t values dt on the record grid (trapezoidal rule), starting at 0."""
+    out = np.zeros_like(values, dtype=float)
+    if len(time) > 1:
+        out[1:] = np.cumsum(0.5 * (values[1:] + values[:-1]) * np.diff(time))
+    return out
 
 
 @dataclass(frozen=True)

@@ -22,6 +22,7 @@ from scipy.optimize import brentq
 
 from ..errors import InputError, SolverError, require_finite, require_positive
 from ..systems.pendulum import Pendulum
+from .phases import SampledRun
 
 ROOT_XTOL = 1e-14  # absolute tolerance on event times within a phase [s]
 _BATCH = 64  # bit-speed extrema examined per batch
@@ -83,7 +84,7 @@ class Phase:
 
 
 @dataclass
-class Solution:
+class Solution(SampledRun):
     """Piecewise exact solution: the phases plus evaluation on any time grid."""
 
     pendulum: Pendulum
@@ -111,10 +112,12 @@ class Solution:
     def sample(self, t) -> dict[str, np.ndarray]:
         """Evaluate the closed form on the time grid ``t`` [s] (no interpolation).
 
-        Returns arrays: ``time`` [s], ``table_angle``, ``bit_angle``, ``relative_angle``
-        [rad], ``bit_speed``, ``relative_speed`` [rad/s], ``driving_torque`` (string
-        spring torque on the bit, -K th_Br, positive forward), ``damping_torque``,
-        ``friction_torque`` (positive when it opposes forward rotation) [N m], and
+        Returns the arrays of :data:`~stickslip.solvers.phases.SAMPLE_UNITS`: ``time`` [s],
+        ``table_angle``, ``bit_angle``, ``relative_angle`` [rad], ``table_speed``,
+        ``bit_speed``, ``relative_speed`` [rad/s], ``driving_torque`` (string spring torque
+        on the bit, -K th_Br, positive forward), ``damping_torque``, ``friction_torque``
+        (positive when it opposes forward rotation), ``top_torque`` (spring plus a damper
+        that acts across the string, the same all along the massless spring) [N m], and
         ``stuck`` (bool).
         """
         p = self.pendulum
@@ -144,13 +147,15 @@ class Solution:
         return {
             "time": t,
             "table_angle": table,
+            "table_speed": np.full_like(t, p.rotary_speed),
             "bit_angle": table + x,
-            "relative_angle": x,
             "bit_speed": v,
+            "relative_angle": x,
             "relative_speed": relative_speed,
             "driving_torque": spring,
             "damping_torque": damping,
             "friction_torque": friction,
+            "top_torque": spring + damping if p.damping_model.slip_relative else spring,
             "stuck": stuck,
         }
 

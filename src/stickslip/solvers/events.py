@@ -30,7 +30,7 @@ from ..errors import InputError, SolverError, require_positive
 from ..physics.friction import FrictionLaw
 from ..systems.chain import Chain
 from .linear import AffineFlow, ExpSum, first_root
-from .phases import phase_index
+from .phases import SampledRun, phase_index
 
 
 @dataclass(frozen=True)
@@ -74,7 +74,7 @@ class ChainPhase:
 
 
 @dataclass
-class ChainSolution:
+class ChainSolution(SampledRun):
     """Phases of a chain run, with exact (or dense-output) evaluation at any time."""
 
     chain: Chain
@@ -102,11 +102,10 @@ class ChainSolution:
         return out
 
     def sample(self, t) -> dict[str, np.ndarray]:
-        """Series on the times t [s]: ``time``, ``bit_speed``, ``table_speed`` [rad/s],
-        ``relative_angle`` (bit minus reference rotation), ``bit_angle`` [rad],
-        ``driving_torque`` (string torque on the bit), ``friction_torque`` (positive
-        opposing forward motion), ``top_torque`` (torque into the string at the top) [N m],
-        ``stuck`` (bool)."""
+        """Series on the times t [s], the keys of :data:`~stickslip.solvers.phases.SAMPLE_UNITS`:
+        ``driving_torque`` is the string's torque on the bit (springs and relative dampers),
+        ``damping_torque`` the bit's absolute damper, ``top_torque`` the torque into the
+        string at the top [N m]."""
         c = self.chain
         t = np.asarray(t, dtype=float)
         index = phase_index(self.phases, t)
@@ -125,13 +124,17 @@ class ChainSolution:
         x_top = 0.0 if upper < 0 else y[:, upper]
         w_top = phi if upper < 0 else y[:, m + upper]
         top_torque = k * (x_top - y[:, lower]) + d * (w_top - y[:, m + lower])
+        table_speed = np.broadcast_to(w_top, t.shape).astype(float)
         return {
             "time": t,
-            "table_speed": np.broadcast_to(w_top, t.shape).astype(float),
+            "table_angle": x_top + phi * t,
+            "table_speed": table_speed,
+            "bit_angle": y[:, c.bit] + phi * t,
             "bit_speed": bit_speed,
             "relative_angle": y[:, c.bit],
-            "bit_angle": y[:, c.bit] + phi * t,
+            "relative_speed": bit_speed - table_speed,
             "driving_torque": driving,
+            "damping_torque": -c.node_absolute_damping()[c.bit] * bit_speed,
             "friction_torque": friction,
             "top_torque": top_torque,
             "stuck": stuck,

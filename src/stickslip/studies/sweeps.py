@@ -42,7 +42,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis.pendulum_map import REGIMES, case_primitives, evaluate
+from ..analysis.outcome import REGIMES
+from ..analysis.pendulum_map import case_primitives, evaluate
 from ..config.case import Case
 from ..errors import InputError, SolverError, quiet_physics
 from ..units import KINDS
@@ -93,6 +94,9 @@ class Axis:
                 "long_name": par.description,
                 "display_unit": par.unit,
                 "display_scale": par.scale,
+                # the CSV column's name: never a unit word other than its own unit (the
+                # ``rpm`` axis holds rad/s, so its column is rotary_speed_rad_s)
+                "column_name": par.description.replace(" ", "_") if par.name == par.unit else par.name,
             },
         )
 
@@ -553,7 +557,7 @@ def is_vectorised(case: Case, samples: list[dict[str, float]]) -> bool:
 
 def case_description(case: Case) -> dict:
     """The case as plain data (for fingerprints and dataset metadata)."""
-    return json.loads(json.dumps(dataclasses.asdict(case), default=repr))
+    return json.loads(json.dumps(case.flat_values(), default=repr))
 
 
 def si_units(par: Parameter) -> str:
