@@ -5,11 +5,11 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test explore bench clean
+.PHONY: demo test explore bench lint docs schema ci clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test]'
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test,lint,docs]'
 	touch $(STAMP)
 
 demo: $(STAMP)
@@ -31,5 +31,23 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_models.py
 	$(BIN)/python benchmarks/bench_maps.py
 
+# ruff (lint + format check) and the import-layer contract
+lint: $(STAMP)
+	$(BIN)/ruff check src tests benchmarks
+	$(BIN)/ruff format --check src tests benchmarks
+	$(BIN)/lint-imports
+
+# the API reference site (MkDocs + mkdocstrings, from the docstrings) into site/; warnings fail
+docs: $(STAMP)
+	$(BIN)/mkdocs build --strict --quiet
+
+# regenerate the published JSON Schema of the case file
+schema: $(STAMP)
+	$(BIN)/python -c "import json; from stickslip.config.schema import case_schema; \
+		open('docs/case-file.schema.json', 'w').write(json.dumps(case_schema(), indent=2) + '\n')"
+
+# what CI runs: lint, the docs build and the test suite
+ci: lint docs test
+
 clean:
-	rm -rf $(VENV) demo-output reproduction .pytest_cache .hypothesis
+	rm -rf $(VENV) demo-output reproduction site .pytest_cache .hypothesis

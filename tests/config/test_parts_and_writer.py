@@ -158,3 +158,12 @@ def test_schema_and_reader_refuse_the_same_bad_files(change, validator):
 
 def test_written_case_satisfies_the_schema(tang, validator):
     assert not list(validator.iter_errors(tomllib.loads(case_toml(tang.replace(model="lumped", elements=40)))))
+
+
+def test_published_schema_is_the_generated_one():
+    """docs/case-file.schema.json (what the docs publish) cannot drift from the reader:
+    regenerate it with `make schema`."""
+    import json
+
+    published = Path(__file__).resolve().parents[2] / "docs" / "case-file.schema.json"
+    assert json.loads(published.read_text()) == case_schema()

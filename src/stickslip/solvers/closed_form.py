@@ -184,7 +184,7 @@ class Solution(SampledRun):
         return float(speeds.min()), float(speeds.max())
 
     def speed_range(self, t_from: float = 0.0) -> tuple[float, float]:
-        """Exact (min, max) bit speed over [t_from, duration] [rad/s]."""
+        """Exact (min, max) bit speed [rad/s] from ``t_from`` to the end of the run."""
         ranges = [self.bit_speed_extrema(ph, t_from) for ph in self.phases if ph.end >= t_from]
         return min(r[0] for r in ranges), max(r[1] for r in ranges)
 

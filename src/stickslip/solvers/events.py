@@ -57,7 +57,7 @@ class BitFriction:
 
 @dataclass
 class ChainPhase:
-    """One phase: ``kind`` stick/slip/smooth, [start, end] [s], start state ``state``,
+    """One phase: ``kind`` stick/slip/smooth, from ``start`` to ``end`` [s], start state ``state``,
     bit ``direction`` (slip), ``outcome`` (stop, break-away, settles, stuck, horizon)."""
 
     kind: str

@@ -48,6 +48,8 @@ class ChunkStore:
     fresh : bool
         Discard an existing store of another sweep instead of refusing it.
 
+    Notes
+    -----
     Use it as a context manager (or call :meth:`close`): it holds the store's lock.
     """
 

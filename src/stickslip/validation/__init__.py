@@ -1,0 +1,2 @@
+"""Reproductions of published results: Tang et al. (2017), figure by figure.
+"""
