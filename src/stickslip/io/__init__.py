@@ -1,2 +1,1 @@
-"""Files: atomic writes, CSV/JSON/NetCDF text, and result records with unit-suffixed keys.
-"""
+"""Files: atomic writes, CSV/JSON/NetCDF text, and result records with unit-suffixed keys."""

@@ -1,2 +1,1 @@
-"""Figures (matplotlib, Agg): run series, mode shapes, maps and risk; computing stays elsewhere.
-"""
+"""Figures (matplotlib, Agg): run series, mode shapes, maps and risk; computing stays elsewhere."""

@@ -1,2 +1,1 @@
-"""Reference oracles for tests: solve_ivp integrations of the same equations the exact solvers solve.
-"""
+"""Reference oracles for tests: solve_ivp integrations of the same equations the exact solvers solve."""

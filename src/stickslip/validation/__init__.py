@@ -1,2 +1,1 @@
-"""Reproductions of published results: Tang et al. (2017), figure by figure.
-"""
+"""Reproductions of published results: Tang et al. (2017), figure by figure."""
