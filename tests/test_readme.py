@@ -19,7 +19,9 @@ def _python_block(heading):
     return re.search(r"```python\n(.*?)```", section, re.S).group(1)
 
 
-@pytest.mark.parametrize("heading", ["## Quick start: Python API", "## Operating maps, sweeps and risk"])
+@pytest.mark.parametrize(
+    "heading", ["## Quick start: Python API", "## Case files (TOML)", "## Operating maps, sweeps and risk"]
+)
 def test_python_examples_print_what_readme_shows(heading):
     block = _python_block(heading)
     code = "\n".join(line for line in block.splitlines() if not line.startswith("# "))
