@@ -4,11 +4,18 @@ Inside stickslip everything is SI: N, m, s, rad, rad/s, kg m^2, N m/rad, N m s/r
 kg/m^3, Pa. A bare number is taken as SI, except rotary speed, where a bare number is
 rpm (as drillers give it). Strings such as ``"160 kN"``, ``"36 klbf"``, ``"100 rpm"``,
 ``"10.47 rad/s"``, ``"8.5 in"``, ``"9843 ft"`` are parsed with pint.
+
+A plain "number unit" string whose unit is one of the common units of :data:`FAST_UNITS`
+is converted without pint (building pint's registry takes ~0.3 s, most of a CLI call):
+one multiplication by the unit's SI factor, which is how pint converts a multiplicative
+unit, with the factor pint itself computes (checked to the last bit in tests/test_units.py).
+Everything else goes through pint.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -43,6 +50,63 @@ KINDS: dict[str, QuantityKind] = {
         QuantityKind("torque", "N*m", "N*m", "9216 N*m, 6.8 kft*lbf"),
     )
 }
+
+
+#: unit -> (kind, SI factor): the units converted without pint. Each factor is the float
+#: pint gives for ``Quantity(1.0, unit).to(KINDS[kind].si_unit)`` (``ft`` is 0.3048 in pint's
+#: arithmetic, 0.30479999999999996); tests/test_units.py checks each against pint.
+FAST_UNITS: dict[str, tuple[str, float]] = {
+    "N": ("force", 1.0),
+    "kN": ("force", 1000.0),
+    "MN": ("force", 1000000.0),
+    "lbf": ("force", 4.4482216152605005),
+    "klbf": ("force", 4448.221615260501),
+    "m": ("length", 1.0),
+    "mm": ("length", 0.001),
+    "cm": ("length", 0.01),
+    "km": ("length", 1000.0),
+    "in": ("length", 0.0254),
+    "ft": ("length", 0.30479999999999996),
+    "rpm": ("angular_speed", 0.10471975511965977),
+    "rad/s": ("angular_speed", 1.0),
+    "rad": ("angle", 1.0),
+    "deg": ("angle", 0.017453292519943295),
+    "s": ("time", 1.0),
+    "ms": ("time", 0.001),
+    "min": ("time", 60.0),
+    "h": ("time", 3600.0),
+    "kg*m^2": ("inertia", 1.0),
+    "kg*m**2": ("inertia", 1.0),
+    "N*m/rad": ("stiffness", 1.0),
+    "kN*m/rad": ("stiffness", 1000.0),
+    "N*m*s/rad": ("damping", 1.0),
+    "kg/m^3": ("density", 1.0),
+    "kg/m**3": ("density", 1.0),
+    "Pa": ("pressure", 1.0),
+    "kPa": ("pressure", 1000.0),
+    "MPa": ("pressure", 1000000.0),
+    "GPa": ("pressure", 1000000000.0),
+    "N*m": ("torque", 1.0),
+    "kN*m": ("torque", 1000.0),
+    "ft*lbf": ("torque", 1.3558179483314001),
+    "kft*lbf": ("torque", 1355.8179483314002),
+}
+#: kinds that share their units with another kind
+_SAME_UNITS = {"bit_speed": "angular_speed"}
+_PLAIN = re.compile(r"\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)\s*(\S+)\s*")
+
+
+def _fast_parse(text: str, kind: str) -> float | None:
+    """SI value of a plain "number unit" string in a unit of :data:`FAST_UNITS` of this
+    kind, else None (pint decides: other units, expressions, the wrong dimension)."""
+    match = _PLAIN.fullmatch(text)
+    if match is None:
+        return None
+    entry = FAST_UNITS.get(match.group(2))
+    if entry is None or entry[0] != _SAME_UNITS.get(kind, kind):
+        return None
+    magnitude = float(match.group(1)) * entry[1]
+    return magnitude if math.isfinite(magnitude) else None
 
 
 @lru_cache(maxsize=1)
@@ -85,6 +149,8 @@ def parse_quantity(field: str, value, kind: str) -> float:
         number = require_finite(field, value)
         if spec.bare_unit == spec.si_unit:
             return number
+        if spec.bare_unit in FAST_UNITS:
+            return number * FAST_UNITS[spec.bare_unit][1]
         return float(unit_registry().Quantity(number, spec.bare_unit).to(spec.si_unit).magnitude)
     if not isinstance(value, str):
         raise UnitError(field, value, allowed)
@@ -95,6 +161,9 @@ def parse_quantity(field: str, value, kind: str) -> float:
         pass
     else:
         return parse_quantity(field, number, kind)
+    fast = _fast_parse(text, kind)
+    if fast is not None:
+        return fast
     import pint
 
     registry = unit_registry()

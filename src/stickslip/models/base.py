@@ -33,7 +33,9 @@ from ..config.case import Case
 from ..errors import InputError, quiet_physics, require_positive
 from ..physics.topdrive import TopDrive
 from ..solvers.events import BitFriction, simulate_chain
+from ..solvers.progress import Progress, Steps
 from ..systems.chain import Chain, release_state
+from .defaults import CRITICAL_RTOL
 
 
 @runtime_checkable
@@ -132,7 +134,12 @@ class BaseModel:
 
 
 def bisect_critical_wob(
-    case: Case, model: str | None = None, rtol: float = 2e-3, duration: float | None = None, max_wob: float = 1e8
+    case: Case,
+    model: str | None = None,
+    rtol: float = CRITICAL_RTOL,
+    duration: float | None = None,
+    max_wob: float = 1e8,
+    progress: Progress | None = None,
 ) -> float:
     """Lowest WOB [N] at which the run is in stick-slip after its transient.
 
@@ -140,12 +147,16 @@ def bisect_critical_wob(
     stick-slip / no-stick-slip outcome (:mod:`stickslip.analysis.outcome`, second half of a run
     of ``duration``, default max(case duration, 30 first periods)) to a relative
     tolerance ``rtol``. Assumes one transition inside the bracket; inf if no WOB up to
-    ``max_wob`` gives stick-slip.
+    ``max_wob`` gives stick-slip. ``progress(done, total)`` is told the fraction done
+    (:mod:`stickslip.solvers.progress`), each probe run's own progress included.
     """
-    name = model or case.model
+    with Steps(progress, 2 + math.ceil(math.log2(1.0 / rtol))) as steps:
+        return _bisect(case, model or case.model, rtol, duration, max_wob, steps)
 
+
+def _bisect(case: Case, name: str, rtol: float, duration: float | None, max_wob: float, steps: Steps) -> float:
     def sticks(wob: float) -> bool:
-        with quiet_physics():
+        with quiet_physics(), steps.next():
             m = build_model(case.replace(wob=wob), name)
             run_time = duration or max(case.duration, 30.0 * m.first_period)
             return m.summary(m.simulate(run_time)).stick_slip
@@ -161,6 +172,7 @@ def bisect_critical_wob(
         low, high = high, high * 2.0
         if high > max_wob:
             return math.inf
+    steps.expect(math.ceil(math.log2(max((high - low) / (rtol * high), 1.0))))
     while high - low > rtol * high:
         mid = 0.5 * (low + high)
         if sticks(mid):

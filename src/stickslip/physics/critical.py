@@ -38,8 +38,6 @@ from __future__ import annotations
 import math
 from functools import lru_cache
 
-from scipy.optimize import brentq
-
 from ..errors import InputError, require_finite, require_nonnegative, require_positive
 from .damping import DampingModel, damping_model
 from .oscillator import FreeOscillator
@@ -80,6 +78,8 @@ def critical_friction_drop_number(damping_ratio: float) -> float:
         high *= 2.0
         if high > 1e12:
             return math.inf  # zeta so close to 1 that the first minimum never reaches zero
+    from scipy.optimize import brentq  # here, not at import: a fast start for the CLI
+
     return brentq(first_minimum_speed, 0.0, high, args=(zeta,), xtol=1e-300, rtol=ONSET_RTOL)
 
 

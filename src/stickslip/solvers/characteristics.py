@@ -44,6 +44,7 @@ from ..errors import InputError, SolverError, require_nonnegative, require_posit
 from ..physics.topdrive import PRESCRIBED, TopDrive, pi_release_integral
 from .events import BitFriction
 from .phases import phase_index
+from .progress import Progress, current
 
 
 @dataclass(frozen=True)
@@ -112,7 +113,13 @@ class WaveString:
         dt = self.time_step
         return [n * c * dt - s.length for n, s, c in zip(self.cells, self.sections, self.wave_speeds)]
 
-    def simulate(self, duration: float, start: str = "release", record_step: float | None = None) -> WaveSolution:
+    def simulate(
+        self,
+        duration: float,
+        start: str = "release",
+        record_step: float | None = None,
+        progress: Progress | None = None,
+    ) -> WaveSolution:
         """Run over [0, duration].
 
         ``start``: ``release`` (default) -- the bit stuck at the break-away torque with
@@ -122,6 +129,9 @@ class WaveString:
         and untwisted, the table starting at phi at t = 0 (a hard start-up).
         ``record_step`` [s]: spacing of the recorded series (default about 2 ms, a whole
         number of steps). Stick/slip events are found at every step regardless.
+        ``progress``: ``progress(step, steps)`` every 4096 time steps and at the end
+        (:mod:`stickslip.solvers.progress`; default: the callback of an enclosing
+        ``reporting`` block, if any).
         """
         duration = require_positive("duration", duration)
         if start not in ("release", "rest"):
@@ -129,7 +139,7 @@ class WaveString:
         dt = self.time_step
         steps = int(math.ceil(duration / dt))
         every = max(1, int(round((record_step or 0.002) / dt)))
-        return _run(self, steps, every, start == "release")
+        return _run(self, steps, every, start == "release", current(progress))
 
     def release_profile(self) -> tuple[float, list]:
         """(torque, speed at the top of each section) of the steady-winding release state."""
@@ -248,7 +258,7 @@ def _slip_speed(friction: BitFriction, d: float, admittance: float, direction: i
     return w
 
 
-def _run(model: WaveString, steps: int, every: int, release: bool) -> WaveSolution:
+def _run(model: WaveString, steps: int, every: int, release: bool, progress: Progress | None = None) -> WaveSolution:
     dt = model.time_step
     phi = model.rotary_speed
     Z = model.impedances
@@ -311,6 +321,8 @@ def _run(model: WaveString, steps: int, every: int, release: bool) -> WaveSoluti
 
     r = 0
     for k in range(steps + 1):
+        if progress is not None and not k & 4095:
+            progress(k, steps)
         # waves arriving now
         u_top = up[0][pos[0]]
         if update is None:
@@ -401,6 +413,8 @@ def _run(model: WaveString, steps: int, every: int, release: bool) -> WaveSoluti
             pos[i] = 0 if p == n[i] else p
     end = steps * dt
     phases.append(WavePhase("stick" if stuck else "slip", phase_start, end, 0 if stuck else direction, "horizon"))
+    if progress is not None:
+        progress(steps, steps)
     if not np.all(np.isfinite(bit_speed[:r])):
         raise SolverError("the distributed run diverged (check the top-drive gains)")
     return WaveSolution(

@@ -18,7 +18,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ..errors import InputError, SolverError, require_finite, require_positive
 from ..systems.pendulum import Pendulum
@@ -254,6 +253,8 @@ def _first_stop(pendulum: Pendulum, z0: float, dz0: float, horizon: float) -> tu
             if b == 0.0:
                 return float(points[i + 1]), False
             if a * b < 0.0:
+                from scipy.optimize import brentq  # here, not at import: a fast start for the CLI
+
                 return brentq(speed, points[i], points[i + 1], xtol=ROOT_XTOL, rtol=4 * np.finfo(float).eps), False
         if last_batch:
             return None, proved

@@ -23,14 +23,13 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import solve_ivp
-from scipy.interpolate import CubicHermiteSpline
 
 from ..errors import InputError, SolverError, require_positive
 from ..physics.friction import FrictionLaw
 from ..systems.chain import Chain
 from .linear import AffineFlow, ExpSum, first_root
 from .phases import phase_index
+from .progress import Progress, current
 
 
 @dataclass(frozen=True)
@@ -157,6 +156,7 @@ def simulate_chain(
     atol: float | None = None,
     method: str = "auto",
     max_phases: int = 200_000,
+    progress: Progress | None = None,
 ) -> ChainSolution:
     """Solve a chain with bit friction over [0, duration] (module doc).
 
@@ -173,8 +173,12 @@ def simulate_chain(
         Error control of the integrated slip phases (speed-dependent friction only);
         ``auto`` picks DOP853, or Radau with the analytic Jacobian when the chain is stiff
         (fastest decay rate above 500 x the first natural frequency).
+    progress : callable, optional
+        ``progress(t, duration)`` [s] after each phase (:mod:`stickslip.solvers.progress`;
+        default: the callback of an enclosing ``reporting`` block, if any).
     """
     duration = require_positive("duration", duration)
+    progress = current(progress)
     m = chain.size
     y = np.zeros(2 * m) if initial_state is None else np.array(initial_state, dtype=float)
     if y.shape != (2 * m,):
@@ -208,6 +212,8 @@ def simulate_chain(
     if not law.sticks:
         dense, _ = _integrate(chain, friction, y, 0.0, duration, 0, rtol, atol, method, False, record)
         solution.phases.append(ChainPhase("smooth", 0.0, duration, y, 0, "horizon", dense))
+        if progress is not None:
+            progress(duration, duration)
         return solution
 
     t = 0.0
@@ -267,6 +273,10 @@ def simulate_chain(
         y[m + chain.bit] = 0.0
         pending = rest_direction(chain, friction, y)
         stuck = pending == 0  # otherwise the string torque exceeds the static limit at once: slip on
+        if progress is not None:
+            progress(min(t, duration), duration)
+    if progress is not None:
+        progress(duration, duration)
     return solution
 
 
@@ -371,6 +381,8 @@ def _integrate(chain, friction, y0, t0, duration, direction, rtol, atol, method,
     # keep the state every record_step (and at the event), not every solver step
     grid = np.arange(t0, duration, record_step)
     grid = np.append(grid[grid < duration], duration)
+    from scipy.integrate import solve_ivp  # here, not at import: a fast start for the CLI
+
     result = solve_ivp(
         rhs,
         (t0, duration),
@@ -427,5 +439,7 @@ class _StepSamples:
             if len(self.times) < 2:
                 return np.repeat(self.states[:, :1], np.size(t), axis=1) if np.ndim(t) else self.states[:, 0]
             derivatives = np.column_stack([self.rhs(tk, yk) for tk, yk in zip(self.times, self.states.T)])
+            from scipy.interpolate import CubicHermiteSpline
+
             self._spline = CubicHermiteSpline(self.times, self.states, derivatives, axis=1)
         return self._spline(t)

@@ -22,7 +22,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ..errors import SolverError
 
@@ -167,6 +166,8 @@ def _search(g: ExpSum, a: float, b: float, ga: float, gb: float, slope: ExpSum, 
             # a sign change: the root is the first one only if g is monotonic on [a, b]
             monotonic = da * db > 0.0 and abs(da) + abs(db) > float(curvature.bound(a, b)) * h
             if monotonic or h < ROOT_XTOL:
+                from scipy.optimize import brentq  # here, not at import: a fast start for the CLI
+
                 return b if gb == 0.0 else brentq(g, a, b, xtol=ROOT_XTOL, rtol=4 * np.finfo(float).eps)
             evaluations += 1
             m = 0.5 * (a + b)

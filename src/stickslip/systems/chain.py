@@ -33,7 +33,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.linalg import eigh
 
 from ..errors import InputError, require_nonnegative, require_positive
 from ..physics.topdrive import PRESCRIBED, TopDrive, pi_release_integral
@@ -197,6 +196,8 @@ class Chain:
         """Undamped natural frequencies [rad/s] and mode shapes (columns, bit = 1) with the
         table fixed and the bit free."""
         M, K = self.mass_stiffness()
+        from scipy.linalg import eigh  # here, not at import: a fast start for the CLI
+
         values, vectors = eigh(K, M)
         omega = np.sqrt(np.maximum(values, 0.0))
         if count is not None:

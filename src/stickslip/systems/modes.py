@@ -24,7 +24,6 @@ import math
 from functools import lru_cache
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ..errors import InputError
 
@@ -66,6 +65,8 @@ def distributed_frequencies(sections, count: int = 5, bit_inertia: float = 0.0) 
     # roots of cos-type equations are at least ~pi / (travel * impedance contrast) apart
     contrast = max(s.polar_moment_of_area for s in sections) / min(s.polar_moment_of_area for s in sections)
     step = math.pi / travel / (8.0 * max(1.0, math.sqrt(contrast)))
+    from scipy.optimize import brentq  # here, not at import: a fast start for the CLI
+
     f = frequency_function(sections, bit_inertia)
     roots: list[float] = []
     lo = 1e-9 / travel

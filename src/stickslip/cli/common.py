@@ -1,0 +1,285 @@
+"""What the command groups share: options, the error guard, case building from flags,
+output helpers and the progress bar.
+
+Flags mean the same on every command that has them:
+
+* ``--json``: print one JSON object (SI keys with unit suffixes) on stdout instead of a
+  table; nothing else goes to stdout, so it is always parseable (warnings, errors and
+  progress bars go to stderr).
+* ``--csv FILE``: write the command's data as CSV (SI columns) into FILE; ``map`` and
+  ``risk``, whose outputs all go into ``--out DIR``, take ``--csv`` as a switch that adds
+  the CSV files there.
+* ``--plot DIR``: write the command's figures (PNG) into DIR (``map``/``risk``:
+  ``--plots/--no-plots`` into ``--out``).
+* ``--quiet``: no progress bar. A bar appears on stderr, after about a second, on the
+  commands that can run for long (``run`` of a simulated model, ``critical`` by bisection,
+  ``compare``, ``map``, ``risk``), and only when stderr is a terminal.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import sys
+import time
+import warnings
+from functools import lru_cache
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from ..errors import InputError, PhysicsWarning, SolverError
+from ..units import parse_quantity
+
+CaseArg = Annotated[str, typer.Argument(help="Built-in case name or a TOML case file.")]
+WobOpt = Annotated[Optional[str], typer.Option("--wob", help="Weight on bit, e.g. '160 kN', '36 klbf' (bare: N).")]
+RpmOpt = Annotated[
+    Optional[str], typer.Option("--rpm", help="Rotary speed, e.g. '100 rpm', '10.47 rad/s' (bare: rpm).")
+]
+ZetaOpt = Annotated[Optional[float], typer.Option("--damping-ratio", help="Damping ratio zeta [-].")]
+ModelOpt = Annotated[Optional[str], typer.Option("--damping-model", help="paper | absolute | relative.")]
+MusOpt = Annotated[Optional[float], typer.Option("--mu-static", help="Static friction coefficient [-].")]
+MukOpt = Annotated[Optional[float], typer.Option("--mu-kinetic", help="Kinetic friction coefficient [-].")]
+RadiusOpt = Annotated[
+    Optional[str], typer.Option("--bit-radius", help="Bit radius R_B, e.g. '108 mm', '4.25 in' (bare: m).")
+]
+InertiaOpt = Annotated[Optional[str], typer.Option("--inertia", help="Equivalent inertia J (bare: kg*m^2).")]
+StiffOpt = Annotated[Optional[str], typer.Option("--stiffness", help="Torsional stiffness K_D (bare: N*m/rad).")]
+DurationOpt = Annotated[Optional[str], typer.Option("--duration", help="Simulated time, e.g. '60 s' (bare: s).")]
+JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object (SI keys) instead of a table.")]
+StringModelOpt = Annotated[
+    Optional[str], typer.Option("--model", help="String model: pendulum | lumped | distributed.")
+]
+ElementsOpt = Annotated[
+    Optional[int], typer.Option("--elements", help="Lumped elements (or distributed cells) over the string.")
+]
+ElementLengthOpt = Annotated[
+    Optional[str], typer.Option("--element-length", help="Lumped element / distributed cell length (bare: m).")
+]
+SetOpt = Annotated[
+    Optional[list[str]],
+    typer.Option(
+        "--set",
+        help="Override a case-file value, TABLE.KEY=VALUE, e.g. friction.law=stribeck, "
+        "top.kind=pi, top.tuning=soft-torque, model.bha=rigid (repeatable).",
+    ),
+]
+
+
+def fail(message: str, code: int) -> None:
+    typer.echo(f"error: {message}", err=True)
+    raise typer.Exit(code)
+
+
+@contextlib.contextmanager
+def guard():
+    """Turn input errors into one line + exit 2, solver errors into exit 1; echo warnings."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", PhysicsWarning)
+        try:
+            yield
+        except InputError as exc:
+            fail(str(exc), 2)
+        except SolverError as exc:
+            fail(str(exc), 1)
+        except OSError as exc:  # e.g. --plot naming an existing file, a read-only folder
+            target = f": {exc.filename}" if exc.filename else ""
+            fail(f"cannot write output{target} ({exc.strerror or exc})", 1)
+        finally:
+            seen = set()
+            for item in caught:
+                text = str(item.message)
+                if issubclass(item.category, PhysicsWarning) and text not in seen:
+                    seen.add(text)
+                    typer.echo(f"warning: {text}", err=True)
+
+
+_FLAGS = {
+    "wob": "--wob",
+    "rotary_speed": "--rpm",
+    "damping_ratio": "--damping-ratio",
+    "damping_model": "--damping-model",
+    "mu_static": "--mu-static",
+    "mu_kinetic": "--mu-kinetic",
+    "bit_radius": "--bit-radius",
+    "inertia": "--inertia",
+    "stiffness": "--stiffness",
+    "duration": "--duration",
+    "model": "--model",
+    "elements": "--elements",
+    "element_length": "--element-length",
+}
+
+
+def build_case(
+    case,
+    wob=None,
+    rpm=None,
+    damping_ratio=None,
+    damping_model=None,
+    mu_static=None,
+    mu_kinetic=None,
+    bit_radius=None,
+    inertia=None,
+    stiffness=None,
+    duration=None,
+    model=None,
+    elements=None,
+    element_length=None,
+    sets=None,
+):
+    from ..config.casefile import load_case
+
+    base = load_case(case, sets)
+    changes = {}
+    if model is not None:
+        changes["model"] = model
+    if elements is not None:
+        changes["elements"] = elements
+        changes["element_length"] = None
+    if element_length is not None:
+        changes["element_length"] = parse_quantity("--element-length", element_length, "length")
+        changes["elements"] = None
+    if wob is not None:
+        changes["wob"] = parse_quantity("--wob", wob, "force")
+    if rpm is not None:
+        changes["rotary_speed"] = parse_quantity("--rpm", rpm, "angular_speed")
+    if damping_ratio is not None:
+        changes["damping_ratio"] = damping_ratio
+    if damping_model is not None:
+        changes["damping_model"] = damping_model
+    if mu_static is not None:
+        changes["mu_static"] = mu_static
+    if mu_kinetic is not None:
+        changes["mu_kinetic"] = mu_kinetic
+    if bit_radius is not None:
+        changes["bit_radius"] = parse_quantity("--bit-radius", bit_radius, "length")
+    if inertia is not None:
+        changes["inertia"] = parse_quantity("--inertia", inertia, "inertia")
+    if stiffness is not None:
+        changes["stiffness"] = parse_quantity("--stiffness", stiffness, "stiffness")
+    if duration is not None:
+        changes["duration"] = parse_quantity("--duration", duration, "time")
+    if changes:
+        try:
+            return base.replace(**changes)
+        except InputError as exc:
+            if exc.field in _FLAGS:  # the case file's own values were checked when loaded
+                raise type(exc)(_FLAGS[exc.field], exc.value, exc.allowed) from None
+            raise
+    return base
+
+
+def fmt(value, unit: str = "", digits: int = 5) -> str:
+    if value is None:
+        return "—"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float) and math.isinf(value):
+        return "none (∞)" if value > 0 else "−∞"
+    return f"{value:.{digits}g} {unit}".strip()
+
+
+def quantity_table(title: str, rows: list[tuple[str, str]]):
+    """A two-column quantity/value table."""
+    from rich.table import Table
+
+    table = Table(title=title, show_header=True, header_style="bold")
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    for name, value in rows:
+        table.add_row(name, value)
+    return table
+
+
+QuietOpt = Annotated[bool, typer.Option("--quiet", help="No progress bar (for scripts).")]
+PlotOpt = Annotated[Optional[Path], typer.Option("--plot", help="Write the figures (PNG) into this folder.")]
+
+
+@lru_cache(maxsize=1)
+def console():
+    """The stdout console for tables and results (rich is imported on first print)."""
+    from rich.console import Console
+
+    return Console(highlight=False, markup=False, soft_wrap=True, width=None if sys.stdout.isatty() else 140)
+
+
+class ProgressBar:
+    """A rich progress bar on stderr, fed by the engine's ``progress(done, total)`` callback.
+
+    It appears once the work has run for ``delay`` seconds (so quick commands print
+    nothing), only when enabled and stderr is a terminal; ``points`` shows done/total and
+    a rate (a sweep's points), otherwise a percentage. Use as a context manager; the
+    instance itself is the callback.
+    """
+
+    def __init__(self, label: str, enabled: bool = True, *, points: bool = False, delay: float = 1.0, stream=None):
+        self.label, self.points, self.delay = label, points, delay
+        self.stream = sys.stderr if stream is None else stream
+        self.enabled = enabled and self.stream.isatty()
+        self.start = time.perf_counter()
+        self.bar = None
+        self.task = None
+
+    def __enter__(self) -> ProgressBar:
+        self.start = time.perf_counter()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __call__(self, done: float, total: float) -> None:
+        if not self.enabled:
+            return
+        elapsed = time.perf_counter() - self.start
+        if self.bar is None:
+            if elapsed <= self.delay:
+                return
+            self._open(total)
+        if self.points:
+            rate = done / max(elapsed, 1e-9)
+            self.bar.update(self.task, completed=done, total=total, rate=f"{rate:.3g}")
+        else:
+            self.bar.update(self.task, completed=done, total=total)
+
+    def _open(self, total: float) -> None:
+        from rich.console import Console
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TaskProgressColumn,
+            TextColumn,
+            TimeElapsedColumn,
+            TimeRemainingColumn,
+        )
+
+        counts = (MofNCompleteColumn(), TextColumn("{task.fields[rate]} points/s")) if self.points else ()
+        self.bar = Progress(
+            TextColumn("{task.description}"),
+            BarColumn(),
+            *(counts or (TaskProgressColumn(),)),
+            TimeElapsedColumn(),
+            TextColumn("ETA"),
+            TimeRemainingColumn(),
+            console=Console(file=self.stream),
+            transient=False,
+        )
+        self.bar.start()
+        self.task = self.bar.add_task(self.label, total=total, rate="—")
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.stop()
+            self.bar = None
+
+
+@contextlib.contextmanager
+def resumable(store: Path):
+    """Ctrl-C in a resumable study: say where the finished chunks are and exit 130."""
+    try:
+        yield
+    except KeyboardInterrupt:
+        typer.echo(f"interrupted: finished chunks are kept in {store}/; rerun the same command to resume", err=True)
+        raise typer.Exit(130) from None

@@ -1,0 +1,110 @@
+"""Progress reporting as a plain callback: ``progress(done, total)``.
+
+Long computations (an event-driven chain run, a wave-string run, a bisection of the
+critical WOB, a model comparison, a sweep) accept an optional ``progress`` callable and
+call it now and then with the work done so far and the total, in the computation's own
+units (simulated seconds, points, probes); ``done / total`` is the fraction done, which
+never decreases within one computation and ends at 1. The engine knows nothing of how
+progress is shown: the command line draws a bar from these calls
+(:mod:`stickslip.cli.common`), a notebook may print, a service may log.
+
+Models built by a registry factory do not all take a ``progress`` argument in their
+``simulate``; :func:`reporting` lends a callback to every run started inside a ``with``
+block (a context variable, so threads and asyncio tasks do not see each other's), and
+:func:`current` is what the solvers fall back to when no explicit callback is passed.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import contextvars
+from collections.abc import Callable, Iterator
+
+#: ``progress(done, total)``: ``done / total`` is the fraction done, in [0, 1].
+Progress = Callable[[float, float], None]
+
+_CURRENT: contextvars.ContextVar[Progress | None] = contextvars.ContextVar("stickslip_progress", default=None)
+
+
+def current(progress: Progress | None = None) -> Progress | None:
+    """``progress`` if given, else the callback lent by an enclosing :func:`reporting`."""
+    return progress if progress is not None else _CURRENT.get()
+
+
+@contextlib.contextmanager
+def reporting(progress: Progress | None) -> Iterator[None]:
+    """Runs started inside this block report to ``progress`` (``None``: to nobody)."""
+    token = _CURRENT.set(progress)
+    try:
+        yield
+    finally:
+        _CURRENT.reset(token)
+
+
+def part(progress: Progress | None, start: float, stop: float) -> Progress | None:
+    """A callback for a sub-task that covers the fractions [start, stop] of ``progress``.
+
+    The parent sees ``(start + (stop - start) * done / total, 1.0)``, clipped to the range
+    and never below what it saw last, so nested tasks (probes of a bisection, models of a
+    comparison) report one fraction that only increases.
+    """
+    if progress is None:
+        return None
+    seen = [start]
+
+    def report(done: float, total: float) -> None:
+        fraction = min(max(done / total, 0.0), 1.0) if total > 0 else 1.0
+        value = start + (stop - start) * fraction
+        if value >= seen[0]:
+            seen[0] = value
+            progress(value, 1.0)
+
+    return report
+
+
+class Monotone:
+    """Wraps ``progress`` so the fractions it receives never decrease (estimated totals
+    may grow as a computation learns more, e.g. a bisection still bracketing)."""
+
+    def __init__(self, progress: Progress):
+        self.progress, self.last = progress, 0.0
+
+    def __call__(self, done: float, total: float) -> None:
+        fraction = min(max(done / total, 0.0), 1.0) if total > 0 else 1.0
+        if fraction >= self.last:
+            self.last = fraction
+            self.progress(fraction, 1.0)
+
+
+class Steps:
+    """Progress of a computation made of sequential steps (runs) whose number is estimated.
+
+    ``with Steps(progress, estimate) as steps:`` then, around each step, ``with
+    steps.next():`` -- the runs started inside report their own progress as that step's
+    share; :meth:`expect` revises how many steps remain (a bisection knows its count once
+    bracketed). The fraction never decreases and reaches 1 when the block ends normally.
+    ``progress=None`` costs nothing.
+    """
+
+    def __init__(self, progress: Progress | None, estimate: int):
+        self.report = Monotone(progress) if progress is not None else None
+        self.done, self.total = 0, max(1, int(estimate))
+
+    def __enter__(self) -> Steps:
+        return self
+
+    def __exit__(self, kind, *exc) -> None:
+        if kind is None and self.report is not None:
+            self.report(1.0, 1.0)
+
+    def expect(self, remaining: int) -> None:
+        """From now on, ``remaining`` more steps are expected."""
+        self.total = self.done + max(1, int(remaining))
+
+    @contextlib.contextmanager
+    def next(self) -> Iterator[None]:
+        """One step: its runs report into its share of the whole."""
+        total = max(self.total, self.done + 1)
+        with reporting(part(self.report, self.done / total, (self.done + 1) / total)):
+            yield
+        self.done += 1
