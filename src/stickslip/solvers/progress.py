@@ -108,3 +108,42 @@ class Steps:
         with reporting(part(self.report, self.done / total, (self.done + 1) / total)):
             yield
         self.done += 1
+
+
+def stderr_progress(label: str, delay: float = 1.0, every: float = 0.5) -> Progress:
+    """A plain-text callback: ``label: 42 %`` on stderr (rewritten in place), once the work
+    has run for ``delay`` seconds, at most every ``every`` seconds, and only when stderr is
+    a terminal. For scripts and notebooks that ask for ``progress=True``; the command
+    line draws its own bar (:mod:`stickslip.cli.common`).
+    """
+    import sys
+    import time
+
+    start = time.perf_counter()
+    shown = [start + delay - every]
+
+    def report(done: float, total: float) -> None:
+        now = time.perf_counter()
+        finished = total > 0 and done >= total
+        if not sys.stderr.isatty() or now - start < delay or (now - shown[0] < every and not finished):
+            return
+        shown[0] = now
+        fraction = min(max(done / total, 0.0), 1.0) if total > 0 else 1.0
+        sys.stderr.write(f"\r{label}: {fraction:.0%}" + ("\n" if finished else ""))
+        sys.stderr.flush()
+
+    return report
+
+
+def as_callback(progress, label: str) -> Progress | None:
+    """A callback from a ``progress`` argument: a callable as it is, True the plain-text
+    :func:`stderr_progress`, None or False none."""
+    if progress is None or progress is False:
+        return None
+    if progress is True:
+        return stderr_progress(label)
+    if not callable(progress):
+        from ..errors import InputError
+
+        raise InputError("progress", progress, "a callable progress(done, total), True or False")
+    return progress

@@ -16,10 +16,20 @@ from ..config.case import EQUIVALENTS, Case
 from ..errors import quiet_physics
 from ..io.records import run_summary_record
 from ..models import build_model
+from ..solvers.progress import Progress, part, reporting
+
+#: share of a model's run in its row's work when its critical WOB is bisected (~11 runs)
+_RUN_SHARE = 1.0 / 12.0
 
 
-def compare_models(case: Case, critical: bool = True, points: int = 6001) -> tuple[list[dict], dict]:
-    """(rows, sampled curves by label) for every model applicable to ``case``."""
+def compare_models(
+    case: Case, critical: bool = True, points: int = 6001, progress: Progress | None = None
+) -> tuple[list[dict], dict]:
+    """(rows, sampled curves by label) for every model applicable to ``case``.
+
+    ``progress(done, total)`` is told the fraction done (:mod:`stickslip.solvers.progress`):
+    each row an equal share, its run and its bisection included.
+    """
     variants = []
     if case.string is not None and case.inertia is None and case.stiffness is None:
         variants += [(f"pendulum ({rule})", case.replace(model="pendulum", equivalent=rule)) for rule in EQUIVALENTS]
@@ -32,17 +42,22 @@ def compare_models(case: Case, critical: bool = True, points: int = 6001) -> tup
     rows, curves = [], {}
     grid = np.linspace(0.0, case.duration, points)
     with quiet_physics():
-        for label, variant in variants:
+        for i, (label, variant) in enumerate(variants):
             model = build_model(variant)
-            result = model.simulate()
+            start, stop = i / len(variants), (i + 1) / len(variants)
+            split = start + (stop - start) * _RUN_SHARE if critical else stop
+            with reporting(part(progress, start, split)):
+                result = model.simulate()
             summary = model.summary(result)
             row = {
                 "label": label,
                 "model": model.name,
                 "natural_frequency_rad_s": float(model.natural_frequencies(1)[0]),
                 **run_summary_record(summary),
-                "critical_wob_N": model.critical_wob() if critical else None,
+                "critical_wob_N": model.critical_wob(progress=part(progress, split, stop)) if critical else None,
             }
             rows.append(row)
             curves[label] = result.sample(grid)
+            if progress is not None:
+                progress(stop, 1.0)
     return rows, curves

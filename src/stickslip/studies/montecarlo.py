@@ -137,7 +137,7 @@ def risk(
     dask_local: int | None = None,
     store=None,
     fresh: bool = False,
-    progress: bool = False,
+    progress=False,
     confidence: float = 0.95,
     chunk_size: int | None = None,
     stats: dict | None = None,

@@ -45,6 +45,7 @@ import numpy as np
 from ..analysis.pendulum_map import REGIMES, case_primitives, evaluate
 from ..config.case import Case
 from ..errors import InputError, SolverError, quiet_physics
+from ..solvers.progress import as_callback
 from ..units import KINDS
 from .parameters import Parameter, apply_values, parameter
 from .store import ChunkStore, fingerprint
@@ -339,52 +340,6 @@ def _subset(task: PointTask, out: dict) -> dict:
 
 
 # -- running chunks ----------------------------------------------------------------------
-class _Progress:
-    """A rich progress bar (rate, ETA) on stderr, shown once a sweep has run for 1 s."""
-
-    def __init__(self, total: int, label: str, enabled: bool):
-        self.total, self.label, self.enabled = total, label, enabled
-        self.start = time.perf_counter()
-        self.bar = None
-        self.done = 0
-
-    def advance(self, points: int) -> None:
-        self.done += points
-        if not self.enabled:
-            return
-        if self.bar is None and time.perf_counter() - self.start > 1.0:
-            from rich.console import Console
-            from rich.progress import (
-                BarColumn,
-                MofNCompleteColumn,
-                Progress,
-                TextColumn,
-                TimeElapsedColumn,
-                TimeRemainingColumn,
-            )
-
-            self.bar = Progress(
-                TextColumn("{task.description}"),
-                BarColumn(),
-                MofNCompleteColumn(),
-                TextColumn("{task.fields[rate]} points/s"),
-                TimeElapsedColumn(),
-                TextColumn("ETA"),
-                TimeRemainingColumn(),
-                console=Console(stderr=True),
-                transient=False,
-            )
-            self.bar.start()
-            self.task = self.bar.add_task(self.label, total=self.total, completed=self.done - points, rate="—")
-        if self.bar is not None:
-            rate = self.done / max(time.perf_counter() - self.start, 1e-9)
-            self.bar.update(self.task, advance=points, rate=f"{rate:.3g}")
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.stop()
-
-
 def _dask_client(scheduler, dask_local):
     try:
         from distributed import Client, LocalCluster
@@ -449,10 +404,14 @@ def run_chunks(
     workers: int | None = None,
     scheduler=None,
     dask_local: int | None = None,
-    progress: bool = False,
+    progress=None,
     label: str = "sweep",
 ) -> tuple[dict[str, np.ndarray], list[str], dict]:
     """Evaluate all points in chunks on the chosen backend, saving each chunk to ``store``.
+
+    ``progress``: a callable ``progress(points done, points)`` called as chunks finish
+    (resumed chunks count as done at once), True for a plain-text line on stderr
+    (:func:`stickslip.solvers.progress.stderr_progress`, titled ``label``), None/False none.
 
     Returns (flat arrays, failure messages, stats with ``computed``/``resumed`` chunk counts).
     """
@@ -462,62 +421,64 @@ def run_chunks(
     results: dict[int, tuple[dict, list]] = store.load(count) if store is not None else {}
     finished = set(results)
     todo = [k for k in range(count) if k not in finished]
-    bar = _Progress(n, label, progress)
-    bar.advance(sum(bounds[k][1] - bounds[k][0] for k in finished))
+    report = as_callback(progress, label)
+    done_points = sum(bounds[k][1] - bounds[k][0] for k in finished)
+    if report is not None:
+        report(done_points, n)
 
     def piece(k):
         a, b = bounds[k]
         return {name: values[a:b] for name, values in assignments.items()}
 
     def done(k, result):
+        nonlocal done_points
         results[k] = result
         if store is not None:
             store.write(k, *result)
-        bar.advance(bounds[k][1] - bounds[k][0])
+        done_points += bounds[k][1] - bounds[k][0]
+        if report is not None:
+            report(done_points, n)
 
-    try:
-        if todo and (scheduler is not None or dask_local is not None):
-            client, cluster = _dask_client(scheduler, dask_local)
-            futures = {}
-            try:
-                from distributed import as_completed
+    if todo and (scheduler is not None or dask_local is not None):
+        client, cluster = _dask_client(scheduler, dask_local)
+        futures = {}
+        try:
+            from distributed import as_completed
 
-                futures = {client.submit(evaluate_points, task, piece(k), pure=False): k for k in todo}
-                for future in as_completed(futures):
-                    done(futures[future], future.result())
-            except BaseException:
-                client.cancel(list(futures))
-                raise
-            finally:
-                if cluster is not None:
-                    client.close()
-                    cluster.close()
-        elif todo and (workers := local_workers(workers, task, len(todo))) > 1:
-            import multiprocessing
-            from concurrent.futures import ProcessPoolExecutor, as_completed
+            futures = {client.submit(evaluate_points, task, piece(k), pure=False): k for k in todo}
+            for future in as_completed(futures):
+                done(futures[future], future.result())
+        except BaseException:
+            client.cancel(list(futures))
+            raise
+        finally:
+            if cluster is not None:
+                client.close()
+                cluster.close()
+    elif todo and (workers := local_workers(workers, task, len(todo))) > 1:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor, as_completed
 
-            pool = ProcessPoolExecutor(
-                max_workers=int(workers),
-                mp_context=multiprocessing.get_context("spawn"),
-                initializer=_watch_parent,
-                initargs=(os.getpid(),),
-            )
-            try:
-                futures = {pool.submit(evaluate_points, task, piece(k)): k for k in todo}
-                for future in as_completed(futures):
-                    done(futures[future], future.result())
-            except BaseException:  # Ctrl-C: drop the queued and running chunks, keep the finished ones
-                workers_alive = list((getattr(pool, "_processes", None) or {}).values())
-                pool.shutdown(wait=False, cancel_futures=True)
-                for process in workers_alive:
-                    process.terminate()
-                raise
-            pool.shutdown()
-        else:
-            for k in todo:
-                done(k, evaluate_points(task, piece(k)))
-    finally:
-        bar.close()
+        pool = ProcessPoolExecutor(
+            max_workers=int(workers),
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=_watch_parent,
+            initargs=(os.getpid(),),
+        )
+        try:
+            futures = {pool.submit(evaluate_points, task, piece(k)): k for k in todo}
+            for future in as_completed(futures):
+                done(futures[future], future.result())
+        except BaseException:  # Ctrl-C: drop the queued and running chunks, keep the finished ones
+            workers_alive = list((getattr(pool, "_processes", None) or {}).values())
+            pool.shutdown(wait=False, cancel_futures=True)
+            for process in workers_alive:
+                process.terminate()
+            raise
+        pool.shutdown()
+    else:
+        for k in todo:
+            done(k, evaluate_points(task, piece(k)))
     flat = {name: np.concatenate([results[k][0][name] for k in range(count)]) for name in results[0][0]}
     failures = [msg for k in range(count) for msg in results[k][1]]
     return flat, failures, {"chunks": count, "computed": len(todo), "resumed": len(finished)}
@@ -573,7 +534,7 @@ def sweep(
     dask_local: int | None = None,
     store: str | Path | None = None,
     fresh: bool = False,
-    progress: bool = False,
+    progress=False,
     critical: bool = False,
     chunk_size: int | None = None,
     stats: dict | None = None,
@@ -598,8 +559,10 @@ def sweep(
         of this many worker processes for the sweep.
     store : path, optional
         Resumable chunk store (:mod:`stickslip.studies.store`); ``fresh`` discards one of another sweep.
-    progress : bool
-        Progress bar on stderr for sweeps that run over a second.
+    progress : callable or bool
+        ``progress(points done, points)`` as chunks finish (:mod:`stickslip.solvers.progress`;
+        the command line draws a bar from it); True: a plain-text line on stderr for
+        sweeps that run over a second.
     critical : bool
         Also find each point's critical WOB by bisection (always exact, and cheap, for
         the closed-form pendulum).

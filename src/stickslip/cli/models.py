@@ -1,0 +1,170 @@
+"""The commands that look at the string models: ``modes``, ``compare``."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from ..errors import InputError
+from ..units import RPM
+from .common import (
+    CaseArg,
+    DurationOpt,
+    ElementLengthOpt,
+    ElementsOpt,
+    JsonOpt,
+    ProgressBar,
+    QuietOpt,
+    RpmOpt,
+    SetOpt,
+    StringModelOpt,
+    WobOpt,
+    ZetaOpt,
+    build_case,
+    console,
+    fmt,
+    guard,
+)
+
+
+def modes(
+    case: CaseArg = "tang2017",
+    model: StringModelOpt = None,
+    elements: ElementsOpt = None,
+    element_length: ElementLengthOpt = None,
+    set_: SetOpt = None,
+    count: Annotated[int, typer.Option("--count", help="Number of modes.")] = 5,
+    plot: Annotated[Optional[Path], typer.Option("--plot", help="Write the mode-shape figure (PNG) here.")] = None,
+    json: JsonOpt = False,
+) -> None:
+    """Natural frequencies and mode shapes, string fixed at the table, bit free."""
+    with guard():
+        from ..io.files import json_text
+        from ..models import build_model
+
+        built = build_case(case, model=model, elements=elements, element_length=element_length, sets=set_)
+        if count < 1:
+            raise InputError("--count", count, "a whole number >= 1")
+        omegas, shapes = build_model(built).mode_shapes(count)
+        record = {
+            "case": built.name,
+            "model": built.model,
+            "natural_frequencies_rad_s": [float(w) for w in omegas],
+            "natural_frequencies_Hz": [float(w) / (2 * math.pi) for w in omegas],
+        }
+        written = []
+        if plot is not None:
+            from ..plotting.figures import mode_shape_figure, save_figure
+
+            labels = {f"mode {i + 1}: {w:.4g} rad/s": shape for i, (w, shape) in enumerate(zip(omegas, shapes))}
+            written.append(save_figure(mode_shape_figure(labels), Path(plot) / "mode_shapes.png"))
+        if json:
+            record["files"] = [str(p) for p in written]
+            typer.echo(json_text(record))
+            return
+        from rich.table import Table
+
+        table = Table(title=f"{built.name}: torsional modes ({built.model} model)", header_style="bold")
+        for column in ("mode", "ω [rad/s]", "f [Hz]", "period [s]"):
+            table.add_column(column, justify="right")
+        for i, w in enumerate(omegas, start=1):
+            table.add_row(str(i), f"{w:.7g}", f"{w / (2 * math.pi):.6g}", f"{2 * math.pi / w:.5g}")
+        console().print(table)
+        for path in written:
+            console().print(f"wrote {path}")
+
+
+def compare(
+    case: CaseArg = "tang2017",
+    wob: WobOpt = None,
+    rpm: RpmOpt = None,
+    damping_ratio: ZetaOpt = None,
+    elements: ElementsOpt = None,
+    element_length: ElementLengthOpt = None,
+    set_: SetOpt = None,
+    duration: DurationOpt = None,
+    critical_wob: Annotated[
+        bool, typer.Option("--critical/--no-critical", help="Also find each model's critical WOB (bisection).")
+    ] = True,
+    plot: Annotated[
+        Optional[Path], typer.Option("--plot", help="Write overlaid figures (PNG) into this folder.")
+    ] = None,
+    json: JsonOpt = False,
+    quiet: QuietOpt = False,
+) -> None:
+    """Run every model (each pendulum equivalent, lumped, distributed) on one operating point.
+
+    Shows a progress bar on stderr once it has run for a second (--quiet: none).
+    """
+    with guard():
+        from ..io.files import json_text
+        from ..studies.compare import compare_models
+
+        built = build_case(
+            case,
+            wob,
+            rpm,
+            damping_ratio,
+            duration=duration,
+            elements=elements,
+            element_length=element_length,
+            sets=set_,
+        )
+        with ProgressBar(f"compare {built.name}", not quiet) as bar:
+            rows, curves = compare_models(built, critical=critical_wob, progress=bar)
+        written = []
+        if plot is not None:
+            from ..plotting.figures import bit_speed_figure, save_figure, torque_figure
+
+            written.append(
+                save_figure(
+                    bit_speed_figure(curves, built.rotary_speed, "Bit speed, all models"),
+                    Path(plot) / "compare_bit_speed.png",
+                )
+            )
+            written.append(
+                save_figure(
+                    torque_figure(curves, "driving_torque", "String torque on the bit, all models"),
+                    Path(plot) / "compare_driving_torque.png",
+                )
+            )
+        if json:
+            typer.echo(json_text({"case": built.name, "models": rows, "files": [str(p) for p in written]}))
+            return
+        from rich.table import Table
+
+        table = Table(
+            title=f"{built.name}: models compared at {built.wob / 1e3:g} kN, {built.rotary_speed / RPM:.4g} rpm",
+            header_style="bold",
+        )
+        for column in (
+            "model",
+            "ω_1 [rad/s]",
+            "critical WOB [kN]",
+            "stick-slip",
+            "period [s]",
+            "peak bit speed [rad/s]",
+            "severity",
+        ):
+            table.add_column(column, justify="right")
+        for row in rows:
+            wc = row["critical_wob_N"]
+            table.add_row(
+                row["label"],
+                f"{row['natural_frequency_rad_s']:.5g}",
+                "—" if wc is None else fmt(wc / 1e3),
+                fmt(row["stick_slip"]) + f" ({row['regime']})",
+                fmt(row["period_s"]),
+                fmt(row["max_bit_speed_rad_s"]),
+                fmt(row["severity"]),
+            )
+        console().print(table)
+        console().print(
+            "damping: pendulum rows use the case's damping model; lumped and distributed put the "
+            "pendulum's c on the bit (see README, 'Models')"
+        )
+        for path in written:
+            console().print(f"wrote {path}")

@@ -1,0 +1,436 @@
+"""The commands that run or describe one case: ``run``, ``critical``, ``show``, ``cases``."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from ..errors import InputError
+from ..models.defaults import CRITICAL_RTOL, sampling_step, uses_closed_form
+from ..solvers.progress import reporting
+from ..units import RPM, parse_quantity
+from .common import (
+    CaseArg,
+    DurationOpt,
+    ElementLengthOpt,
+    ElementsOpt,
+    InertiaOpt,
+    JsonOpt,
+    ModelOpt,
+    MukOpt,
+    MusOpt,
+    ProgressBar,
+    QuietOpt,
+    RadiusOpt,
+    RpmOpt,
+    SetOpt,
+    StiffOpt,
+    StringModelOpt,
+    WobOpt,
+    ZetaOpt,
+    build_case,
+    console,
+    fmt,
+    guard,
+    quantity_table,
+)
+
+
+def run(
+    case: CaseArg = "tang2017",
+    wob: WobOpt = None,
+    rpm: RpmOpt = None,
+    damping_ratio: ZetaOpt = None,
+    damping_model: ModelOpt = None,
+    mu_static: MusOpt = None,
+    mu_kinetic: MukOpt = None,
+    bit_radius: RadiusOpt = None,
+    inertia: InertiaOpt = None,
+    stiffness: StiffOpt = None,
+    duration: DurationOpt = None,
+    model: StringModelOpt = None,
+    elements: ElementsOpt = None,
+    element_length: ElementLengthOpt = None,
+    set_: SetOpt = None,
+    plot: Annotated[Optional[Path], typer.Option("--plot", help="Write figures (PNG) into this folder.")] = None,
+    csv: Annotated[Optional[Path], typer.Option("--csv", help="Write the time series (CSV, SI columns).")] = None,
+    dt: Annotated[
+        Optional[str], typer.Option("--dt", help="Sampling step of --csv/--plot (default min(5 ms, T_n/200)).")
+    ] = None,
+    json: JsonOpt = False,
+    quiet: QuietOpt = False,
+) -> None:
+    """Simulate the case and print its stick-slip summary (exact where the physics allows).
+
+    A run of a simulated model that lasts more than a second shows a progress bar on
+    stderr (--quiet: none).
+    """
+    with guard():
+        from ..models import build_model
+
+        built = build_case(
+            case,
+            wob,
+            rpm,
+            damping_ratio,
+            damping_model,
+            mu_static,
+            mu_kinetic,
+            bit_radius,
+            inertia,
+            stiffness,
+            duration,
+            model,
+            elements,
+            element_length,
+            set_,
+        )
+        step = parse_quantity("--dt", dt, "time") if dt is not None else None
+        chosen = build_model(built)
+        if uses_closed_form(chosen):
+            _run_pendulum(built, step, plot, csv, json)
+        else:
+            _run_model(chosen, step, plot, csv, json, quiet)
+
+
+def _run_pendulum(built, step, plot, csv, json) -> None:
+    from ..analysis.pendulum import analyse
+    from ..io.files import atomic_write_text, csv_text, json_text
+    from ..io.records import case_record, summary_record, timeseries_columns
+    from ..solvers.closed_form import simulate
+
+    solution = simulate(built.pendulum(), built.duration, built.initial_state)
+    summary = analyse(solution)
+    if summary.regime == "undetermined":
+        typer.echo(
+            f"warning: the run ended before the motion settled or repeated; lengthen --duration "
+            f"(now {built.duration:g} s)",
+            err=True,
+        )
+    record = {**case_record(built), **summary_record(summary), "critical_wob_N": built.critical_wob()}
+    written = []
+    if csv is not None or plot is not None:
+        samples = solution.sample(solution.time_grid(step))
+        if csv is not None:
+            written.append(atomic_write_text(csv, csv_text(timeseries_columns(samples))))
+        if plot is not None:
+            from ..plotting.figures import run_figures, save_figures
+
+            written += save_figures(run_figures(built.name, samples, built.rotary_speed), plot)
+    if json:
+        record["files"] = [str(p) for p in written]
+        typer.echo(json_text(record))
+        return
+    rows = [
+        ("WOB", fmt(built.wob / 1e3, "kN")),
+        ("rotary speed", f"{fmt(built.rotary_speed / RPM, 'rpm')} ({fmt(built.rotary_speed, 'rad/s')})"),
+        ("damping model", built.damping_model.name),
+        ("stick-slip", fmt(summary.stick_slip) + f" ({summary.regime})"),
+        ("slip duration", fmt(summary.slip_duration, "s")),
+        ("stick duration", fmt(summary.stick_duration, "s")),
+        ("period", fmt(summary.period, "s")),
+        ("first bit stop", fmt(summary.first_stop_time, "s")),
+        ("max bit speed", fmt(summary.max_bit_speed, "rad/s")),
+        ("max / table speed", fmt(summary.speed_ratio)),
+        ("severity (ω_max−ω_min)/2ω", fmt(summary.severity)),
+        ("steady lag", fmt(summary.steady_lag, "rad")),
+        ("critical WOB", fmt(record["critical_wob_N"] / 1e3, "kN")),
+    ]
+    console().print(quantity_table(f"stickslip run: {built.name} ({built.duration:g} s simulated)", rows))
+    for path in written:
+        console().print(f"wrote {path}")
+
+
+def _run_model(chosen, step, plot, csv, json, quiet) -> None:
+    from ..io.files import atomic_write_text, csv_text, json_text
+    from ..io.records import case_record, model_record, model_timeseries_columns, run_summary_record
+    from ..solvers.closed_form import uniform_grid
+
+    built = chosen.case
+    with ProgressBar(f"run {built.name} ({chosen.name})", not quiet) as bar, reporting(bar):
+        result = chosen.simulate()
+    summary = chosen.summary(result)
+    record = {**case_record(built), **model_record(chosen), **run_summary_record(summary)}
+    written = []
+    if csv is not None or plot is not None:
+        if step is None:
+            step = sampling_step(chosen)
+        samples = result.sample(uniform_grid(result.duration, step, "--dt"))
+        if csv is not None:
+            written.append(atomic_write_text(csv, csv_text(model_timeseries_columns(samples))))
+        if plot is not None:
+            from ..plotting.figures import model_run_figures, save_figures
+
+            written += save_figures(
+                model_run_figures(f"{built.name} ({chosen.name})", samples, built.rotary_speed), plot
+            )
+    if json:
+        record["files"] = [str(p) for p in written]
+        typer.echo(json_text(record))
+        return
+    omegas = ", ".join(f"{w:.5g}" for w in record["natural_frequencies_rad_s"])
+    rows = [
+        ("model", f"{chosen.name} (friction {built.law.name}, top {built.top.kind}, start {built.start})"),
+        ("WOB", fmt(built.wob / 1e3, "kN")),
+        ("rotary speed", f"{fmt(built.rotary_speed / RPM, 'rpm')} ({fmt(built.rotary_speed, 'rad/s')})"),
+        ("natural frequencies", f"{omegas} rad/s"),
+        ("stick-slip (after transient)", fmt(summary.stick_slip) + f" ({summary.regime})"),
+        ("period (mean)", fmt(summary.period, "s")),
+        ("slip / stick of last cycle", f"{fmt(summary.slip_duration, 's')} / {fmt(summary.stick_duration, 's')}"),
+        ("stick fraction", fmt(summary.stick_fraction)),
+        ("max bit speed", fmt(summary.max_bit_speed, "rad/s")),
+        ("max / table speed", fmt(summary.speed_ratio)),
+        ("severity (ω_max−ω_min)/2ω", fmt(summary.severity)),
+    ]
+    title = f"stickslip run: {built.name} ({built.duration:g} s simulated, window from {summary.window_start:.4g} s)"
+    console().print(quantity_table(title, rows))
+    for path in written:
+        console().print(f"wrote {path}")
+
+
+def critical(
+    case: CaseArg = "tang2017",
+    wob: WobOpt = None,
+    rpm: RpmOpt = None,
+    damping_ratio: ZetaOpt = None,
+    damping_model: ModelOpt = None,
+    mu_static: MusOpt = None,
+    mu_kinetic: MukOpt = None,
+    bit_radius: RadiusOpt = None,
+    inertia: InertiaOpt = None,
+    stiffness: StiffOpt = None,
+    model: StringModelOpt = None,
+    elements: ElementsOpt = None,
+    element_length: ElementLengthOpt = None,
+    set_: SetOpt = None,
+    duration: DurationOpt = None,
+    json: JsonOpt = False,
+    quiet: QuietOpt = False,
+) -> None:
+    """Critical WOB at the case's rotary speed; with --wob, the critical rotary speed.
+
+    Exact from the onset condition for the Coulomb pendulum under a prescribed speed (see
+    `stickslip.physics.critical`); for any other model, friction law or top boundary, found by
+    bracketing and bisection on the simulated outcome after the transient (relative
+    tolerance 2e-3; --duration sets the run length), with a progress bar on stderr
+    (--quiet: none).
+    """
+    with guard():
+        from ..io.files import json_text
+        from ..models import build_model
+        from ..physics.critical import critical_friction_drop_number
+
+        built = build_case(
+            case,
+            wob,
+            rpm,
+            damping_ratio,
+            damping_model,
+            mu_static,
+            mu_kinetic,
+            bit_radius,
+            inertia,
+            stiffness,
+            duration,
+            model,
+            elements,
+            element_length,
+            set_,
+        )
+        chosen = build_model(built)
+        if not uses_closed_form(chosen):
+            if wob is not None:
+                raise InputError(
+                    "--wob",
+                    wob,
+                    "no --wob with this model (the critical rotary speed is exact "
+                    "only for the Coulomb pendulum); run the model at several --rpm values",
+                )
+            with ProgressBar(f"critical WOB {built.name} ({chosen.name})", not quiet) as bar:
+                value = chosen.critical_wob(duration=built.duration if duration is not None else None, progress=bar)
+            record = {
+                "case": built.name,
+                "model": chosen.name,
+                "friction_law": built.law.name,
+                "top": built.top.kind,
+                "rotary_speed_rad_s": built.rotary_speed,
+                "critical_wob_N": value,
+                "method": "bisection on simulated outcome",
+                "rtol": CRITICAL_RTOL,
+            }
+            if json:
+                typer.echo(json_text(record))
+            else:
+                shown = (
+                    "none up to 1e8 N"
+                    if math.isinf(value)
+                    else f"{value / 1e3:.5g} kN (bisection, ±{CRITICAL_RTOL * 100:g} %)"
+                )
+                console().print(
+                    f"critical WOB at {built.rotary_speed / RPM:.6g} rpm ({chosen.name} model): {shown}; "
+                    "stick-slip after the transient above it"
+                )
+            return
+        record = {
+            "case": built.name,
+            "damping_model": built.damping_model.name,
+            "damping_ratio": built.zeta,
+            "critical_friction_drop_number": critical_friction_drop_number(built.zeta),
+            "rotary_speed_rad_s": built.rotary_speed,
+            "critical_wob_N": None,
+            "critical_rotary_speed_rad_s": None,
+        }
+        if wob is None:
+            value = built.critical_wob()
+            record["critical_wob_N"] = value
+            text = f"critical WOB at {built.rotary_speed / RPM:.6g} rpm: " + (
+                "none — no WOB gives stick-slip" if math.isinf(value) else f"{value / 1e3:.7g} kN ({value:.9g} N)"
+            )
+            text += "; stick-slip above it"
+        else:
+            value = built.critical_rotary_speed()
+            record["wob_N"] = built.wob
+            record["critical_rotary_speed_rad_s"] = value
+            if math.isinf(value):
+                text = f"critical rotary speed at {built.wob / 1e3:.6g} kN: none — stick-slip at every speed"
+            else:
+                text = (
+                    f"critical rotary speed at {built.wob / 1e3:.6g} kN: {value / RPM:.7g} rpm "
+                    f"({value:.7g} rad/s); stick-slip below it"
+                )
+        if json:
+            typer.echo(json_text(record))
+        else:
+            console().print(text)
+
+
+def show(
+    case: CaseArg = "tang2017",
+    wob: WobOpt = None,
+    rpm: RpmOpt = None,
+    damping_ratio: ZetaOpt = None,
+    damping_model: ModelOpt = None,
+    mu_static: MusOpt = None,
+    mu_kinetic: MukOpt = None,
+    bit_radius: RadiusOpt = None,
+    inertia: InertiaOpt = None,
+    stiffness: StiffOpt = None,
+    duration: DurationOpt = None,
+    model: StringModelOpt = None,
+    elements: ElementsOpt = None,
+    element_length: ElementLengthOpt = None,
+    set_: SetOpt = None,
+    json: JsonOpt = False,
+) -> None:
+    """Show the case's parameters, the derived J, K_D, ω_n, c and torques, and the model."""
+    with guard():
+        from ..io.files import json_text
+        from ..io.records import case_record, equivalents_record, model_record
+        from ..models import build_model
+
+        built = build_case(
+            case,
+            wob,
+            rpm,
+            damping_ratio,
+            damping_model,
+            mu_static,
+            mu_kinetic,
+            bit_radius,
+            inertia,
+            stiffness,
+            duration,
+            model,
+            elements,
+            element_length,
+            set_,
+        )
+        record = case_record(built)
+        chosen = build_model(built)
+        record.update(model_record(chosen))
+        if built.string is not None:
+            record["equivalents"] = equivalents_record(built)
+        if json:
+            typer.echo(json_text(record))
+            return
+        if built.string is not None:
+            from rich.table import Table
+
+            sections = Table(title=f"{built.name}: string ({built.string.length:g} m)", header_style="bold")
+            for column in ("section", "length [m]", "OD [mm]", "ID [mm]", "ρ [kg/m³]", "G [GPa]", "K [N·m/rad]"):
+                sections.add_column(column, justify="right")
+            for s in built.string.sections:
+                sections.add_row(
+                    s.name,
+                    f"{s.length:g}",
+                    f"{s.outer_diameter * 1e3:g}",
+                    f"{s.inner_diameter * 1e3:g}",
+                    f"{s.density:g}",
+                    f"{s.shear_modulus / 1e9:g}",
+                    f"{s.torsional_stiffness:.5g}",
+                )
+            console().print(sections)
+        rows = [
+            ("WOB", fmt(built.wob / 1e3, "kN")),
+            ("rotary speed", f"{fmt(built.rotary_speed / RPM, 'rpm')} ({fmt(built.rotary_speed, 'rad/s')})"),
+            (
+                "bit radius R_B / equivalent 2R_B/3",
+                f"{built.bit_radius * 1e3:.5g} / {built.equivalent_radius * 1e3:.5g} mm",
+            ),
+            ("μ_s / μ_k", f"{built.mu_static:g} / {built.mu_kinetic:g}"),
+            ("equivalent inertia J", fmt(record["inertia_kg_m2"], "kg·m²", 7)),
+            ("stiffness K_D", fmt(record["stiffness_N_m_rad"], "N·m/rad", 7)),
+            ("natural frequency ω_n", fmt(record["natural_frequency_rad_s"], "rad/s", 7)),
+            ("damping ratio ζ", fmt(record["damping_ratio"])),
+            ("damping coefficient c", fmt(record["damping_coefficient_N_m_s_rad"], "N·m·s/rad")),
+            ("damped frequency ω_d", fmt(record["damped_frequency_rad_s"], "rad/s")),
+            ("decay rate ζω_n", fmt(record["decay_rate_1_s"], "1/s")),
+            ("static torque μ_s W R̄", fmt(record["static_torque_N_m"], "N·m")),
+            ("kinetic torque μ_k W R̄", fmt(record["kinetic_torque_N_m"], "N·m")),
+            ("break-away angle θ_Br", fmt(record["break_away_relative_angle_rad"], "rad")),
+            ("damping model", f"{built.damping_model.name}: {built.damping_model.description}"),
+        ]
+        console().print(quantity_table(f"{built.name}: equivalent pendulum", rows))
+        omegas = ", ".join(f"{w:.5g}" for w in record["natural_frequencies_rad_s"])
+        console().print(
+            f"model: {chosen.name}; friction law {built.law.name}; top {built.top.kind}; "
+            f"first natural frequencies {omegas} rad/s"
+        )
+        if "equivalents" in record:
+            console().print(_equivalents_table(record["equivalents"]))
+
+
+def _equivalents_table(rows: list[dict]):
+    from rich.table import Table
+
+    table = Table(title="equivalent pendulums of the string", header_style="bold")
+    for column in ("rule", "J [kg·m²]", "K [N·m/rad]", "ω_n [rad/s]", "critical WOB [kN]"):
+        table.add_column(column, justify="right")
+    for row in rows:
+        table.add_row(
+            row["equivalent"],
+            f"{row['inertia_kg_m2']:.5g}",
+            f"{row['stiffness_N_m_rad']:.5g}",
+            f"{row['natural_frequency_rad_s']:.5g}",
+            fmt(row["critical_wob_N"] / 1e3),
+        )
+    return table
+
+
+def cases(json: JsonOpt = False) -> None:
+    """List the built-in cases."""
+    with guard():
+        from ..config.casefile import builtin_case_path, builtin_cases
+        from ..io.files import json_text
+
+        found = builtin_cases()
+        if json:
+            typer.echo(
+                json_text([{"name": k, "description": v, "path": str(builtin_case_path(k))} for k, v in found.items()])
+            )
+            return
+        for name, description in found.items():
+            console().print(f"{name}  {description}  [{builtin_case_path(name)}]")
