@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import os
 import sys
 import time
 import warnings
@@ -193,8 +194,10 @@ def quantity_table(title: str, rows: list[tuple[str, str]]):
     return table
 
 
-QuietOpt = Annotated[bool, typer.Option("--quiet", help="No progress bar (for scripts).")]
-PlotOpt = Annotated[Optional[Path], typer.Option("--plot", help="Write the figures (PNG) into this folder.")]
+QuietOpt = Annotated[bool, typer.Option("--quiet", help="No progress bar on stderr (for scripts).")]
+CsvFileOpt = Annotated[
+    Optional[Path], typer.Option("--csv", metavar="FILE", help="Write the printed rows as CSV (SI columns) into FILE.")
+]
 
 
 @lru_cache(maxsize=1)
@@ -208,13 +211,16 @@ def console():
 class ProgressBar:
     """A rich progress bar on stderr, fed by the engine's ``progress(done, total)`` callback.
 
-    It appears once the work has run for ``delay`` seconds (so quick commands print
-    nothing), only when enabled and stderr is a terminal; ``points`` shows done/total and
+    It appears once the work has run for ``delay`` seconds (default 1 s, or the
+    environment's ``STICKSLIP_PROGRESS_DELAY``; quick commands print nothing), only when
+    enabled and stderr is a terminal; ``points`` shows done/total and
     a rate (a sweep's points), otherwise a percentage. Use as a context manager; the
     instance itself is the callback.
     """
 
-    def __init__(self, label: str, enabled: bool = True, *, points: bool = False, delay: float = 1.0, stream=None):
+    def __init__(self, label: str, enabled: bool = True, *, points: bool = False, delay=None, stream=None):
+        if delay is None:
+            delay = float(os.environ.get("STICKSLIP_PROGRESS_DELAY", "1.0"))
         self.label, self.points, self.delay = label, points, delay
         self.stream = sys.stderr if stream is None else stream
         self.enabled = enabled and self.stream.isatty()

@@ -6,12 +6,14 @@ import math
 from pathlib import Path
 from typing import Annotated, Optional
 
+import numpy as np
 import typer
 
 from ..errors import InputError
 from ..units import RPM
 from .common import (
     CaseArg,
+    CsvFileOpt,
     DurationOpt,
     ElementLengthOpt,
     ElementsOpt,
@@ -38,6 +40,7 @@ def modes(
     set_: SetOpt = None,
     count: Annotated[int, typer.Option("--count", help="Number of modes.")] = 5,
     plot: Annotated[Optional[Path], typer.Option("--plot", help="Write the mode-shape figure (PNG) here.")] = None,
+    csv: CsvFileOpt = None,
     json: JsonOpt = False,
 ) -> None:
     """Natural frequencies and mode shapes, string fixed at the table, bit free."""
@@ -56,6 +59,16 @@ def modes(
             "natural_frequencies_Hz": [float(w) / (2 * math.pi) for w in omegas],
         }
         written = []
+        if csv is not None:
+            from ..io.files import atomic_write_text, csv_text
+
+            columns = {
+                "mode": np.arange(1, len(omegas) + 1),
+                "natural_frequency_rad_s": np.asarray(omegas, dtype=float),
+                "natural_frequency_Hz": np.asarray(omegas, dtype=float) / (2 * math.pi),
+                "period_s": 2 * math.pi / np.asarray(omegas, dtype=float),
+            }
+            written.append(atomic_write_text(csv, csv_text(columns)))
         if plot is not None:
             from ..plotting.figures import mode_shape_figure, save_figure
 
@@ -92,6 +105,7 @@ def compare(
     plot: Annotated[
         Optional[Path], typer.Option("--plot", help="Write overlaid figures (PNG) into this folder.")
     ] = None,
+    csv: CsvFileOpt = None,
     json: JsonOpt = False,
     quiet: QuietOpt = False,
 ) -> None:
@@ -116,6 +130,11 @@ def compare(
         with ProgressBar(f"compare {built.name}", not quiet) as bar:
             rows, curves = compare_models(built, critical=critical_wob, progress=bar)
         written = []
+        if csv is not None:
+            from ..io.files import atomic_write_text, csv_text
+
+            columns = {key: [row[key] for row in rows] for key in rows[0]}
+            written.append(atomic_write_text(csv, csv_text(columns)))
         if plot is not None:
             from ..plotting.figures import bit_speed_figure, save_figure, torque_figure
 
