@@ -304,7 +304,7 @@ def critical(
         if json:
             typer.echo(json_text(record))
         else:
-            console().print(text)
+            typer.echo(text)  # one plain line (no markup, no wrapping): no need to load rich
 
 
 def show(
