@@ -4,9 +4,9 @@ the lazy package still offers every public name."""
 import subprocess
 import sys
 
-HEAVY = ("scipy.optimize", "scipy.integrate", "scipy.linalg", "matplotlib", "xarray", "dask", "pint", "rich.table")
-# typer draws its help with rich (tables included): only the library's own heavy parts count there
-LIBRARY_HEAVY = HEAVY[:-1]
+HEAVY = ("numpy", "scipy.optimize", "scipy.integrate", "scipy.linalg", "matplotlib", "xarray", "dask", "pint")
+# typer draws its help with rich (tables included): rich counts only where nothing is printed
+IMPORT_HEAVY = (*HEAVY, "rich.table", "rich.console")
 
 
 def _command(*args):
@@ -21,11 +21,11 @@ def _loaded(code, heavy=HEAVY):
 
 
 def test_import_loads_nothing_heavy():
-    assert _loaded("import stickslip, stickslip.cli") == ""
+    assert _loaded("import stickslip, stickslip.cli", IMPORT_HEAVY) == ""
 
 
 def test_help_loads_nothing_heavy():
-    assert _loaded(_command("--help"), LIBRARY_HEAVY) == ""
+    assert _loaded(_command("--help")) == ""
 
 
 def test_critical_needs_no_pint():

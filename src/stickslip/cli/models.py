@@ -6,7 +6,6 @@ import math
 from pathlib import Path
 from typing import Annotated, Optional
 
-import numpy as np
 import typer
 
 from ..errors import InputError
@@ -60,6 +59,8 @@ def modes(
         }
         written = []
         if csv is not None:
+            import numpy as np
+
             from ..io.files import atomic_write_text, csv_text
 
             columns = {

@@ -9,8 +9,6 @@ from typing import Annotated, Optional
 import typer
 
 from ..errors import InputError
-from ..models.defaults import CRITICAL_RTOL, sampling_step, uses_closed_form
-from ..solvers.progress import reporting
 from ..units import RPM, parse_quantity
 from .common import (
     CaseArg,
@@ -70,6 +68,7 @@ def run(
     """
     with guard():
         from ..models import build_model
+        from ..models.defaults import uses_closed_form
 
         built = build_case(
             case,
@@ -147,7 +146,9 @@ def _run_pendulum(built, step, plot, csv, json) -> None:
 def _run_model(chosen, step, plot, csv, json, quiet) -> None:
     from ..io.files import atomic_write_text, csv_text, json_text
     from ..io.records import case_record, model_record, model_timeseries_columns, run_summary_record
+    from ..models.defaults import sampling_step
     from ..solvers.closed_form import uniform_grid
+    from ..solvers.progress import reporting
 
     built = chosen.case
     with ProgressBar(f"run {built.name} ({chosen.name})", not quiet) as bar, reporting(bar):
@@ -221,6 +222,7 @@ def critical(
     with guard():
         from ..io.files import json_text
         from ..models import build_model
+        from ..models.defaults import CRITICAL_RTOL, MAX_CRITICAL_WOB, uses_closed_form
         from ..physics.critical import critical_friction_drop_number
 
         built = build_case(
@@ -265,7 +267,7 @@ def critical(
                 typer.echo(json_text(record))
             else:
                 shown = (
-                    "none up to 1e8 N"
+                    f"none up to {_power_of_ten(MAX_CRITICAL_WOB)} N"
                     if math.isinf(value)
                     else f"{value / 1e3:.5g} kN (bisection, ±{CRITICAL_RTOL * 100:g} %)"
                 )
@@ -305,6 +307,12 @@ def critical(
             typer.echo(json_text(record))
         else:
             typer.echo(text)  # one plain line (no markup, no wrapping): no need to load rich
+
+
+def _power_of_ten(value: float) -> str:
+    """1e8 as '1e8' (Python's 'g' gives '1e+08')."""
+    mantissa, exponent = f"{value:.0e}".split("e")
+    return f"{mantissa}e{int(exponent)}"
 
 
 def show(

@@ -131,7 +131,7 @@ def map_(
             boundary = reference = None
             if ds.attrs["method"].startswith("closed form"):
                 boundary = critical_boundary(built, axes)
-            elif len(axes) == 2 and built.law.piecewise_linear and built.top.kind == "speed":
+            elif len(axes) == 2 and _closed_form_pendulum(built):
                 reference = critical_boundary(built.replace(model="pendulum"), axes)
             written += save_figures(map_figures(ds, boundary, reference), out)
         points = int(ds.status.size)
@@ -165,6 +165,14 @@ def map_(
             console().print(f"first failure: {first[0] if first else '?'}")
         for path in written:
             console().print(f"wrote {path}")
+
+
+def _closed_form_pendulum(case) -> bool:
+    """Whether the case's equivalent pendulum has the closed form (and so an exact boundary)."""
+    from ..models import build_model
+    from ..models.defaults import uses_closed_form
+
+    return uses_closed_form(build_model(case.replace(model="pendulum")))
 
 
 def risk(

@@ -35,7 +35,7 @@ from ..physics.topdrive import TopDrive
 from ..solvers.events import BitFriction, simulate_chain
 from ..solvers.progress import Progress, Steps
 from ..systems.chain import Chain, release_state
-from .defaults import CRITICAL_RTOL
+from .defaults import CRITICAL_RTOL, MAX_CRITICAL_WOB
 
 
 @runtime_checkable
@@ -138,7 +138,7 @@ def bisect_critical_wob(
     model: str | None = None,
     rtol: float = CRITICAL_RTOL,
     duration: float | None = None,
-    max_wob: float = 1e8,
+    max_wob: float = MAX_CRITICAL_WOB,
     progress: Progress | None = None,
 ) -> float:
     """Lowest WOB [N] at which the run is in stick-slip after its transient.

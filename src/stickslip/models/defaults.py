@@ -1,7 +1,8 @@
 """Run settings that the front ends (CLI, studies) share with the models, defined once.
 
-* :data:`CRITICAL_RTOL`: relative tolerance of the bisected critical WOB
-  (:func:`stickslip.models.base.bisect_critical_wob`), reported with its results.
+* :data:`CRITICAL_RTOL`, :data:`MAX_CRITICAL_WOB`: relative tolerance and upper limit of
+  the bisected critical WOB (:func:`stickslip.models.base.bisect_critical_wob`), reported
+  with its results.
 * :func:`sampling_step`: the default sampling step of a simulated run's series.
 * :func:`uses_closed_form`: whether a model's runs are the exact closed-form pendulum
   (:mod:`stickslip.solvers.closed_form`, with its own summary and exact onset).
@@ -11,6 +12,9 @@ from __future__ import annotations
 
 #: Relative tolerance of the critical WOB found by bisection on the simulated outcome [-].
 CRITICAL_RTOL = 2e-3
+
+#: Highest WOB the bisection tries before it reports no critical WOB (inf) [N].
+MAX_CRITICAL_WOB = 1e8
 
 #: Longest default sampling step of a run's series [s].
 MAX_SAMPLING_STEP = 0.005
