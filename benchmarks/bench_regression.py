@@ -26,7 +26,8 @@ ROOT = Path(__file__).resolve().parents[1]
 SETUP = "import stickslip as ss\nfrom stickslip.models import build_model\ncase = ss.load_case('tang2017')\n"
 WORKLOADS = {
     "pendulum 1000 s + analyse": "ss.analyse(ss.simulate(case.pendulum(), 1000.0))",
-    "critical WOB (closed form)": "case.replace(wob=150e3).critical_wob()",
+    "critical WOB (closed form) x 1000": "for _ in range(1000):\n    case.critical_wob()",
+    "case.replace(wob=...) x 1000": "for _ in range(1000):\n    case.replace(wob=150e3)",
     "lumped 50, Coulomb, 60 s": "build_model(case.replace(model='lumped', elements=50)).simulate()",
     "lumped 10, Stribeck, rigid BHA, 60 s": (
         "build_model(case.replace(model='lumped', elements=10, bha='rigid', friction_law='stribeck',"

@@ -163,11 +163,6 @@ def run_summary_record(summary) -> dict:
     }
 
 
-def model_timeseries_columns(samples: dict) -> dict:
-    """Sampled run of any model renamed to unit-suffixed CSV columns (:data:`TIMESERIES_COLUMNS`)."""
-    return timeseries_columns(samples)
-
-
 def equivalents_record(case) -> list[dict]:
     """J, K, omega_n and the exact critical WOB of each equivalent-pendulum rule."""
     from ..config.case import EQUIVALENTS
@@ -222,7 +217,7 @@ def _first_stop(run) -> tuple[float | None, float | None]:
     return None, None
 
 
-def run_record(model, run) -> dict:
+def run_record(model, run, window=None) -> dict:
     """Everything ``stickslip run --json`` prints about a run: the case, the model and the
     outcome, with the same keys for every model (None, JSON null, where a value does not
     apply or is not known).
@@ -233,11 +228,12 @@ def run_record(model, run) -> dict:
     "window"``); ``stick_fraction``, ``peak_bit_speed`` and ``window_start`` are those of
     the window for every model. ``critical_wob_N`` is the exact onset where a closed form
     exists, None otherwise (``stickslip critical`` bisects the simulated models).
+    ``window`` is the run's :meth:`summary`, if already computed.
     """
     from ..analysis.pendulum import analyse
 
     case = model.case
-    window = model.summary(run)
+    window = model.summary(run) if window is None else window
     outcome = dict.fromkeys(OUTCOME_KEYS)
     outcome.update(
         stick_fraction=window.stick_fraction,
