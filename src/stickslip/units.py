@@ -33,6 +33,8 @@ KINDS: dict[str, QuantityKind] = {
         QuantityKind("length", "m", "m", "2800 m, 9843 ft, 8.5 in, 127 mm"),
         QuantityKind("angular_speed", "rad/s", "rpm", "100 rpm, 10.47 rad/s", needs_angle=True),
         QuantityKind("bit_speed", "rad/s", "rad/s", "30 rad/s, 286 rpm", needs_angle=True),
+        QuantityKind("inverse_bit_speed", "s/rad", "s/rad", "1.91 s/rad", needs_angle=True),
+        QuantityKind("inverse_bit_speed_squared", "s**2/rad**2", "s**2/rad**2", "5.47 s^2/rad^2", needs_angle=True),
         QuantityKind("angle", "rad", "rad", "-27.5 rad, 90 deg"),
         QuantityKind("time", "s", "s", "60 s, 2 min"),
         QuantityKind("inertia", "kg*m**2", "kg*m**2", "124.7 kg*m^2"),

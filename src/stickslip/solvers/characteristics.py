@@ -16,12 +16,16 @@ dispersion, no CFL error) and only the junctions are computed:
 * the top: prescribed speed (W = phi, d = u + 2 Z phi), or a motor / PI drive on the
   table inertia, integrated with the trapezoidal rule (second order in dt) using the
   exactly known incoming wave at both ends of the step;
-* the bit, with viscous damping c_b and set-valued friction. Massless (J_b = 0): stuck
+* the bit, with viscous damping c_b and set-valued friction (any law of the
+  :class:`~stickslip.physics.friction.FrictionLaw` protocol). Massless (J_b = 0): stuck
   while the incoming torque |d| <= T_break (the reaction), otherwise slipping with
   d - (Z + c_b) W - s T(|W|) = 0 (exact for Coulomb; Newton on the continuous branch for
   speed-dependent laws). With a lumped bit/BHA inertia J_b > 0 (rigid BHA):
   J_b W' = d - (Z + c_b) W - s T(|W|) by the trapezoidal rule (second order), a stop
-  inside a step located by linear interpolation.
+  inside a step located by linear interpolation. A law without a static limit (smooth
+  through zero: regularised, Ritto-type, smooth user laws) never sticks: d - (Z + c_b) W
+  - T(W) = 0 with the law's signed torque (massless), or the same trapezoidal rule
+  (J_b > 0), solved by a bracketed Newton iteration; the run is one ``smooth`` phase.
 
 Numerical properties: for a prescribed top speed the scheme is exact at the grid times
 for the rounded section lengths (the solution on the time lattice is self-contained);
@@ -248,6 +252,33 @@ def _slip_speed(friction: BitFriction, d: float, admittance: float, direction: i
     return w
 
 
+def _smooth_bit_speed(law, normal: float, gain: float, share: float, target: float, guess: float) -> float:
+    """Solve gain w + share T(w) = target [N m] for the bit speed w [rad/s] with a smooth
+    law's signed torque T (no static limit); gain [N m s/rad] and share [-] > 0.
+
+    A law opposing the motion (w T(w) >= 0) puts the root between 0 and target / gain, a
+    bracket kept by a safeguarded Newton iteration (bisection where Newton leaves it).
+    """
+    lo, hi = sorted((0.0, target / gain))
+    w = min(max(guess, lo), hi)
+    for _ in range(200):
+        residual = gain * w + share * float(law.torque(w, normal)) - target
+        if residual == 0.0:
+            return w
+        if residual > 0.0:
+            hi = w
+        else:
+            lo = w
+        slope = gain + share * float(law.torque_slope(w, normal))
+        new = w - residual / slope if slope > 0.0 else math.nan
+        if not lo <= new <= hi:
+            new = 0.5 * (lo + hi)
+        if abs(new - w) <= 1e-13 * (abs(new) + 1e-9) or hi - lo <= 1e-15 * (abs(hi) + 1e-9):
+            return new
+        w = new
+    return w
+
+
 def _run(model: WaveString, steps: int, every: int, release: bool) -> WaveSolution:
     dt = model.time_step
     phi = model.rotary_speed
@@ -285,12 +316,13 @@ def _run(model: WaveString, steps: int, every: int, release: bool) -> WaveSoluti
     bit_torque = np.empty(records)
     stuck_series = np.empty(records, dtype=bool)
     phases = []
-    stuck, direction, w_bit = True, 0, 0.0
+    normal = friction.normal_torque
+    law = friction.law
+    smooth = not law.sticks  # no static limit: never stuck, one "smooth" phase
+    stuck, direction, w_bit = not smooth, 0, 0.0
     phase_start = 0.0
     J_b = model.bit_inertia
     d_old = 0.0
-    normal = friction.normal_torque
-    law = friction.law
     lag = J_b / dt
     load = Z[-1] + model.bit_damping
 
@@ -338,7 +370,14 @@ def _run(model: WaveString, steps: int, every: int, release: bool) -> WaveSoluti
             d = 0.0
         was_stuck = stuck
         event_time = k * dt
-        if J_b > 0.0:
+        if smooth:
+            if J_b == 0.0:  # d - (Z + c_b) W - T(W) = 0
+                w_bit = _smooth_bit_speed(law, normal, load, 1.0, d, w_bit)
+            elif k > 0:  # trapezoidal J_b W' = d - load W - T(W)
+                rhs = w_bit * (lag - 0.5 * load) + 0.5 * (d_old + d) - 0.5 * float(law.torque(w_bit, normal))
+                w_bit = _smooth_bit_speed(law, normal, lag + 0.5 * load, 0.5, rhs, w_bit)
+            d_old = d
+        elif J_b > 0.0:
             if k == 0:
                 if release:
                     stuck, direction = False, (1 if d > 0 else -1)
@@ -400,7 +439,8 @@ def _run(model: WaveString, steps: int, every: int, release: bool) -> WaveSoluti
             p = pos[i] + 1
             pos[i] = 0 if p == n[i] else p
     end = steps * dt
-    phases.append(WavePhase("stick" if stuck else "slip", phase_start, end, 0 if stuck else direction, "horizon"))
+    kind = "smooth" if smooth else ("stick" if stuck else "slip")
+    phases.append(WavePhase(kind, phase_start, end, 0 if stuck else direction, "horizon"))
     if not np.all(np.isfinite(bit_speed[:r])):
         raise SolverError("the distributed run diverged (check the top-drive gains)")
     return WaveSolution(

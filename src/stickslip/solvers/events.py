@@ -7,14 +7,17 @@ when the reaction torque |T_r| reaches the break-away limit max(T_s, T(0+)), loc
 
 * exact for Coulomb friction (constant -s T_k): the bit-speed zero is the first root of
   an exponential sum, to ~1e-13 s;
-* integrated for speed-dependent laws (Stribeck, tanh) by ``scipy.integrate.solve_ivp``
+* integrated for speed-dependent laws (Stribeck, tanh, user laws) by ``scipy.integrate.solve_ivp``
   (DOP853, or Radau with the analytic Jacobian for stiff chains; ``rtol`` = 1e-9 and
   ``atol`` = 1e-9 x the state scale by default) with a terminal event on the bit speed; the
   event is located by solve_ivp's root finder on the dense output to ~1e-12 of the state scale.
 
 At a stop the bit is set exactly at rest; it sticks if |T_r| is below the limit and
-otherwise slips on in the direction of T_r (reversal). With ``regularisation`` > 0 the
-friction is smooth and the whole run is one integrated phase, with no sticking.
+otherwise slips on in the direction of T_r (reversal). A law without a static limit
+(``law.sticks`` False: ``regularisation`` > 0, the Ritto-type law, a smooth user law) is
+smooth through zero: the whole run is one integrated phase with the law's signed torque,
+with no sticking. The solver asks the law only through the protocol
+:class:`~stickslip.physics.friction.FrictionLaw`, so any registered or user law runs.
 """
 
 from __future__ import annotations
@@ -117,8 +120,8 @@ class ChainSolution:
         bit_speed = y[:, m + c.bit]
         stuck = np.array([ph.kind == "stick" for ph in self.phases])[index]
         slip_friction = np.sign(bit_speed) * self.friction.kinetic_torque(bit_speed)
-        if not self.friction.law.sticks:
-            slip_friction = self.friction.law.regularised_torque(bit_speed, self.friction.normal_torque)
+        if not self.friction.law.sticks:  # smooth law: its signed torque
+            slip_friction = self.friction.law.torque(bit_speed, self.friction.normal_torque)
         friction = np.where(stuck, driving, slip_friction)
         phi = c.rotary_speed
         upper, lower, k, d = c.springs()[0]
@@ -328,23 +331,22 @@ def _first_threshold(g: ExpSum, limit: float, horizon: float, step: float) -> tu
 
 
 def _integrate(chain, friction, y0, t0, duration, direction, rtol, atol, method, terminal, record_step):
-    """Integrate a slip phase with speed-dependent friction (or the regularised law)."""
+    """Integrate a slip phase with speed-dependent friction (or a whole run of a smooth law)."""
     m = chain.size
     bit = m + chain.bit
     A, b = _free_matrices(chain)
     J_bit = chain.node_inertias()[chain.bit]
     law, normal = friction.law, friction.normal_torque
-    eps = law.regularisation
+    smooth = not law.sticks  # no static limit: the law's own signed torque, no phases
 
     def torque(w):
-        if eps > 0:
-            return law.regularised_torque(w, normal)
+        if smooth:
+            return law.torque(w, normal)
         return direction * normal * law.coefficient(w)
 
     def dtorque(w):
-        if eps > 0:
-            mu = law.coefficient(w)
-            return normal * (law.slope(w) * np.sign(w) * np.tanh(w / eps) + mu / eps / np.cosh(w / eps) ** 2)
+        if smooth:
+            return law.torque_slope(w, normal)
         return normal * law.slope(w) * np.sign(w) * direction if w != 0 else normal * law.slope(w)
 
     def rhs(_t, y):
