@@ -6,8 +6,9 @@ The bit torque as published, per unit weight on bit::
 
 (Ritto, Soize & Sampaio 2009, Int. J. Non-Linear Mech. 44, 865-876, the bit-rock
 interaction torque; the values a = 0.024 m, alpha1 = 1.91 s/rad, alpha2 = 8.5 s/rad,
-alpha3 = 5.47 s^2/rad^2 are those of issue #9). The torque rises steeply from zero,
-peaks near w = 1 / sqrt(alpha3) and weakens towards W_B a at high speed.
+alpha3 = 5.47 s^2/rad^2 are those of issue #9). The torque rises steeply from zero
+(slope W_B a (alpha1 + alpha2) at rest), peaks just above w = 1 / sqrt(alpha3), where the
+hump term peaks (0.54 rad/s for the values above), and weakens towards W_B a at high speed.
 
 The torque arm a [m] is turned into the solvers' coefficient against the normal torque
 W_B R_B_bar: mu(w) = (a / R_B_bar) (tanh(alpha1 |w|) + alpha2 |w| / (1 + alpha3 w^2)), so

@@ -90,7 +90,8 @@ class CallableFriction:
         setf(self, "_vectorised", _is_vectorised(mu))
         probe = PROBE_SPEEDS if self.sticks else np.concatenate([-PROBE_SPEEDS[:0:-1], PROBE_SPEEDS])
         try:
-            values = self._call(mu, probe)
+            with np.errstate(all="ignore"):  # reported below as non-finite values
+                values = self._call(mu, probe)
         except Exception as exc:
             raise InputError(
                 "friction.mu", mu, f"a callable that evaluates at bit speeds 0..100 rad/s ({exc!r})"
