@@ -301,5 +301,8 @@ class StaticLimitLaw:
         eps = self.regularisation
         if eps > 0:
             mu = self.coefficient(w)
-            return normal_torque * (self.slope(w) * np.sign(w) * np.tanh(w / eps) + mu / eps / np.cosh(w / eps) ** 2)
+            with np.errstate(over="ignore"):  # cosh(|w| / eps)^2 -> inf far from rest: the term is 0
+                return normal_torque * (
+                    self.slope(w) * np.sign(w) * np.tanh(w / eps) + mu / eps / np.cosh(w / eps) ** 2
+                )
         return normal_torque * self.slope(w)
