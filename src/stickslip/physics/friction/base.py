@@ -132,9 +132,13 @@ class FrictionLawEntry:
     context: tuple[str, ...]
     description: str
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_keys", tuple(p.name for p in self.parameters))
+        object.__setattr__(self, "_accepts", frozenset(self._keys + self.context))
+
     def keys(self) -> tuple[str, ...]:
         """Names of the case-file keys (``parameters``)."""
-        return tuple(p.name for p in self.parameters)
+        return self._keys
 
 
 _REGISTRY: dict[str, FrictionLawEntry] = {}
@@ -203,10 +207,9 @@ def friction_law(name: str, /, **values) -> FrictionLaw:
         Unknown law, a key the law does not declare, or a missing required key.
     """
     entry = friction_law_entry(name)
-    allowed = entry.keys() + entry.context
     for key, value in values.items():
-        if key not in allowed:
-            keys = ", ".join(allowed) or "none"
+        if key not in entry._accepts:
+            keys = ", ".join(entry.keys() + entry.context) or "none"
             raise InputError(f"friction.{key}", value, f"a key of the {entry.name} law ({keys})")
     kwargs = {}
     for p in entry.parameters:
@@ -248,8 +251,9 @@ def named_friction_law(
         "reference_speed": require_positive("friction.reference_speed", reference_speed),
         "regularisation": require_nonnegative("friction.regularisation", regularisation),
     }
-    declared = set(entry.keys()) | set(entry.context)
-    values = {k: v for k, v in legacy.items() if k in declared}
+    values = {k: v for k, v in legacy.items() if k in entry._accepts}
+    if not parameters and len(values) == len(entry._accepts):  # a classic law: all keys given
+        return entry.factory(**values)
     values.update(parameters)
     return friction_law(entry.name, **values)
 
