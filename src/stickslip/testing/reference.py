@@ -161,7 +161,9 @@ def integrate_chain(
     dense re-integration of that stretch.
     Stick: the bit held at rest; terminal event on |T_r| reaching the break-away limit.
     The same stick/slip decisions as :func:`stickslip.solvers.events.simulate_chain`, but every
-    phase is integrated numerically.
+    phase is integrated numerically. A law without a static limit (``friction.law.sticks``
+    False: smooth through zero) is one integration of the whole run with the law's signed
+    torque, the peaks as non-terminal events.
     """
     from ..solvers.events import break_away_level, rest_direction
 
@@ -175,6 +177,10 @@ def integrate_chain(
     y = np.zeros(2 * m) if initial_state is None else np.array(initial_state, dtype=float)
     t = 0.0
     result = IvpResult()
+    if not friction.law.sticks:
+        return _integrate_smooth_chain(
+            A_slip, b_slip, bit, J_bit, friction, y, duration, method, rtol, atol, max_step, result
+        )
     stuck = y[bit] == 0.0
     pending = 0
     for _ in range(max_phases):
@@ -275,4 +281,26 @@ def integrate_chain(
         pending = rest_direction(chain, friction, y)
         stuck = pending == 0
     result.final_state = y
+    return result
+
+
+def _integrate_smooth_chain(A, b, bit, J_bit, friction, y, duration, method, rtol, atol, max_step, result):
+    """Whole run of a chain with a smooth friction law (no sticking) by one solve_ivp."""
+    law, normal = friction.law, friction.normal_torque
+
+    def rhs(_t, z):
+        dz = A @ z + b
+        dz[bit] -= float(law.torque(z[bit], normal)) / J_bit
+        return dz
+
+    def peak(_t, z):
+        return rhs(_t, z)[bit]
+
+    sol = solve_ivp(rhs, (0.0, duration), y, method=method, rtol=rtol, atol=atol, max_step=max_step, events=(peak,))
+    result.evaluations += sol.nfev
+    if not sol.success:
+        raise SolverError(sol.message)
+    result.peak_times = list(sol.t_events[0])
+    result.peak_speeds = [float(z[bit]) for z in sol.y_events[0]]
+    result.final_state = sol.y[:, -1].copy()
     return result
