@@ -16,7 +16,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from stickslip.errors import InputError
+from stickslip.errors import InputError, UnitError
 from stickslip.physics.friction import (
     CallableFriction,
     CoulombLaw,
@@ -26,6 +26,7 @@ from stickslip.physics.friction import (
     TanhLaw,
     friction_law,
     friction_law_entry,
+    friction_law_from_table,
     friction_laws,
     register_friction_law,
 )
@@ -252,3 +253,31 @@ def test_finite_difference_slope_error_is_as_documented(speed, v_f, drop):
     smooth = CallableFriction(lambda w: drop * np.tanh(w / v_f))
     exact_smooth = drop / v_f / np.cosh(speed / v_f) ** 2
     assert abs(float(smooth.torque_slope(speed, 1.0)) - exact_smooth) <= 1e-8 * max(drop, 1e-3) / v_f
+
+
+def test_a_case_file_friction_table_builds_the_ritto_law():
+    """The README's case-file snippet, read generically: each key parsed with its declared
+    unit kind (24 mm -> 0.024 m exactly as a length), R_bar from the case (context), the
+    pendulum's mu_static / mu_kinetic allowed alongside (``shared``)."""
+    import tomllib
+
+    table = tomllib.loads(
+        """
+        [friction]
+        law = "ritto"
+        mu_static = 0.8                 # still read by the pendulum analysis
+        mu_kinetic = 0.5
+        torque_arm = "24 mm"            # a: torque per unit WOB
+        alpha1 = "1.91 s/rad"
+        alpha2 = 8.5                    # bare numbers are SI (s/rad)
+        alpha3 = "5.47 s^2/rad^2"
+        """
+    )["friction"]
+    law = friction_law_from_table(table, shared=("mu_static", "mu_kinetic"), equivalent_radius=0.072)
+    assert law == friction_law("ritto", equivalent_radius=0.072)
+    with pytest.raises(InputError, match=r"^friction.mu_static = 0.8 .*a key of the ritto law"):
+        friction_law_from_table(table, equivalent_radius=0.072)
+    with pytest.raises(UnitError, match=r"^friction.alpha1 = '1.91 s'"):
+        friction_law_from_table({**table, "alpha1": "1.91 s"}, shared=("mu_static", "mu_kinetic"), equivalent_radius=1)
+    classic = friction_law_from_table({"law": "stribeck", "decay": 0.9, "reference_speed": "2 rad/s"})
+    assert classic == FrictionLaw("stribeck", 0.8, 0.5, 0.9, 2.0)

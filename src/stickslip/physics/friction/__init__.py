@@ -1,8 +1,9 @@
 """Bit friction laws: one protocol, a registry of named laws, user callables.
 
 * :mod:`.base` -- the :class:`FrictionLaw` protocol (what a solver needs), the registry
-  (:func:`register_friction_law`, :func:`friction_laws`, :func:`friction_law`) and the
-  shared rules of laws with a static limit;
+  (:func:`register_friction_law`, :func:`friction_laws`, :func:`friction_law`,
+  :func:`friction_law_from_table` for a case file's ``[friction]`` table) and the shared
+  rules of laws with a static limit;
 * one file per law: :mod:`.coulomb` (the paper's law, Tang et al. 2017, and the
   :class:`CoulombFriction` pair of the pendulum), :mod:`.stribeck`, :mod:`.tanh`,
   :mod:`.ritto` (the smooth Ritto-type bit-rock torque);
@@ -19,6 +20,7 @@ from .base import (
     StaticLimitLaw,
     friction_law,
     friction_law_entry,
+    friction_law_from_table,
     friction_laws,
     named_friction_law,
     register_friction_law,
@@ -42,6 +44,7 @@ __all__ = [
     "TanhLaw",
     "friction_law",
     "friction_law_entry",
+    "friction_law_from_table",
     "friction_laws",
     "named_friction_law",
     "register_friction_law",

@@ -28,8 +28,8 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from ...errors import InputError, require_nonnegative, require_positive
-from ...units import KINDS
+from ...errors import InputError, require_finite, require_nonnegative, require_positive
+from ...units import KINDS, parse_quantity
 
 
 @runtime_checkable
@@ -224,7 +224,43 @@ def friction_law(name: str, /, **values) -> FrictionLaw:
     return entry.factory(**kwargs)
 
 
-_LEGACY_KEYS = ("mu_static", "mu_kinetic", "decay", "reference_speed", "regularisation")
+def friction_law_from_table(table, *, shared=(), **context) -> FrictionLaw:
+    """Build the law of a ``[friction]`` table (case file): ``law`` (default ``coulomb``)
+    and that law's keys, each parsed with its declared unit kind.
+
+    Parameters
+    ----------
+    table : mapping
+        The table's entries: numbers (SI; pure numbers for kind None) or strings with
+        units, e.g. ``{"law": "ritto", "torque_arm": "24 mm", "alpha1": "1.91 s/rad"}``.
+    shared : sequence of str
+        Keys the table may hold for the rest of the case although the law does not use
+        them (e.g. ``("mu_static", "mu_kinetic")``, which the pendulum analysis reads).
+    **context
+        The case's context values (``equivalent_radius`` [m]); only the ones the law
+        declares are passed on.
+
+    Raises
+    ------
+    InputError
+        Unknown law or key (the message lists the law's keys), a missing required key.
+    UnitError
+        A value with a wrong or unknown unit.
+    """
+    entry = friction_law_entry(table.get("law", "coulomb"))
+    kinds = {p.name: p.kind for p in entry.parameters}
+    values = {}
+    for key, value in table.items():
+        if key == "law" or (key in shared and key not in kinds):
+            continue
+        if key not in kinds:
+            keys = ", ".join(entry.keys()) or "none"
+            raise InputError(f"friction.{key}", value, f"a key of the {entry.name} law ({keys})")
+        kind = kinds[key]
+        field = f"friction.{key}"
+        values[key] = require_finite(field, value) if kind is None else parse_quantity(field, value, kind)
+    values.update({c: context[c] for c in entry.context if c in context})
+    return friction_law(entry.name, **values)
 
 
 def named_friction_law(
