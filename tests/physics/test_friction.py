@@ -146,6 +146,9 @@ def test_registry_declares_keys_with_unit_kinds_and_defaults():
         friction_law("ritto", equivalent_radius=0.072, decay=2.0)
     with pytest.raises(InputError, match=r"^friction.equivalent_radius = None"):
         friction_law("ritto")
+    # the case's context values may be passed to any law; those that do not declare them ignore them
+    assert friction_law("coulomb", equivalent_radius=0.072) == FrictionLaw("coulomb")
+    assert FrictionLaw("ritto", 0.8, 0.5, equivalent_radius=0.072) == friction_law("ritto", equivalent_radius=0.072)
     with pytest.raises(InputError, match=r"^friction.alpha1 = -1"):
         friction_law("ritto", equivalent_radius=0.072, alpha1=-1.0)
 

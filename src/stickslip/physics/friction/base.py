@@ -142,6 +142,9 @@ class FrictionLawEntry:
 
 
 _REGISTRY: dict[str, FrictionLawEntry] = {}
+#: Context values some law declares (e.g. ``equivalent_radius``): offered to every law,
+#: taken by those that declare them, dropped silently by the others.
+_CONTEXT: set[str] = set()
 
 
 def register_friction_law(
@@ -182,6 +185,7 @@ def register_friction_law(
         declared.append(p)
     entry = FrictionLawEntry(key, factory, tuple(declared), tuple(str(c) for c in context), description)
     _REGISTRY[key] = entry
+    _CONTEXT.update(entry.context)
     return entry
 
 
@@ -201,12 +205,16 @@ def friction_law_entry(name: str) -> FrictionLawEntry:
 def friction_law(name: str, /, **values) -> FrictionLaw:
     """Build the registered law ``name`` from its keys (defaults for absent ones) [SI].
 
+    Context values (``equivalent_radius`` [m], ...) may be given for any law: a law that
+    does not declare one ignores it, so a caller can always pass the case's values.
+
     Raises
     ------
     InputError
         Unknown law, a key the law does not declare, or a missing required key.
     """
     entry = friction_law_entry(name)
+    values = {k: v for k, v in values.items() if k in entry._accepts or k not in _CONTEXT}
     for key, value in values.items():
         if key not in entry._accepts:
             keys = ", ".join(entry.keys() + entry.context) or "none"
