@@ -5,6 +5,7 @@ import tomllib
 from pathlib import Path
 
 import jsonschema
+import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -167,3 +168,53 @@ def test_published_schema_is_the_generated_one():
 
     published = Path(__file__).resolve().parents[2] / "docs" / "case-file.schema.json"
     assert json.loads(published.read_text()) == case_schema()
+
+
+RITTO_FILE = """
+[friction]
+law = "ritto"
+mu_static = 0.8            # still read by the pendulum analysis
+mu_kinetic = 0.5
+torque_arm = "24 mm"
+alpha1 = "1.91 s/rad"
+alpha2 = "8.5 s/rad"
+alpha3 = "5.47 s^2/rad^2"
+"""
+
+
+def _with_friction(table_text):
+    data = tomllib.loads(builtin_case_path("tang2017").read_text())
+    data["friction"] = tomllib.loads(table_text)["friction"]
+    return data
+
+
+def test_a_registered_law_reads_its_own_keys(validator):
+    """The Ritto law's keys (declared with its unit kinds) are read from [friction]; the
+    law gets the case's R_bar, so mu W R_bar is the published W a (...)."""
+    data = _with_friction(RITTO_FILE)
+    assert not list(validator.iter_errors(data))
+    case = case_from_dict(data)
+    law = case.law
+    assert law.name == "ritto" and law.torque_arm == pytest.approx(0.024, rel=1e-15)
+    assert law.equivalent_radius == case.equivalent_radius
+    w = 3.0
+    published = 0.024 * (np.tanh(1.91 * w) + 8.5 * w / (1 + 5.47 * w**2))  # torque per WOB [m]
+    assert float(law.coefficient(w)) * case.equivalent_radius == pytest.approx(published, rel=1e-12)
+    assert case_from_dict(tomllib.loads(case_toml(case))) == case  # written back with its keys
+
+
+def test_a_key_of_another_law_is_refused(validator):
+    data = _with_friction('[friction]\nlaw = "coulomb"\nmu_static = 0.8\nmu_kinetic = 0.5\ntorque_arm = 0.02\n')
+    assert list(validator.iter_errors(data))
+    with pytest.raises(CaseFileError, match="torque_arm"):
+        case_from_dict(data)
+
+
+def test_a_python_law_in_a_case(tang):
+    from stickslip.physics.friction import CallableFriction
+
+    user = CallableFriction(lambda w: 0.45 + 0.3 / (1.0 + w), mu_static=0.8)
+    case = tang.replace(custom_friction=user)
+    assert case.law is user and case.friction_law == "callable"
+    with pytest.raises(InputError, match="friction"):
+        case_toml(case)

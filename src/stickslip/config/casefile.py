@@ -86,6 +86,7 @@ from importlib import resources
 from pathlib import Path
 
 from ..errors import CaseFileError, InputError
+from ..physics.friction import friction_law_entry
 from ..physics.geometry import DrillString, Section
 from ..physics.topdrive import TopDrive
 from ..solvers.closed_form import InitialState
@@ -285,11 +286,24 @@ def _value(table: str, key: str, raw, kind):
     return parse_quantity(field, raw, kind)
 
 
+def friction_keys(law) -> dict:
+    """Keys of a ``[friction]`` table for the named ``law`` -> unit kind: the classic keys
+    and the law's own (declared when it was registered,
+    :func:`~stickslip.physics.friction.register_friction_law`)."""
+    keys = dict(_TABLES["friction"])
+    try:
+        entry = friction_law_entry(str(law))
+    except InputError:
+        return keys  # the unknown law is reported by the case
+    keys.update({p.name: p.kind for p in entry.parameters if p.name not in keys})
+    return keys
+
+
 def _read_table(data: dict, table: str) -> dict:
     raw = data.get(table, {})
     if not isinstance(raw, dict):
         raise CaseFileError(table, raw, "a TOML table [" + table + "]")
-    allowed = _TABLES[table]
+    allowed = _TABLES[table] if table != "friction" else friction_keys(raw.get("law", "coulomb"))
     unknown = sorted(set(raw) - set(allowed))
     if unknown:
         raise CaseFileError(
@@ -376,6 +390,9 @@ def case_from_dict(data: dict, default_name: str = "case") -> Case:
         "model": model,
     }
     values = {flat: tables[table][key] for (table, key), flat in FLAT_KEYS.items() if key in tables[table]}
+    own = {k: v for k, v in friction.items() if k not in _TABLES["friction"]}  # the law's own keys
+    if own:
+        values["friction_parameters"] = own
     for table, key in REQUIRED_KEYS:
         _require(tables[table], table, key)
     try:
@@ -443,6 +460,10 @@ def case_to_dict(case: Case) -> dict:
         if value is None or (value == default and (table, key) not in REQUIRED_KEYS):
             continue
         data.setdefault(table, {})[key] = _file_value(table, key, value)
+    if case.bit.custom is not None:
+        raise InputError("friction", case.bit.custom, "a named friction law (a Python law object cannot be written)")
+    for key, value in case.bit.parameters:
+        data.setdefault("friction", {})[key] = value
     if case.initial_state is not None:
         data["initial"] = {
             "relative_angle": case.initial_state.relative_angle,

@@ -28,8 +28,8 @@ from dataclasses import dataclass
 
 from ..errors import InputError, require_finite, require_nonnegative, require_positive
 from ..physics.damping import PAPER, DampingModel, damping_model
-from ..physics.friction import FrictionLaw
-from ..physics.geometry import DrillString
+from ..physics.friction import FrictionLaw, friction_law_entry
+from ..physics.geometry import DrillString, equivalent_bit_radius
 from ..solvers.closed_form import InitialState
 from ..systems.chain import Chain, Discretisation
 
@@ -94,6 +94,12 @@ class Bit:
         Speed scale v_f [rad/s], > 0.
     regularisation : float
         eps [rad/s], >= 0; 0 means true set-valued sticking.
+    parameters : tuple of (str, float)
+        The law's own keys beyond these (registered with the law, e.g. the Ritto law's
+        ``torque_arm`` [m], ``alpha1`` [s/rad]), in SI.
+    custom : FrictionLaw, optional
+        A law object used as it is (e.g. a user
+        :class:`~stickslip.physics.friction.CallableFriction`); ``law`` is then its name.
     """
 
     radius: float
@@ -103,19 +109,34 @@ class Bit:
     decay: float = 1.0
     reference_speed: float = 1.0
     regularisation: float = 0.0
+    parameters: tuple = ()
+    custom: FrictionLaw | None = None
 
     def __post_init__(self) -> None:
-        _ = self.friction_law()  # validates the law and its parameters
         setf = object.__setattr__
-        setf(self, "law", str(self.law).strip().lower())
+        if isinstance(self.parameters, dict):
+            setf(self, "parameters", tuple(sorted(self.parameters.items())))
+        setf(self, "parameters", tuple((str(k), float(v)) for k, v in self.parameters))
+        if self.custom is not None:
+            if not isinstance(self.custom, FrictionLaw):
+                raise InputError("friction", self.custom, "a friction law object (the FrictionLaw protocol)")
+            setf(self, "law", self.custom.name)
         setf(self, "radius", require_positive("bit_radius", self.radius))
+        _ = self.friction_law()  # validates the law and its parameters
+        setf(self, "law", str(self.law).strip().lower())
         setf(self, "mu_static", require_nonnegative("mu_static", self.mu_static))
         setf(self, "mu_kinetic", require_nonnegative("mu_kinetic", self.mu_kinetic))
 
     def friction_law(self) -> FrictionLaw:
-        """The bit friction law with these coefficients."""
+        """The bit friction law with these coefficients (a law that is built knowing the
+        equivalent bit radius R_B_bar = 2 R_B / 3, such as the Ritto law, gets it)."""
+        if self.custom is not None:
+            return self.custom
+        extra = dict(self.parameters)
+        if "equivalent_radius" in friction_law_entry(self.law).context:
+            extra["equivalent_radius"] = equivalent_bit_radius(self.radius)
         return FrictionLaw(
-            self.law, self.mu_static, self.mu_kinetic, self.decay, self.reference_speed, self.regularisation
+            self.law, self.mu_static, self.mu_kinetic, self.decay, self.reference_speed, self.regularisation, **extra
         )
 
 
@@ -246,6 +267,8 @@ FLAT_FIELDS: dict[str, tuple[str, str]] = {
     "friction_decay": ("bit", "decay"),
     "friction_reference_speed": ("bit", "reference_speed"),
     "friction_regularisation": ("bit", "regularisation"),
+    "friction_parameters": ("bit", "parameters"),
+    "custom_friction": ("bit", "custom"),
     "wob": ("operation", "wob"),
     "rotary_speed": ("operation", "rotary_speed"),
     "damping_ratio": ("damping_spec", "ratio"),

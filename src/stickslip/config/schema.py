@@ -11,17 +11,17 @@ authority on ranges (e.g. ``inner_diameter < outer_diameter``), which a schema c
 from __future__ import annotations
 
 from ..physics.damping import DAMPING_MODELS
-from ..physics.friction import FRICTION_LAWS
+from ..physics.friction import friction_laws
 from ..physics.topdrive import TOP_KINDS
 from ..units import KINDS
-from .casefile import _SECTION_KEYS, _TABLES, REQUIRED_KEYS
+from .casefile import _SECTION_KEYS, _TABLES, REQUIRED_KEYS, friction_keys
 from .parts import EQUIVALENTS, MODELS, PLACEMENTS, STARTS
 
 SCHEMA_ID = "https://stickslip.readthedocs.io/case-file.schema.json"
 
 #: The allowed words of each text key.
 CHOICES = {
-    ("friction", "law"): tuple(FRICTION_LAWS),
+    ("friction", "law"): friction_laws(),
     ("damping", "model"): tuple(DAMPING_MODELS),
     ("damping", "placement"): PLACEMENTS,
     ("model", "kind"): MODELS,
@@ -70,6 +70,20 @@ def case_schema() -> dict:
         }
     for table, key in REQUIRED_KEYS:
         tables[table].setdefault("required", []).append(key)
+    # [friction]: the classic keys and every registered law's own; a named law allows only its keys
+    every = {}
+    conditions = []
+    for law in friction_laws():
+        keys = friction_keys(law)
+        every.update({key: _key("friction", key, kind) for key, kind in keys.items()})
+        conditions.append(
+            {
+                "if": {"properties": {"law": {"const": law}}, "required": ["law"]},
+                "then": {"propertyNames": {"enum": sorted(keys)}},
+            }
+        )
+    tables["friction"]["properties"] = every
+    tables["friction"]["allOf"] = conditions
     tables["bit"]["oneOf"] = [{"required": ["radius"]}, {"required": ["diameter"]}]
     tables["damping"]["not"] = {"required": ["ratio", "coefficient"]}
     section = {
