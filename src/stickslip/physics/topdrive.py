@@ -20,6 +20,13 @@ prevention system", SPE/IADC 119660, and Dwars (2015), SPE/IADC 173037::
 
 with omega_s the first natural frequency of the string (fixed at the top, free at the
 bit), the frequency at which stick-slip oscillates. Units: SI throughout.
+
+:class:`TopDrive` is the drive as a case describes it (the table's J_t and c_t stay
+here); :attr:`TopDrive.control` is its controller object (:mod:`stickslip.physics.control`:
+a registry of controllers, each with its own state vector, an optional torque limit
+``torque_limit`` = T_max with back-calculation anti-windup of tracking time
+``tracking_time`` = T_t). A controller not built in is registered with
+:func:`~stickslip.physics.control.register_controller` or passed as ``controller``.
 """
 
 from __future__ import annotations
@@ -28,8 +35,9 @@ import math
 from dataclasses import dataclass
 
 from ..errors import InputError, require_finite, require_nonnegative
+from .control import Controller, controller_factory, soft_torque_gains
 
-TOP_KINDS = ("speed", "motor", "pi")
+TOP_KINDS = ("speed", "motor", "pi")  # the built-in controllers (any registered name is allowed)
 
 
 @dataclass(frozen=True)
@@ -52,6 +60,14 @@ class TopDrive:
         Integral gain [N m/rad] (``pi``); None with ``tuning``.
     tuning : str
         ``""`` (gains given) or ``"soft-torque"``.
+    torque_limit : float, optional
+        Motor torque limit T_max [N m], > 0 (``motor``, ``pi``, registered kinds); None:
+        unlimited.
+    tracking_time : float, optional
+        Anti-windup tracking time T_t [s], > 0 (default k_p / k_i for ``pi``).
+    controller : Controller, optional
+        A controller object used as is (``kind`` becomes its name); default: built from
+        the registry entry ``kind`` and the fields above.
     """
 
     kind: str = "speed"
@@ -61,12 +77,18 @@ class TopDrive:
     kp: float | None = None
     ki: float | None = None
     tuning: str = ""
+    torque_limit: float | None = None
+    tracking_time: float | None = None
+    controller: Controller | None = None
 
     def __post_init__(self) -> None:
         setf = object.__setattr__
+        if self.controller is not None:
+            if not isinstance(self.controller, Controller):
+                raise InputError("top.controller", self.controller, "an object with the Controller protocol")
+            setf(self, "kind", str(self.controller.name))
         kind = str(self.kind).strip().lower()
-        if kind not in TOP_KINDS:
-            raise InputError("top.kind", self.kind, "one of " + ", ".join(TOP_KINDS))
+        controller_factory(kind)  # a registered controller name (InputError otherwise)
         setf(self, "kind", kind)
         setf(self, "inertia", require_nonnegative("top.inertia", self.inertia))
         setf(self, "damping", require_nonnegative("top.damping", self.damping))
@@ -86,10 +108,23 @@ class TopDrive:
                 setf(self, "ki", require_nonnegative("top.ki", self.ki))
             if self.inertia == 0.0:
                 raise InputError("top.inertia", self.inertia, "a top-drive inertia > 0 for kind = 'pi'")
+        if self.torque_limit is not None and kind == "speed":
+            raise InputError("top.torque_limit", self.torque_limit, "none for a prescribed speed (kind = 'speed')")
+        if not (kind == "pi" and tuning):
+            _ = self.control  # validates the controller's own parameters (limits, gains)
+
+    @property
+    def control(self) -> Controller:
+        """The controller object (``controller``, or built from the registry entry ``kind``)."""
+        if self.controller is not None:
+            return self.controller
+        return controller_factory(self.kind)(self)
 
     @property
     def is_dof(self) -> bool:
         """True if the table is a degree of freedom (``motor``, ``pi``)."""
+        if self.controller is not None:
+            return not self.controller.kinematic
         return self.kind != "speed"
 
     def tuned(self, impedance: float, frequency: float) -> TopDrive:
@@ -98,7 +133,10 @@ class TopDrive:
             return self
         if not (impedance > 0 and math.isfinite(frequency) and frequency > 0):
             raise InputError("top.tuning", self.tuning, "a string with a known impedance and first mode")
-        return TopDrive("pi", self.inertia, self.damping, 0.0, impedance, frequency**2 * self.inertia, "")
+        kp, ki = soft_torque_gains(impedance, frequency, self.inertia)
+        return TopDrive(
+            "pi", self.inertia, self.damping, 0.0, kp, ki, "", self.torque_limit, self.tracking_time, self.controller
+        )
 
 
 PRESCRIBED = TopDrive()

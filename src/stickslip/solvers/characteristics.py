@@ -13,9 +13,13 @@ of n_i = round(L_i / (c_i dt)) cells, so propagation is exact (no numerical diff
 dispersion, no CFL error) and only the junctions are computed:
 
 * section interfaces: continuity of W and T, W = (d_1 - u_2) / (Z_1 + Z_2);
-* the top: prescribed speed (W = phi, d = u + 2 Z phi), or a motor / PI drive on the
-  table inertia, integrated with the trapezoidal rule (second order in dt) using the
-  exactly known incoming wave at both ends of the step;
+* the top: prescribed speed (W = phi, d = u + 2 Z phi), or a driven table inertia whose
+  motor torque comes from the drive's controller (:mod:`stickslip.physics.control`:
+  constant torque, PI, ... with its own states z), table and z integrated together with
+  the trapezoidal rule (second order in dt) using the exactly known incoming wave at
+  both ends of the step. With a torque limit the step is taken in the affine region
+  (linear, or saturated at +-T_max with back-calculation) that the linear step's end
+  lands in: first order at a switch of region, second order elsewhere;
 * the bit, with viscous damping c_b and set-valued friction. Massless (J_b = 0): stuck
   while the incoming torque |d| <= T_break (the reaction), otherwise slipping with
   d - (Z + c_b) W - s T(|W|) = 0 (exact for Coulomb; Newton on the continuous branch for
@@ -41,7 +45,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError, SolverError, require_nonnegative, require_positive
-from ..physics.topdrive import PRESCRIBED, TopDrive, pi_release_integral
+from ..physics.control import holding_state, motor_torque, state_size, tracking_gain
+from ..physics.topdrive import PRESCRIBED, TopDrive
 from .events import BitFriction
 from .phases import phase_index
 
@@ -198,32 +203,86 @@ class WavePhase:
         return self.end - self.start
 
 
+def _top_state(top: TopDrive, phi: float, release_torque: float | None) -> np.ndarray:
+    """Start state s = [w_t, z] of the driven table: at phi (release) or at rest, the
+    controller holding the release torque plus the table damping's (z has one slot
+    even for a controller with no state, as the integral e of the layout before)."""
+    controller = top.control
+    s = np.zeros(1 + max(1, state_size(controller)))
+    s[0] = phi if release_torque is not None else 0.0
+    if release_torque is not None and state_size(controller) and (top.kind != "pi" or top.ki):
+        s[1:] = holding_state(controller, release_torque + top.damping * phi)
+    return s
+
+
 def _top_update(top: TopDrive, Z: float, dt: float, phi: float):
-    """Trapezoidal update of the table state s = [w_t, e] (e = int(phi - w_t) dt).
+    """Trapezoidal update of the table state s = [w_t, z] (z the controller's states).
 
     Returns a function (s, u_old, u_new) -> s_new, or None for a prescribed speed.
-    J w' = T_m - c w - (u + Z w); e' = phi - w; T_m = torque (motor) or kp (phi - w) + ki e.
+    J w' = T_m - c w - (u + Z w); z' = A_c z + B_c (phi - w) [+ L (T_m - v)];
+    T_m = C z + D (phi - w) + T_0, clipped to +-T_max (module doc of
+    :mod:`stickslip.physics.control.base`). A controller with no state carries one dummy
+    slot integrating phi - w (unused), so a motor's arithmetic is that of the 2 x 2 form.
     """
-    if top.kind == "speed":
+    if not top.is_dof:
         return None
+    controller = top.control
     J, c = top.inertia, top.damping
-    kp = top.kp if top.kind == "pi" else 0.0
-    ki = top.ki if top.kind == "pi" else 0.0
-    torque = top.torque if top.kind == "motor" else kp * phi
+    ss = controller.state_space()
+    limit = controller.torque_limit
     if J == 0.0:  # massless table, motor only: algebraic
+        torque = float(motor_torque(controller, np.zeros(0), 0.0))
 
         def algebraic(s, u_old, u_new):
             return np.array([(torque - u_new) / (c + Z), 0.0])
 
         return algebraic
-    F = np.array([[-(c + Z + kp) / J, ki / J], [-1.0, 0.0]])
-    h = np.array([torque / J, phi])
-    G = np.array([-1.0 / J, 0.0])
-    left = np.linalg.inv(np.eye(2) - 0.5 * dt * F)
-    right = np.eye(2) + 0.5 * dt * F
+    nz = ss.size
+    size = 1 + max(1, nz)
+
+    def system(drive: int):
+        F = np.zeros((size, size))
+        h = np.zeros(size)
+        if nz == 0:
+            F[1, 0] = -1.0
+            h[1] = phi
+        if drive == 0:
+            F[0, 0] = -(c + Z + ss.D) / J
+            h[0] = (ss.D * phi + ss.offset) / J
+            if nz:
+                F[0, 1:] = ss.C / J
+                F[1:, 0] = -ss.B
+                F[1:, 1:] = ss.A
+                h[1:] = ss.B * phi
+        else:
+            F[0, 0] = -(c + Z) / J
+            h[0] = drive * limit / J
+            if nz:
+                L = tracking_gain(controller)
+                F[1:, 0] = -ss.B + L * ss.D
+                F[1:, 1:] = ss.A - np.outer(L, ss.C)
+                h[1:] = ss.B * phi + L * (drive * limit - ss.D * phi - ss.offset)
+        left = np.linalg.inv(np.eye(size) - 0.5 * dt * F)
+        right = np.eye(size) + 0.5 * dt * F
+        return left, right, h
+
+    G = np.zeros(size)
+    G[0] = -1.0 / J
+    steps = {0: system(0)}
+    if limit is not None:
+        steps[1], steps[-1] = system(1), system(-1)
+
+    def step(s, u_old, u_new, drive):
+        left, right, h = steps[drive]
+        return left @ (right @ s + 0.5 * dt * G * (u_old + u_new) + dt * h)
 
     def trapezoid(s, u_old, u_new):
-        return left @ (right @ s + 0.5 * dt * G * (u_old + u_new) + dt * h)
+        new = step(s, u_old, u_new, 0)
+        if limit is not None:
+            v = ss.D * (phi - new[0]) + ss.offset + (float(ss.C @ new[1:]) if nz else 0.0)
+            if abs(v) > limit:
+                new = step(s, u_old, u_new, 1 if v > 0 else -1)
+        return new
 
     return trapezoid
 
@@ -264,6 +323,8 @@ def _run(model: WaveString, steps: int, every: int, release: bool) -> WaveSoluti
     up = [[0.0] * ni for ni in n]
     pos = [0] * S
     table = np.array([phi if (top.kind == "speed" or release) else 0.0, 0.0])
+    if top.is_dof:
+        table = _top_state(top, phi, None)
     u_top_old = 0.0
     if release:  # steady winding: uniform torque, speed linear in compliance (slot j is j cells from its end)
         torque, speeds = model.release_profile()
@@ -274,8 +335,8 @@ def _run(model: WaveString, steps: int, every: int, release: bool) -> WaveSoluti
                 w_up = speeds[i] + (ends[i] - speeds[i]) * j / n[i]  # j cells below the top
                 down[i][j] = torque + Z[i] * w_down
                 up[i][j] = torque - Z[i] * w_up
-        if top.kind == "pi" and top.ki:
-            table[1] = pi_release_integral(top, torque, phi)
+        if top.is_dof:
+            table = _top_state(top, phi, torque)
         u_top_old = up[0][0]
     records = steps // every + 2
     time = np.empty(records)

@@ -67,6 +67,7 @@ class ChainPhase:
     direction: int
     outcome: str
     dense: object = None  # step samples of integrated phases (cubic Hermite)
+    drive: int = 0  # top-drive region: 0 linear, +1 / -1 saturated at +T_max / -T_max
 
     @property
     def duration(self) -> float:
@@ -84,19 +85,34 @@ class ChainSolution:
     flows: dict = field(default_factory=dict)
 
     def states(self, t) -> np.ndarray:
-        """State rows y(t) for the times t [s] (1-D array)."""
+        """Chain state rows [x, w] (2 m entries) for the times t [s] (1-D array)."""
+        return self.full_states(t)[:, : 2 * self.chain.size]
+
+    def full_states(self, t) -> np.ndarray:
+        """State rows y(t) = [x, w, z] with the controller states z (2 m + n_z entries)."""
         t = np.asarray(t, dtype=float)
         return self._states(t, phase_index(self.phases, t))
 
+    def motor_torque(self, t) -> np.ndarray:
+        """Motor torque T_m on the table at the times t [s] [N m] (0 for a prescribed speed)."""
+        t = np.asarray(t, dtype=float)
+        index = phase_index(self.phases, t)
+        y = self._states(t, index)
+        drive = np.array([ph.drive for ph in self.phases])[index]
+        v = self.chain.drive_torque(y)
+        limit = self.chain.controller.torque_limit if self.chain.top.is_dof else None
+        return np.where(drive != 0, drive * (limit or 0.0), v if limit is None else np.clip(v, -limit, limit))
+
     def _states(self, t: np.ndarray, index: np.ndarray) -> np.ndarray:
-        out = np.empty((t.size, 2 * self.chain.size))
+        out = np.empty((t.size, self.chain.state_size))
         for k in np.unique(index):
             ph = self.phases[k]
             mask = index == k
             if ph.dense is not None:
                 out[mask] = ph.dense(t[mask]).T
             else:
-                out[mask] = self.flows[(ph.kind, ph.direction)].state(ph.state, t[mask] - ph.start)
+                key = (ph.kind, ph.direction) if not ph.drive else (ph.kind, ph.direction, ph.drive)
+                out[mask] = self.flows[key].state(ph.state, t[mask] - ph.start)
             if ph.kind == "stick":
                 out[mask, self.chain.size + self.chain.bit] = 0.0
         return out
@@ -176,9 +192,17 @@ def simulate_chain(
     """
     duration = require_positive("duration", duration)
     m = chain.size
-    y = np.zeros(2 * m) if initial_state is None else np.array(initial_state, dtype=float)
-    if y.shape != (2 * m,):
-        raise InputError("initial_state", list(y), f"{2 * m} values (angles then speeds of {m} nodes)")
+    y = np.zeros(chain.state_size) if initial_state is None else chain.full_state(initial_state)
+    if y.shape != (chain.state_size,):
+        raise InputError(
+            "initial_state",
+            list(y),
+            f"{2 * m} values (angles then speeds of {m} nodes), or {chain.state_size} with the controller states",
+        )
+    if chain.top.is_dof and chain.controller.torque_limit is not None:
+        from .drive import simulate_limited  # a torque-limited drive: piecewise-affine loop
+
+        return simulate_limited(chain, friction, duration, y, rtol=rtol, atol=atol, method=method)
     solution = ChainSolution(chain, friction, duration)
     law = friction.law
     scale = max(1.0, abs(chain.rotary_speed))
@@ -188,7 +212,7 @@ def simulate_chain(
     # budget of 4e6 stored numbers (peak ~130 MB with the integrator's copies) for big runs
     record = max(step * 16.0 / 2000.0, duration * 2 * m / 4e6)
     row, const = chain.reaction()
-    speed_row = np.zeros(2 * m)
+    speed_row = np.zeros(chain.state_size)
     speed_row[m + chain.bit] = 1.0
     flows = solution.flows
 

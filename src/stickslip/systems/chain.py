@@ -15,9 +15,16 @@ over the m free nodes (the table is free node 0 for ``motor``/``pi``). Equations
     x_i' = w_i - phi
     J_i w_i' = sum_springs [k (x_o - x_i) + d (w_o - w_i)] - a_i w_i + T_i
 
-with T = motor torque on the table (``motor``: T_m; ``pi``: k_p (phi - w_t) - k_i x_t,
-because int (phi - w_t) dt = -x_t) and T = -s T_f on the bit while it slips in direction
-s. While the bit is stuck its speed is held at 0 and the friction balances the reaction
+with T = motor torque on the table and T = -s T_f on the bit while it slips in direction
+s. The top drive's controller (:mod:`stickslip.physics.control`) appends its own states
+z (n_z of them) to the state, y = [x, w, z], with z' = A_c z + B_c (phi - w_t) and
+T_m = C z + D (phi - w_t) + T_0 (``motor``: T_m constant, n_z = 0; ``pi``: z the
+integral of the speed error, T_m = k_p (phi - w_t) + k_i z). With a torque limit the
+drive has three affine regions (``drive`` = 0 linear, +1 / -1 at +T_max / -T_max, with
+back-calculation on z). A state of only 2 m entries (the layout before controller
+states) is completed by :meth:`Chain.full_state`.
+
+While the bit is stuck its speed is held at 0 and the friction balances the reaction
 torque T_r = k_N (x_{N-1} - x_N) + d_N w_{N-1} (+ table terms); it breaks away when
 |T_r| reaches max(T_s, T_k) (so friction never drives it).
 
@@ -36,7 +43,8 @@ import numpy as np
 from scipy.linalg import eigh
 
 from ..errors import InputError, require_nonnegative, require_positive
-from ..physics.topdrive import PRESCRIBED, TopDrive, pi_release_integral
+from ..physics.control import Controller, holding_state, state_size, tracking_gain
+from ..physics.topdrive import PRESCRIBED, TopDrive
 
 DEFAULT_ELEMENTS = 50  # elements of a sectioned string given neither elements nor element_length
 
@@ -89,6 +97,38 @@ class Chain:
         return len(self.inertias) + (1 if self.top.is_dof else 0)
 
     @property
+    def controller(self) -> Controller:
+        """The top drive's controller object."""
+        return self.top.control
+
+    @property
+    def controller_size(self) -> int:
+        """Number of controller states n_z."""
+        return state_size(self.controller) if self.top.is_dof else 0
+
+    @property
+    def state_size(self) -> int:
+        """Length of the state y = [x, w, z]: 2 m + n_z."""
+        return 2 * self.size + self.controller_size
+
+    def full_state(self, y) -> np.ndarray:
+        """y with the controller states appended if it has only the 2 m chain entries.
+
+        Controllers whose state is the integral of the speed error (``pi``) start from
+        z = -x_t, the value the folded form before controller states implied (there
+        int (phi - w_t) dt was -x_t); others from z = 0.
+        """
+        y = np.array(y, dtype=float)
+        nz = self.controller_size
+        if nz and y.shape == (2 * self.size,):
+            z = np.zeros(nz)
+            ss = self.controller.state_space()
+            if nz == 1 and ss.A[0, 0] == 0.0 and ss.B[0] == 1.0:
+                z[0] = -y[0]
+            y = np.concatenate([y, z])
+        return y
+
+    @property
     def bit(self) -> int:
         """Index of the bit among the free nodes."""
         return self.size - 1
@@ -117,8 +157,9 @@ class Chain:
         ]
 
     # -- matrices ------------------------------------------------------------------------
-    def matrices(self, mode: str, direction: int = 0, kinetic_torque: float = 0.0):
-        """(A, b) of y' = A y + b for ``mode`` ``slip`` (bit direction, T_k) or ``stick``."""
+    def matrices(self, mode: str, direction: int = 0, kinetic_torque: float = 0.0, drive: int = 0):
+        """(A, b) of y' = A y + b for ``mode`` ``slip`` (bit direction, T_k) or ``stick``,
+        with the drive linear (``drive`` 0) or saturated at +T_max / -T_max (+1 / -1)."""
         m = self.size
         phi = self.rotary_speed
         J = self.node_inertias()
@@ -139,22 +180,23 @@ class Chain:
                 force_x[upper, lower] += k
                 force_w[upper, lower] += d
         force_w -= np.diag(a)
-        top = self.top
-        if top.kind == "motor":
-            force_0[0] += top.torque
-        elif top.kind == "pi":
-            force_w[0, 0] -= top.kp
-            force_0[0] += top.kp * phi
-            force_x[0, 0] -= top.ki
+        nz = self.controller_size
+        force_z = np.zeros((m, nz))
+        if self.top.is_dof:
+            _drive_rows(self.controller, phi, drive, force_w, force_0, force_z)
         if mode == "slip":
             force_0[self.bit] -= direction * kinetic_torque
-        A = np.zeros((2 * m, 2 * m))
-        b = np.zeros(2 * m)
-        A[:m, m:] = np.eye(m)
+        n = 2 * m + nz
+        A = np.zeros((n, n))
+        b = np.zeros(n)
+        A[:m, m : 2 * m] = np.eye(m)
         b[:m] = -phi
-        A[m:, :m] = force_x / J[:, None]
-        A[m:, m:] = force_w / J[:, None]
-        b[m:] = force_0 / J
+        A[m : 2 * m, :m] = force_x / J[:, None]
+        A[m : 2 * m, m : 2 * m] = force_w / J[:, None]
+        b[m : 2 * m] = force_0 / J
+        if nz:
+            A[m : 2 * m, 2 * m :] = force_z / J[:, None]
+            A[2 * m :, m], A[2 * m :, 2 * m :], b[2 * m :] = _controller_rows(self.controller, phi, drive)
         if mode == "stick":
             A[self.bit, :] = 0.0
             A[m + self.bit, :] = 0.0
@@ -165,7 +207,7 @@ class Chain:
         """(row, const): torque of the string on the bit excluding friction and the bit's
         own absolute damping, T_r = row . y + const [N m] (the stuck-bit reaction)."""
         m = self.size
-        row = np.zeros(2 * m)
+        row = np.zeros(self.state_size)
         const = 0.0
         for upper, lower, k, d in self.springs():
             if lower != self.bit:
@@ -208,13 +250,58 @@ class Chain:
         """Stored energy (kinetic + spring) of states y (rows) [J]."""
         y = np.atleast_2d(y)
         m = self.size
-        x, w = y[:, :m], y[:, m:]
+        x, w = y[:, :m], y[:, m : 2 * m]
         kinetic = 0.5 * (w**2) @ self.node_inertias()
         spring = np.zeros(len(y))
         for upper, lower, k, _d in self.springs():
             stretch = x[:, lower] - (0.0 if upper < 0 else x[:, upper])
             spring += 0.5 * k * stretch**2
         return kinetic + spring
+
+    def drive_torque(self, y, drive: int = 0) -> np.ndarray:
+        """Commanded torque v = C z + D (phi - w_t) + T_0 [N m] of states y (rows), or
+        +-T_max in a saturated ``drive`` region; 0 for a prescribed speed."""
+        y = np.atleast_2d(y)
+        if not self.top.is_dof:
+            return np.zeros(len(y))
+        if drive:
+            return np.full(len(y), drive * self.controller.torque_limit)
+        ss = self.controller.state_space()
+        m = self.size
+        v = ss.D * (self.rotary_speed - y[:, m]) + ss.offset
+        if ss.size:
+            v = v + y[:, 2 * m :] @ ss.C
+        return v
+
+
+def _drive_rows(controller, phi, drive, force_w, force_0, force_z) -> None:
+    """Add the motor torque on the table (free node 0) to the force rows (module doc)."""
+    if drive:
+        force_0[0] += drive * controller.torque_limit
+        return
+    ss = controller.state_space()
+    if ss.D:
+        force_w[0, 0] -= ss.D
+        force_0[0] += ss.D * phi
+    if ss.offset:
+        force_0[0] += ss.offset
+    if ss.size:
+        force_z[0, :] += ss.C
+
+
+def _controller_rows(controller, phi, drive):
+    """(column on w_t, block on z, constant) of z' = A_c z + B_c (phi - w_t) [+ L (T_m - v)]."""
+    ss = controller.state_space()
+    A_z = np.array(ss.A, dtype=float)
+    B = np.array(ss.B, dtype=float)
+    on_w = -B
+    const = B * phi
+    if drive:  # back-calculation: L (s T_max - C z - D (phi - w_t) - T_0)
+        L = tracking_gain(controller)
+        A_z = A_z - np.outer(L, ss.C)
+        on_w = on_w + L * ss.D
+        const = const + L * (drive * controller.torque_limit - ss.D * phi - ss.offset)
+    return on_w, A_z, const
 
 
 @dataclass(frozen=True)
@@ -297,8 +384,11 @@ def release_state(chain: Chain, torque: float) -> np.ndarray:
     the table (phi) to the stuck bit (0): the chain form of the paper's release from
     break-away (eq. 9). With relative dampers the spring part is reduced by the damper
     torque d_i (w_{i-1} - w_i) so the total reaction equals ``torque``; the table of a
-    motor/PI drive starts at phi, a PI drive with its integral already delivering the
-    torque (x_t = -e, :func:`~stickslip.physics.topdrive.pi_release_integral`).
+    motor/PI drive starts at phi with its controller states holding the torque the string
+    and the table damping take, T_m = torque + c_t phi
+    (:func:`~stickslip.physics.control.holding_state`; a PI's integral z = T_m / k_i, and
+    the table angle x_t = -z as in the folded form before controller states, so the
+    angles are unchanged).
     """
     m = chain.size
     phi = chain.rotary_speed
@@ -306,13 +396,17 @@ def release_state(chain: Chain, torque: float) -> np.ndarray:
     compliance = np.cumsum([1.0 / k for k in chain.stiffnesses])
     total = compliance[-1]
     speeds = phi * (1.0 - compliance / total)
-    y = np.zeros(2 * m)
+    y = np.zeros(chain.state_size)
     shift = 1 if chain.top.is_dof else 0
     x_prev, w_prev = 0.0, phi
     if shift:
         y[m] = phi
-        if chain.top.kind == "pi" and chain.top.ki:  # the integrator already delivers the torque
-            x_prev = y[0] = -pi_release_integral(chain.top, torque, phi)
+        nz = chain.controller_size
+        if nz:  # the controller already delivers the torque
+            z = holding_state(chain.controller, torque + chain.top.damping * phi)
+            y[2 * m :] = z
+            if chain.top.kind == "pi" and chain.top.ki:
+                x_prev = y[0] = -z[0]
     for i, (k, d) in enumerate(zip(chain.stiffnesses, chain.spring_damping)):
         w = 0.0 if i == len(chain.stiffnesses) - 1 else speeds[i]
         x = x_prev - (torque - d * (w_prev - w)) / k

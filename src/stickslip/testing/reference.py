@@ -172,7 +172,7 @@ def integrate_chain(
     row, const = chain.reaction()
     J_bit = chain.node_inertias()[chain.bit]
     limit = friction.break_away_torque
-    y = np.zeros(2 * m) if initial_state is None else np.array(initial_state, dtype=float)
+    y = np.zeros(chain.state_size) if initial_state is None else chain.full_state(initial_state)
     t = 0.0
     result = IvpResult()
     stuck = y[bit] == 0.0
