@@ -191,3 +191,36 @@ def test_wave_top_with_a_limit():
     assert np.all(np.isfinite(limited["table_speed"]))
     assert not np.array_equal(limited["table_speed"], runs["pi"]["table_speed"])
     assert math.isfinite(float(np.max(limited["top_torque"])))
+
+
+def test_saturated_pi_wave_top_agrees_with_a_fine_lumped_chain():
+    """Independent methods with one saturated PI drive (Tang 2017 string, rigid BHA,
+    J_t = 2000 kg m^2, k_p = 5e4 N m s/rad, k_i = 5e5 N m/rad, T_max = 11 kN m; the
+    unlimited drive peaks at 12.36 kN m): the wave model (5 m cells, trapezoidal top,
+    region chosen per step) and a 120-element chain (exact piecewise-affine loop). The
+    limit delays the first three stick/slip events by 2.5-4.3 ms in both; the two
+    methods agree to 1e-3 s (measured 3e-4 s, the same as their difference without a
+    limit: the lumped discretisation)."""
+    import dataclasses
+
+    from stickslip.config.casefile import load_case
+    from stickslip.models import bit_friction, build_model
+
+    case = load_case("tang2017", ["model.bha=rigid", "top.kind=pi", "top.inertia=2000", "top.kp=5e4", "top.ki=5e5"])
+    friction = bit_friction(case)
+    events = {}
+    for limit in (None, 11e3):
+        top = dataclasses.replace(case.top, torque_limit=limit)
+        wave = build_model(case.replace(model="distributed", element_length=5.0, top=top)).simulate(9.5)
+        chain = build_model(case.replace(model="lumped", elements=120)).chain()
+        chain = dataclasses.replace(chain, top=dataclasses.replace(chain.top, torque_limit=limit))
+        lumped = simulate_chain(chain, friction, 9.5, release_state(chain, friction.break_away_torque))
+        events[limit] = (
+            np.array([ph.end for ph in wave.phases if ph.end > ph.start][:3]),
+            np.array([ph.end for ph in lumped.phases if ph.outcome in ("stop", "break-away")][:3]),
+        )
+        if limit:
+            assert np.max(lumped.motor_torque(np.linspace(0.0, 9.5, 9501))) == limit
+    for method in (0, 1):
+        assert np.all(events[11e3][method] - events[None][method] > 2e-3)
+    assert np.allclose(events[11e3][0], events[11e3][1], rtol=0, atol=1e-3)

@@ -11,7 +11,7 @@ event: a phase also ends when the drive changes region,
 
 * linear -> saturated: the first time |v| exceeds T_max (1 + 1e-12), the
   break-away-style threshold on the exponential sum of v
-  (:func:`~stickslip.solvers.events._first_threshold`);
+  (``events._first_threshold``);
 * saturated (s) -> linear: the first root of s v - T_max (:func:`~stickslip.solvers.linear.first_root`),
 
 so with Coulomb friction every phase is still propagated exactly
@@ -21,6 +21,11 @@ stick phases stay exact and the slip phases are integrated by ``solve_ivp`` with
 saturation in the right-hand side (continuous, so the step control is not disturbed;
 ``rtol`` / ``atol`` as for the unlimited drive) and the same terminal event on the bit
 speed; a smooth (regularised) law integrates the whole run this way.
+
+:func:`~stickslip.solvers.events.simulate_chain` runs this loop for a torque-limited
+drive and passes in its own module as ``kit`` (phases, solution type and event helpers):
+this module does not import events, so there is no import cycle, and events imports it
+only when a limited drive runs, so start-up costs nothing.
 """
 
 from __future__ import annotations
@@ -32,15 +37,6 @@ from scipy.integrate import solve_ivp
 
 from ..errors import SolverError
 from ..systems.chain import Chain
-from .events import (
-    BitFriction,
-    ChainPhase,
-    ChainSolution,
-    _first_threshold,
-    _scan_step,
-    _StepSamples,
-    rest_direction,
-)
 from .linear import AffineFlow, ExpSum, first_root
 
 
@@ -63,25 +59,28 @@ def drive_region(chain: Chain, y) -> int:
 
 def simulate_limited(
     chain: Chain,
-    friction: BitFriction,
+    friction,
     duration: float,
     y: np.ndarray,
     *,
+    kit,
     rtol: float = 1e-9,
     atol: float | None = None,
     method: str = "auto",
     max_phases: int = 200_000,
-) -> ChainSolution:
+):
     """Run a chain whose drive has a torque limit over [0, duration] from state y
-    (full state [x, w, z]; module doc). Called by
-    :func:`~stickslip.solvers.events.simulate_chain`, which takes the same arguments."""
+    (full state [x, w, z]; module doc) and return a ``ChainSolution``. Called by
+    :func:`~stickslip.solvers.events.simulate_chain`, which takes the same arguments;
+    ``kit`` is the :mod:`stickslip.solvers.events` module."""
+    ChainPhase, _first_threshold, rest_direction = kit.ChainPhase, kit._first_threshold, kit.rest_direction
     m = chain.size
     bit = m + chain.bit
     T_max = chain.controller.torque_limit
-    solution = ChainSolution(chain, friction, duration)
+    solution = kit.ChainSolution(chain, friction, duration)
     law = friction.law
     atol = 1e-9 * max(1.0, abs(chain.rotary_speed)) if atol is None else atol
-    step = _scan_step(chain)
+    step = kit._scan_step(chain)
     record = max(step * 16.0 / 2000.0, duration * chain.state_size / 4e6)
     row, const = chain.reaction()
     v_row, v_const = drive_functional(chain)
@@ -102,7 +101,7 @@ def simulate_limited(
             rates = np.linalg.eigvals(chain.matrices("slip", 0, 0.0)[0])
             if np.max(-rates.real) > 500.0 * (2.0 * math.pi / (16.0 * step)):
                 method = "Radau"
-    integrate = _Integrator(chain, friction, rtol, atol, method, record)
+    integrate = _Integrator(chain, friction, rtol, atol, method, record, kit._StepSamples)
     if not law.sticks:
         dense, _ = integrate(y, 0.0, duration, 0, False)
         solution.phases.append(ChainPhase("smooth", 0.0, duration, y, 0, "horizon", dense))
@@ -149,7 +148,7 @@ def simulate_limited(
             if settle < search:
                 search, proved = settle, True
             tau_bit = first_root(g, search, step) if search > 0 else None
-        tau_drive = _drive_event(f.functional(y, v_row, v_const), drive, T_max, horizon, step)
+        tau_drive = _drive_event(f.functional(y, v_row, v_const), drive, T_max, horizon, step, _first_threshold)
         if tau_drive is not None and (tau_bit is None or tau_drive < tau_bit):
             solution.phases.append(ChainPhase(kind, t, t + tau_drive, y.copy(), direction, "drive", drive=drive))
             y = f.state(y, tau_drive)
@@ -177,7 +176,7 @@ def simulate_limited(
     return solution
 
 
-def _drive_event(v: ExpSum, drive: int, T_max: float, horizon: float, step: float) -> float | None:
+def _drive_event(v: ExpSum, drive: int, T_max: float, horizon: float, step: float, threshold) -> float | None:
     """Time of the next region switch of the drive (module doc), None within ``horizon``.
 
     The start value is clamped to its own region (the switch that began the phase left
@@ -185,7 +184,7 @@ def _drive_event(v: ExpSum, drive: int, T_max: float, horizon: float, step: floa
     if drive == 0:
         if abs(v.g0) > T_max:
             v = ExpSum(math.copysign(T_max, v.g0), v.a1, v.amplitudes, v.rates, v.error_scale)
-        return _first_threshold(v, T_max, horizon, step)[0]
+        return threshold(v, T_max, horizon, step)[0]
     g = v.shifted(T_max, drive)
     if g.g0 < 0.0:
         g = ExpSum(0.0, g.a1, g.amplitudes, g.rates, g.error_scale)
@@ -195,9 +194,11 @@ def _drive_event(v: ExpSum, drive: int, T_max: float, horizon: float, step: floa
 class _Integrator:
     """solve_ivp of a slip phase (or a whole smooth run) with the saturated drive in the
     right-hand side: the region's affine matrices by the sign of |v| - T_max, plus the bit
-    friction (as :func:`stickslip.solvers.events._integrate`)."""
+    friction (as :func:`stickslip.solvers.events._integrate`); ``samples`` is events'
+    ``_StepSamples`` (the record grid with cubic Hermite interpolation)."""
 
-    def __init__(self, chain: Chain, friction: BitFriction, rtol, atol, method, record_step):
+    def __init__(self, chain: Chain, friction, rtol, atol, method, record_step, samples):
+        self.samples = samples
         self.chain, self.friction = chain, friction
         self.rtol, self.atol, self.method, self.record_step = rtol, atol, method, record_step
         self.regions = {r: chain.matrices("slip", 0, 0.0, r) for r in (0, 1, -1)}
@@ -264,4 +265,4 @@ class _Integrator:
             keep = times < end
             times = np.append(times[keep], end)
             states = np.column_stack([states[:, keep], result.y_events[0][0]])
-        return _StepSamples(times, states, rhs), end
+        return self.samples(times, states, rhs), end

@@ -199,10 +199,13 @@ def simulate_chain(
             list(y),
             f"{2 * m} values (angles then speeds of {m} nodes), or {chain.state_size} with the controller states",
         )
-    if chain.top.is_dof and chain.controller.torque_limit is not None:
-        from .drive import simulate_limited  # a torque-limited drive: piecewise-affine loop
+    if chain.top.is_dof and chain.controller.torque_limit is not None:  # piecewise-affine drive
+        import sys
 
-        return simulate_limited(chain, friction, duration, y, rtol=rtol, atol=atol, method=method)
+        from .drive import simulate_limited
+
+        kit = sys.modules[__name__]  # this module's phases and event helpers (drive does not import events)
+        return simulate_limited(chain, friction, duration, y, rtol=rtol, atol=atol, method=method, kit=kit)
     solution = ChainSolution(chain, friction, duration)
     law = friction.law
     scale = max(1.0, abs(chain.rotary_speed))
