@@ -151,3 +151,47 @@ def test_a_chain_state_without_controller_states_is_completed():
     """A 2 m state (the layout before controller states) gets z = -x_t for a PI."""
     y = PI3.full_state(np.arange(8.0) + 1.0)
     assert y.tolist() == [1, 2, 3, 4, 5, 6, 7, 8, -1]
+
+
+def test_pid_without_derivative_is_the_pi_and_its_filter_stays_at_rest():
+    """PIDSpeed(kd = 0) has a second (filter) state with no output weight: the same loop
+    as the PI, so event times agree to round-off (1e-11 s), limited or not (the default
+    tracking times and the integrator-only back-calculation coincide)."""
+    from stickslip.physics.control import PIDSpeed
+
+    friction = BitFriction(FrictionLaw("coulomb", 0.8, 0.5), 1.2e4)
+    for limit in (None, 9700.0):
+        ends = []
+        for top in (
+            TopDrive("pi", 900.0, 10.0, 0.0, 400.0, 900.0, torque_limit=limit),
+            TopDrive(inertia=900.0, damping=10.0, controller=PIDSpeed(400.0, 900.0, 0.0, 0.05, torque_limit=limit)),
+        ):
+            chain = Chain(PI3.inertias, PI3.stiffnesses, PI3.spring_damping, PI3.node_damping, top, 6.0)
+            run = simulate_chain(chain, friction, 40.0, release_state(chain, friction.break_away_torque))
+            ends.append(([(ph.kind, ph.outcome) for ph in run.phases[:-1]], [ph.end for ph in run.phases]))
+        # (the last phase may read 'settles' for one, 'horizon' for the other: the settling
+        # proof bounds the modal amplitudes, and the PID has one more mode)
+        assert ends[0][0] == ends[1][0]
+        assert np.allclose(ends[0][1], ends[1][1], rtol=0, atol=1e-11)
+
+
+def test_pid_with_derivative_holds_the_release_torque_and_respects_its_limit():
+    from stickslip.physics.control import PIDSpeed
+
+    friction = BitFriction(FrictionLaw("coulomb", 0.8, 0.5), 1.2e4)
+    pid = PIDSpeed(400.0, 900.0, 50.0, 0.05, torque_limit=9700.0)
+    chain = Chain(
+        PI3.inertias,
+        PI3.stiffnesses,
+        PI3.spring_damping,
+        PI3.node_damping,
+        TopDrive("pid", 900.0, 10.0, controller=pid),
+        6.0,
+    )
+    y = release_state(chain, friction.break_away_torque)
+    assert chain.state_size == 2 * chain.size + 2
+    A, b = chain.matrices("stick")
+    assert np.allclose((A @ y + b)[chain.size :], 0.0, atol=1e-12)  # table and controller at rest
+    run = simulate_chain(chain, friction, 40.0, y)
+    torque = run.motor_torque(np.linspace(0.0, 40.0, 40001))
+    assert np.max(np.abs(torque)) <= 9700.0 and np.max(torque) == 9700.0

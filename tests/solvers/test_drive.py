@@ -224,3 +224,18 @@ def test_saturated_pi_wave_top_agrees_with_a_fine_lumped_chain():
     for method in (0, 1):
         assert np.all(events[11e3][method] - events[None][method] > 2e-3)
     assert np.allclose(events[11e3][0], events[11e3][1], rtol=0, atol=1e-3)
+
+
+def test_wave_top_with_a_two_state_controller():
+    """The wave model's trapezoidal top takes any state-space controller: a PID with no
+    derivative (one dead filter state) gives the PI's table speed to round-off (1e-9
+    rad/s over 20 s; the 3 x 3 trapezoid solves a different but equivalent system), also
+    with the torque limit."""
+    from stickslip.physics.control import PIDSpeed
+
+    friction = BitFriction(FrictionLaw("coulomb", 0.8, 0.5), 4e3)
+    for limit in (None, 3220.0):
+        pi = TopDrive("pi", 500.0, 10.0, 0.0, 400.0, 900.0, torque_limit=limit)
+        pid = TopDrive(inertia=500.0, damping=10.0, controller=PIDSpeed(400.0, 900.0, 0.0, 0.05, torque_limit=limit))
+        a, b = (WaveString((PIPE,), friction, 2.0, 10.0, top).simulate(20.0).sample() for top in (pi, pid))
+        assert np.allclose(a["table_speed"], b["table_speed"], rtol=0, atol=1e-9)

@@ -88,7 +88,8 @@ class TopDrive:
                 raise InputError("top.controller", self.controller, "an object with the Controller protocol")
             setf(self, "kind", str(self.controller.name))
         kind = str(self.kind).strip().lower()
-        controller_factory(kind)  # a registered controller name (InputError otherwise)
+        if self.controller is None:
+            controller_factory(kind)  # a registered controller name (InputError otherwise)
         setf(self, "kind", kind)
         setf(self, "inertia", require_nonnegative("top.inertia", self.inertia))
         setf(self, "damping", require_nonnegative("top.damping", self.damping))

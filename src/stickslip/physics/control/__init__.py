@@ -1,7 +1,8 @@
 """Top-drive controllers: a protocol with a registry, one file per controller.
 
 ``speed`` (:mod:`.speed`, prescribed table speed), ``motor`` (:mod:`.motor`, constant
-torque), ``pi`` (:mod:`.pi`, PI speed controller with soft-torque tuning); the protocol,
+torque), ``pi`` (:mod:`.pi`, PI speed controller with soft-torque tuning), and
+:class:`~.pid.PIDSpeed` (:mod:`.pid`, two states, passed as an object); the protocol,
 the state-space form, saturation and anti-windup are in :mod:`.base`.
 """
 
@@ -20,12 +21,14 @@ from .base import (
 )
 from .motor import ConstantTorque
 from .pi import PISpeed, soft_torque_gains
+from .pid import PIDSpeed
 from .speed import PrescribedSpeed
 
 __all__ = [
     "ConstantTorque",
     "Controller",
     "LinearController",
+    "PIDSpeed",
     "PISpeed",
     "PrescribedSpeed",
     "StateSpace",

@@ -24,10 +24,15 @@ more affine regions (T_m = +T_max and -T_max) and no sliding modes; the exact ch
 solver switches region when v crosses +-T_max, an event of a linear functional of the
 state like the stick/slip events (:mod:`stickslip.solvers.drive`).
 
+A controller may define ``tracking_gain()`` (its own L, e.g. on the integrator only) and
+``holding_state(torque)`` (its exact release state); otherwise L is the formula above
+and the holding state the least-squares solution of A_c z = 0, C z + T_0 = torque.
+
 A new controller is one file: a frozen dataclass with ``name``, ``kinematic``,
 ``torque_limit``, ``tracking_time`` and a ``state_space()`` method (subclass
 :class:`LinearController` for the helpers), registered with :func:`register_controller`
-under the name ``[top] kind`` uses. Units SI: N m, rad/s, s.
+under the name ``[top] kind`` uses, or passed as ``TopDrive(controller=...)``
+(:mod:`.pid` is the example). Units SI: N m, rad/s, s.
 """
 
 from __future__ import annotations
@@ -126,6 +131,9 @@ def tracking_gain(controller: Controller) -> np.ndarray:
     ss = controller.state_space()
     if ss.size == 0 or controller.torque_limit is None:
         return np.zeros(ss.size)
+    own = getattr(type(controller), "tracking_gain", None)
+    if own is not None:  # the controller's own choice (e.g. the integrator only, pid.py)
+        return np.asarray(own(controller), dtype=float)
     norm = float(ss.C @ ss.C)
     if norm == 0.0:
         return np.zeros(ss.size)
