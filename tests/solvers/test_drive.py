@@ -239,3 +239,22 @@ def test_wave_top_with_a_two_state_controller():
         pid = TopDrive(inertia=500.0, damping=10.0, controller=PIDSpeed(400.0, 900.0, 0.0, 0.05, torque_limit=limit))
         a, b = (WaveString((PIPE,), friction, 2.0, 10.0, top).simulate(20.0).sample() for top in (pi, pid))
         assert np.allclose(a["table_speed"], b["table_speed"], rtol=0, atol=1e-9)
+
+
+def test_limited_three_node_chain_agrees_with_the_solve_ivp_reference():
+    """testing/reference.integrate_chain with the drive's region in its right-hand side
+    (DOP853, rtol = atol = 1e-11) on a 3-node chain whose 9.7 kN m limit is reached both
+    while the bit slips and while it is stuck: stops and break-aways to 1e-6 s (the
+    reference's own event error, as for the unlimited chains)."""
+    from stickslip.testing.reference import integrate_chain
+
+    chain = Chain(**PI3, top=TopDrive("pi", 900.0, 10.0, 0.0, 400.0, 900.0, torque_limit=9700.0))
+    y0 = release_state(chain, COULOMB.break_away_torque)
+    run = simulate_chain(chain, COULOMB, 40.0, y0)
+    assert any(ph.kind == "stick" and ph.outcome == "drive" for ph in run.phases)
+    ref = integrate_chain(chain, COULOMB, 40.0, y0, method="DOP853", rtol=1e-11, atol=1e-11)
+    stops = [ph.end for ph in run.phases if ph.outcome == "stop"]
+    breaks = [ph.end for ph in run.phases if ph.outcome == "break-away"]
+    assert len(stops) == len(ref.stop_times) and len(breaks) == len(ref.break_times)
+    assert np.allclose(stops, ref.stop_times, rtol=0, atol=1e-6)
+    assert np.allclose(breaks, ref.break_times, rtol=0, atol=1e-6)

@@ -160,6 +160,9 @@ def integrate_chain(
     caught by its minimum: a peak below zero, whose preceding zero is then found on a
     dense re-integration of that stretch.
     Stick: the bit held at rest; terminal event on |T_r| reaching the break-away limit.
+    A torque-limited drive enters the right-hand side through its affine region
+    (linear, or saturated at +-T_max with back-calculation; :mod:`stickslip.solvers.drive`),
+    chosen at each evaluation from the drive command v (continuous, no events needed).
     The same stick/slip decisions as :func:`stickslip.solvers.events.simulate_chain`, but every
     phase is integrated numerically.
     """
@@ -167,8 +170,28 @@ def integrate_chain(
 
     m = chain.size
     bit = m + chain.bit
-    A_slip, b_slip = chain.matrices("slip", 0, 0.0)
-    A_stick, b_stick = chain.matrices("stick")
+    regions = {0: (chain.matrices("slip", 0, 0.0), chain.matrices("stick"))}
+    limit_T = chain.controller.torque_limit if chain.top.is_dof else None
+    if limit_T is not None:  # a torque-limited drive: the affine region by the command v
+        from ..solvers.drive import drive_functional
+
+        v_row, v_const = drive_functional(chain)
+        for r in (1, -1):
+            regions[r] = (chain.matrices("slip", 0, 0.0, r), chain.matrices("stick", drive=r))
+
+    def region(z) -> int:
+        if limit_T is None:
+            return 0
+        v = float(v_row @ z + v_const)
+        return 0 if abs(v) <= limit_T else (1 if v > 0 else -1)
+
+    def slip_system(z):
+        return regions[region(z)][0]
+
+    def stick_rhs(_t, z):
+        A_stick, b_stick = regions[region(z)][1]
+        return A_stick @ z + b_stick
+
     row, const = chain.reaction()
     J_bit = chain.node_inertias()[chain.bit]
     limit = friction.break_away_torque
@@ -198,7 +221,7 @@ def integrate_chain(
             for event in (up, down):
                 event.terminal, event.direction = True, 1
             sol = solve_ivp(
-                lambda _t, z: A_stick @ z + b_stick,
+                stick_rhs,
                 (t, duration),
                 y,
                 method=method,
@@ -222,6 +245,7 @@ def integrate_chain(
         pending = 0
 
         def rhs(_t, z, s=direction):
+            A_slip, b_slip = slip_system(z)
             dz = A_slip @ z + b_slip
             dz[bit] -= s * friction.kinetic_torque(z[bit]) / J_bit
             return dz
