@@ -49,6 +49,7 @@ def test_pi_state_space_and_saturation():
         (lambda: TopDrive("pi", 900.0, 0.0, 0.0, 400.0, 900.0, torque_limit=-1.0), "top.torque_limit"),
         (lambda: TopDrive("pi", 900.0, 0.0, 0.0, 400.0, 900.0, "", 1e4, 0.0), "top.tracking_time"),
         (lambda: TopDrive("speed", torque_limit=1e4), "top.torque_limit"),
+        (lambda: TopDrive("motor", 900.0, 0.0, 1e4, torque_limit="20 kN*m"), "top.torque_limit"),
         (lambda: TopDrive("pid"), "top.kind"),
     ],
 )

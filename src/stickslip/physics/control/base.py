@@ -43,7 +43,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from ...errors import InputError
+from ...errors import InputError, require_positive
 
 
 @dataclass(frozen=True)
@@ -158,19 +158,13 @@ def holding_state(controller: Controller, torque: float) -> np.ndarray:
 def check_limits(name: str, torque_limit, tracking_time, default_tracking: float | None):
     """Validated (torque_limit, tracking_time) of a controller: T_max > 0 or None,
     T_t > 0 (default ``default_tracking``) when limited."""
-    import math
-
     if torque_limit is None:
         return None, tracking_time
-    limit = float(torque_limit)
-    if not (math.isfinite(limit) or limit == math.inf) or not limit > 0:
-        raise InputError(f"{name}.torque_limit", torque_limit, "a torque limit > 0 [N m], or none")
+    limit = require_positive(f"{name}.torque_limit", torque_limit)
     if tracking_time is None:
         tracking_time = default_tracking
     if tracking_time is not None:
-        tracking_time = float(tracking_time)
-        if not (math.isfinite(tracking_time) and tracking_time > 0):
-            raise InputError(f"{name}.tracking_time", tracking_time, "a tracking time T_t > 0 [s]")
+        tracking_time = require_positive(f"{name}.tracking_time", tracking_time)
     return limit, tracking_time
 
 
