@@ -8,6 +8,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 from stickslip.physics.friction import FrictionLaw
@@ -258,3 +260,24 @@ def test_limited_three_node_chain_agrees_with_the_solve_ivp_reference():
     assert len(stops) == len(ref.stop_times) and len(breaks) == len(ref.break_times)
     assert np.allclose(stops, ref.stop_times, rtol=0, atol=1e-6)
     assert np.allclose(breaks, ref.break_times, rtol=0, atol=1e-6)
+
+
+@settings(max_examples=8, deadline=None)
+@given(limit=st.floats(9000.0, 12500.0), tracking=st.floats(0.1, 2.0))
+def test_random_limits_agree_with_the_reference_and_hold(limit, tracking):
+    """Any limit between 9 and 12.5 kN m (the unlimited drive peaks at 12.35 kN m) and
+    any tracking time: |T_m| <= T_max in the samples and the first four stops and
+    break-aways agree with the solve_ivp reference to 1e-6 s."""
+    from stickslip.testing.reference import integrate_chain
+
+    top = TopDrive("pi", 900.0, 10.0, 0.0, 400.0, 900.0, "", limit, tracking)
+    chain = Chain(**PI3, top=top)
+    y0 = release_state(chain, COULOMB.break_away_torque)
+    run = simulate_chain(chain, COULOMB, 25.0, y0)
+    assert np.max(np.abs(run.motor_torque(np.linspace(0.0, 25.0, 5001)))) <= limit
+    ref = integrate_chain(chain, COULOMB, 25.0, y0, method="DOP853", rtol=1e-11, atol=1e-11)
+    stops = [ph.end for ph in run.phases if ph.outcome == "stop"][:4]
+    breaks = [ph.end for ph in run.phases if ph.outcome == "break-away"][:4]
+    assert np.allclose(stops, ref.stop_times[: len(stops)], rtol=0, atol=1e-6)
+    assert np.allclose(breaks, ref.break_times[: len(breaks)], rtol=0, atol=1e-6)
+    assert len(stops) == min(4, len(ref.stop_times))
