@@ -145,5 +145,7 @@ PRESCRIBED = TopDrive()
 
 def pi_release_integral(top: TopDrive, torque: float, speed: float) -> float:
     """int(phi - w_t) dt [rad] of a PI drive holding the table at ``speed`` while it
-    delivers ``torque`` into the string: k_i e = torque + c_t phi (the release state)."""
+    delivers ``torque`` into the string: k_i e = torque + c_t phi (the release state).
+    Kept for callers; the solvers use :func:`stickslip.physics.control.holding_state`
+    (the same number for the PI)."""
     return (torque + top.damping * speed) / top.ki
