@@ -101,6 +101,7 @@ def test_every_shipped_case_round_trips(path, tmp_path):
             ss.physics.topdrive.TopDrive("motor", 500.0, 10.0, 6e3),
             ss.physics.topdrive.TopDrive("pi", 2000.0, 0.0, 0.0, None, None, "soft-torque"),
             ss.physics.topdrive.TopDrive("pi", 2000.0, 1.0, 0.0, 300.0, 90.0),
+            ss.physics.topdrive.TopDrive("pi", 2000.0, kp=300.0, ki=90.0, torque_limit=9e3, tracking_time=0.5),
         ]
     ),
 )

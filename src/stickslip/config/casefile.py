@@ -135,6 +135,8 @@ _TABLES = {
         "kp": "damping",
         "ki": "stiffness",
         "tuning": "text",
+        "torque_limit": "torque",
+        "tracking_time": "time",
     },
 }
 #: Case-file keys that are one flat input of the case each (``Case.from_values``); the
@@ -418,7 +420,16 @@ def case_from_dict(data: dict, default_name: str = "case") -> Case:
 
 # -- writing -----------------------------------------------------------------------------
 _SECTION_DEFAULTS = {"density": 7850.0, "shear_modulus": 8.0e10, "bha": None}
-_TOP_DEFAULTS = {"inertia": 0.0, "damping": 0.0, "torque": 0.0, "kp": None, "ki": None, "tuning": ""}
+_TOP_DEFAULTS = {
+    "inertia": 0.0,
+    "damping": 0.0,
+    "torque": 0.0,
+    "kp": None,
+    "ki": None,
+    "tuning": "",
+    "torque_limit": None,
+    "tracking_time": None,
+}
 
 
 def _file_value(table: str, key: str, value):
@@ -478,6 +489,8 @@ def case_to_dict(case: Case) -> dict:
             "node_dampings": list(c.node_damping),
         }
     top = case.top
+    if top.controller is not None:
+        raise InputError("top", top.controller, "a named controller (a Python controller object cannot be written)")
     if top.kind != "speed":
         data["top"] = {"kind": top.kind}
         data["top"].update({k: getattr(top, k) for k, d in _TOP_DEFAULTS.items() if getattr(top, k) != d})

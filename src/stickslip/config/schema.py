@@ -10,9 +10,9 @@ authority on ranges (e.g. ``inner_diameter < outer_diameter``), which a schema c
 
 from __future__ import annotations
 
+from ..physics.control import controller_names
 from ..physics.damping import DAMPING_MODELS
 from ..physics.friction import friction_laws
-from ..physics.topdrive import TOP_KINDS
 from ..units import KINDS
 from .casefile import _SECTION_KEYS, _TABLES, REQUIRED_KEYS, friction_keys
 from .parts import EQUIVALENTS, MODELS, PLACEMENTS, STARTS
@@ -28,7 +28,7 @@ CHOICES = {
     ("model", "equivalent"): EQUIVALENTS,
     ("model", "bha"): ("discretised", "rigid"),
     ("model", "start"): STARTS,
-    ("top", "kind"): TOP_KINDS,
+    ("top", "kind"): controller_names(),
     ("top", "tuning"): ("", "soft-torque"),
 }
 

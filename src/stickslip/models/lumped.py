@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from ..errors import InputError
-from ..physics.topdrive import TopDrive
 from ..systems.chain import Chain, Discretisation, chain_from_sections
 from .base import BaseModel, register_model, top_drive, top_impedance
 
@@ -48,7 +49,7 @@ class LumpedModel(BaseModel):
         omega_1 = float(Chain(tuple(J), tuple(K)).natural_frequencies(1)[0][0])
         top = top_drive(c, top_impedance(c), omega_1)
         if top.is_dof and table_share:
-            top = TopDrive(top.kind, top.inertia + table_share, top.damping, top.torque, top.kp, top.ki, "")
+            top = dataclasses.replace(top, inertia=top.inertia + table_share, tuning="")
         if c.chain is not None:
             return Chain(
                 c.chain.inertias, c.chain.stiffnesses, c.chain.spring_damping, c.chain.node_damping, top, c.rotary_speed

@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError, SolverError, require_positive
-from ..physics.friction import FrictionLaw
+from ..physics.friction import FrictionLaw, slip_torque_functions
 from ..systems.chain import Chain
 from .linear import AffineFlow, ExpSum, first_root
 from .phases import SampledRun, phase_index
@@ -69,6 +69,7 @@ class ChainPhase:
     direction: int
     outcome: str
     dense: object = None  # step samples of integrated phases (cubic Hermite)
+    drive: int = 0  # top-drive region: 0 linear, +1 / -1 saturated at +T_max / -T_max
 
     @property
     def duration(self) -> float:
@@ -86,19 +87,34 @@ class ChainSolution(SampledRun):
     flows: dict = field(default_factory=dict)
 
     def states(self, t) -> np.ndarray:
-        """State rows y(t) for the times t [s] (1-D array)."""
+        """Chain state rows [x, w] (2 m entries) for the times t [s] (1-D array)."""
+        return self.full_states(t)[:, : 2 * self.chain.size]
+
+    def full_states(self, t) -> np.ndarray:
+        """State rows y(t) = [x, w, z] with the controller states z (2 m + n_z entries)."""
         t = np.asarray(t, dtype=float)
         return self._states(t, phase_index(self.phases, t))
 
+    def motor_torque(self, t) -> np.ndarray:
+        """Motor torque T_m on the table at the times t [s] [N m] (0 for a prescribed speed)."""
+        t = np.asarray(t, dtype=float)
+        index = phase_index(self.phases, t)
+        y = self._states(t, index)
+        drive = np.array([ph.drive for ph in self.phases])[index]
+        v = self.chain.drive_torque(y)
+        limit = self.chain.controller.torque_limit if self.chain.top.is_dof else None
+        return np.where(drive != 0, drive * (limit or 0.0), v if limit is None else np.clip(v, -limit, limit))
+
     def _states(self, t: np.ndarray, index: np.ndarray) -> np.ndarray:
-        out = np.empty((t.size, 2 * self.chain.size))
+        out = np.empty((t.size, self.chain.state_size))
         for k in np.unique(index):
             ph = self.phases[k]
             mask = index == k
             if ph.dense is not None:
                 out[mask] = ph.dense(t[mask]).T
             else:
-                out[mask] = self.flows[(ph.kind, ph.direction)].state(ph.state, t[mask] - ph.start)
+                key = (ph.kind, ph.direction) if not ph.drive else (ph.kind, ph.direction, ph.drive)
+                out[mask] = self.flows[key].state(ph.state, t[mask] - ph.start)
             if ph.kind == "stick":
                 out[mask, self.chain.size + self.chain.bit] = 0.0
         return out
@@ -186,9 +202,20 @@ def simulate_chain(
     duration = require_positive("duration", duration)
     progress = current(progress)
     m = chain.size
-    y = np.zeros(2 * m) if initial_state is None else np.array(initial_state, dtype=float)
-    if y.shape != (2 * m,):
-        raise InputError("initial_state", list(y), f"{2 * m} values (angles then speeds of {m} nodes)")
+    y = np.zeros(chain.state_size) if initial_state is None else chain.full_state(initial_state)
+    if y.shape != (chain.state_size,):
+        raise InputError(
+            "initial_state",
+            list(y),
+            f"{2 * m} values (angles then speeds of {m} nodes), or {chain.state_size} with the controller states",
+        )
+    if chain.top.is_dof and chain.controller.torque_limit is not None:  # piecewise-affine drive
+        import sys
+
+        from .drive import simulate_limited
+
+        kit = sys.modules[__name__]  # this module's phases and event helpers (drive does not import events)
+        return simulate_limited(chain, friction, duration, y, rtol=rtol, atol=atol, method=method, kit=kit)
     solution = ChainSolution(chain, friction, duration)
     law = friction.law
     scale = max(1.0, abs(chain.rotary_speed))
@@ -198,7 +225,7 @@ def simulate_chain(
     # budget of 4e6 stored numbers (peak ~130 MB with the integrator's copies) for big runs
     record = max(step * 16.0 / 2000.0, duration * 2 * m / 4e6)
     row, const = chain.reaction()
-    speed_row = np.zeros(2 * m)
+    speed_row = np.zeros(chain.state_size)
     speed_row[m + chain.bit] = 1.0
     flows = solution.flows
 
@@ -349,18 +376,7 @@ def _integrate(chain, friction, y0, t0, duration, direction, rtol, atol, method,
     bit = m + chain.bit
     A, b = _free_matrices(chain)
     J_bit = chain.node_inertias()[chain.bit]
-    law, normal = friction.law, friction.normal_torque
-    smooth = not law.sticks  # no static limit: the law's own signed torque, no phases
-
-    def torque(w):
-        if smooth:
-            return law.torque(w, normal)
-        return direction * normal * law.coefficient(w)
-
-    def dtorque(w):
-        if smooth:
-            return law.torque_slope(w, normal)
-        return normal * law.slope(w) * np.sign(w) * direction if w != 0 else normal * law.slope(w)
+    torque, dtorque = slip_torque_functions(friction.law, friction.normal_torque, direction)
 
     def rhs(_t, y):
         dy = A @ y + b

@@ -199,6 +199,38 @@ def _search_from_zero(g: ExpSum, a: float, b: float, slope: ExpSum, curvature: E
     return _search(g, start, b, float(g(start)), float(g(b)), slope, curvature)
 
 
+def _inverse_and_condition(vectors):
+    """(inverse, 1-norm condition number) of an eigenvector matrix (inf if singular)."""
+    try:
+        inverse = np.linalg.inv(vectors)
+    except np.linalg.LinAlgError:
+        return None, math.inf
+    # cheap: the inverse is needed anyway
+    return inverse, float(np.linalg.norm(vectors, 1) * np.linalg.norm(inverse, 1))
+
+
+def _repeated_zero_basis(A, rates, vectors, condition):
+    """A diagonalisable A with a repeated zero eigenvalue (e.g. a stuck bit's two zero rows
+    and a controller integrator that is a conserved combination of the table angle):
+    ``eig`` may return nearly parallel vectors for it. If the null space of A has the full
+    dimension of that eigenvalue, an orthonormal basis of it (SVD) replaces them; the
+    modal solution is then exact as for any other basis. Otherwise nothing changes."""
+    scale = max(1.0, float(np.max(np.abs(rates)))) if rates.size else 1.0
+    zero = np.abs(rates) < 1e-12 * scale
+    if zero.sum() < 2:
+        return rates, vectors, None, condition
+    from scipy.linalg import null_space
+
+    basis = null_space(A, rcond=1e-13)
+    if basis.shape[1] != zero.sum():
+        return rates, vectors, None, condition  # truly defective: refused by the caller
+    vectors = vectors.astype(complex)
+    vectors[:, zero] = basis
+    rates = np.where(zero, 0.0, rates)
+    inverse, condition = _inverse_and_condition(vectors)
+    return rates, vectors, inverse, condition
+
+
 class AffineFlow:
     """Exact flow of y' = A y + b (module doc).
 
@@ -213,12 +245,9 @@ class AffineFlow:
         self.matrix = A
         self.offset = np.asarray(offset, dtype=float)
         rates, vectors = np.linalg.eig(A)
-        try:
-            inverse = np.linalg.inv(vectors)
-        except np.linalg.LinAlgError:
-            inverse = None
-        # 1-norm condition number of the eigenvector matrix (cheap: the inverse is needed anyway)
-        condition = math.inf if inverse is None else np.linalg.norm(vectors, 1) * np.linalg.norm(inverse, 1)
+        inverse, condition = _inverse_and_condition(vectors)
+        if not np.isfinite(condition) or condition > 1e11:
+            rates, vectors, inverse, condition = _repeated_zero_basis(A, rates, vectors, condition)
         if not np.isfinite(condition) or condition > 1e11:
             raise SolverError(
                 "the phase matrix is (nearly) defective, e.g. a mode exactly at critical "

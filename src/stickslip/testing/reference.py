@@ -16,7 +16,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from ..errors import SolverError
+from ..errors import InputError, SolverError
 from ..solvers.closed_form import InitialState
 from ..systems.pendulum import Pendulum
 
@@ -160,6 +160,9 @@ def integrate_chain(
     caught by its minimum: a peak below zero, whose preceding zero is then found on a
     dense re-integration of that stretch.
     Stick: the bit held at rest; terminal event on |T_r| reaching the break-away limit.
+    A torque-limited drive enters the right-hand side through its affine region
+    (linear, or saturated at +-T_max with back-calculation; :mod:`stickslip.solvers.drive`),
+    chosen at each evaluation from the drive command v (continuous, no events needed).
     The same stick/slip decisions as :func:`stickslip.solvers.events.simulate_chain`, but every
     phase is integrated numerically. A law without a static limit (``friction.law.sticks``
     False: smooth through zero) is one integration of the whole run with the law's signed
@@ -169,15 +172,38 @@ def integrate_chain(
 
     m = chain.size
     bit = m + chain.bit
-    A_slip, b_slip = chain.matrices("slip", 0, 0.0)
-    A_stick, b_stick = chain.matrices("stick")
+    regions = {0: (chain.matrices("slip", 0, 0.0), chain.matrices("stick"))}
+    limit_T = chain.controller.torque_limit if chain.top.is_dof else None
+    if limit_T is not None:  # a torque-limited drive: the affine region by the command v
+        from ..solvers.drive import drive_functional
+
+        v_row, v_const = drive_functional(chain)
+        for r in (1, -1):
+            regions[r] = (chain.matrices("slip", 0, 0.0, r), chain.matrices("stick", drive=r))
+
+    def region(z) -> int:
+        if limit_T is None:
+            return 0
+        v = float(v_row @ z + v_const)
+        return 0 if abs(v) <= limit_T else (1 if v > 0 else -1)
+
+    def slip_system(z):
+        return regions[region(z)][0]
+
+    def stick_rhs(_t, z):
+        A_stick, b_stick = regions[region(z)][1]
+        return A_stick @ z + b_stick
+
     row, const = chain.reaction()
     J_bit = chain.node_inertias()[chain.bit]
     limit = friction.break_away_torque
-    y = np.zeros(2 * m) if initial_state is None else np.array(initial_state, dtype=float)
+    y = np.zeros(chain.state_size) if initial_state is None else chain.full_state(initial_state)
     t = 0.0
     result = IvpResult()
     if not friction.law.sticks:
+        if limit_T is not None:
+            raise InputError("top.torque_limit", limit_T, "no limit with a smooth friction law in this reference")
+        A_slip, b_slip = regions[0][0]
         return _integrate_smooth_chain(
             A_slip, b_slip, bit, J_bit, friction, y, duration, method, rtol, atol, max_step, result
         )
@@ -204,7 +230,7 @@ def integrate_chain(
             for event in (up, down):
                 event.terminal, event.direction = True, 1
             sol = solve_ivp(
-                lambda _t, z: A_stick @ z + b_stick,
+                stick_rhs,
                 (t, duration),
                 y,
                 method=method,
@@ -228,6 +254,7 @@ def integrate_chain(
         pending = 0
 
         def rhs(_t, z, s=direction):
+            A_slip, b_slip = slip_system(z)
             dz = A_slip @ z + b_slip
             dz[bit] -= s * friction.kinetic_torque(z[bit]) / J_bit
             return dz

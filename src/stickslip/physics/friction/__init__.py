@@ -24,6 +24,7 @@ from .base import (
     friction_laws,
     named_friction_law,
     register_friction_law,
+    slip_torque_functions,
 )
 from .coulomb import CoulombFriction, CoulombLaw
 from .ritto import RittoFriction
@@ -48,4 +49,5 @@ __all__ = [
     "friction_laws",
     "named_friction_law",
     "register_friction_law",
+    "slip_torque_functions",
 ]

@@ -354,3 +354,27 @@ class StaticLimitLaw:
                     self.slope(w) * np.sign(w) * np.tanh(w / eps) + mu / eps / np.cosh(w / eps) ** 2
                 )
         return normal_torque * self.slope(w)
+
+
+def slip_torque_functions(law: FrictionLaw, normal_torque: float, direction: int):
+    """(torque(w), dtorque(w)) of the friction on a slipping bit for an integrator [N m],
+    [N m s/rad]: the law's signed torque for a smooth law (no static limit), otherwise
+    ``direction * mu(|w|) W R`` of a slip in ``direction`` (+1/-1) and its slope."""
+    if not law.sticks:
+
+        def torque(w):
+            return law.torque(w, normal_torque)
+
+        def dtorque(w):
+            return law.torque_slope(w, normal_torque)
+
+        return torque, dtorque
+
+    def torque(w):
+        return direction * normal_torque * law.coefficient(w)
+
+    def dtorque(w):
+        slope = normal_torque * law.slope(w)
+        return slope * np.sign(w) * direction if w != 0 else slope
+
+    return torque, dtorque
