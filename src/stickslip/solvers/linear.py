@@ -9,7 +9,19 @@ modal coordinates w = V^-1 y with beta = V^-1 b::
 
 so any linear functional g(t) = c . y(t) + c0 is an exponential sum
 ``a0 + a1 t + Re sum_j a_j exp(lambda_j t)`` (:class:`ExpSum`), evaluated at any time
-with no time step. Event times are the first sign change of such a sum, found by
+with no time step.
+
+An affine-in-time forcing y' = A y + b + b1 t (an input ramp between knots,
+:mod:`stickslip.solvers.driven`) stays exact: with beta1 = V^-1 b1 the particular
+solution is affine in t for lambda_j != 0 and quadratic for lambda_j == 0::
+
+    w_j(t) = c0_j + c1_j t + (w_j(0) - c0_j) exp(lambda_j t),
+             c1_j = -beta1_j / lambda_j,  c0_j = (c1_j - beta_j) / lambda_j   (lambda_j != 0)
+    w_j(t) = w_j(0) + beta_j t + beta1_j t^2 / 2                              (lambda_j == 0)
+
+so the functionals gain a quadratic term a2 t^2 (kept in the bounds of first_root).
+
+Event times are the first sign change of such a sum, found by
 :func:`first_root`: on every interval a bound on |g'| either proves there is no root
 (|g(a)| + |g(b)| > max|g'| (b - a)) or the interval is split; a sign change is then
 polished by Brent's method. Accuracy is set by the root tolerance, not by a step.
@@ -31,10 +43,12 @@ ROOT_XTOL = 1e-13  # absolute tolerance on event times [s]
 
 @dataclass(frozen=True)
 class ExpSum:
-    """g(t) = g0 + a1 t + Re(sum_j a_j (exp(lambda_j t) - 1)) for t >= 0.
+    """g(t) = g0 + a1 t + a2 t^2 + Re(sum_j a_j (exp(lambda_j t) - 1)) for t >= 0.
 
     Written about the start value g0 (computed directly from the start state) with
-    ``expm1``, so g(0) is exact and small-t values keep their relative accuracy.
+    ``expm1``, so g(0) is exact and small-t values keep their relative accuracy. The
+    quadratic term a2 (default 0) comes from a forcing ramp on a zero eigenvalue; with
+    a2 == 0 every evaluation is the arithmetic of the sum without it.
     """
 
     g0: float
@@ -42,10 +56,13 @@ class ExpSum:
     amplitudes: np.ndarray
     rates: np.ndarray
     error_scale: float = 1.0  # condition number of the modal basis the amplitudes came from
+    a2: float = 0.0  # quadratic coefficient (input ramps on zero eigenvalues)
 
     def __call__(self, t):
         t = np.asarray(t, dtype=float)
         terms = np.expm1(np.multiply.outer(t, self.rates)) @ self.amplitudes
+        if self.a2:
+            return self.g0 + self.a1 * t + self.a2 * t * t + terms.real
         return self.g0 + self.a1 * t + terms.real
 
     @property
@@ -53,7 +70,7 @@ class ExpSum:
         """Round-off level of an evaluation, 64 eps kappa (|g0| + |a1| + sum |a_j|), kappa the
         condition number of the modal basis (the amplitudes carry its error): sign changes
         below it (an asymptotic approach to zero) are not events."""
-        scale = abs(self.g0) + abs(self.a1) + float(np.sum(np.abs(self.amplitudes)))
+        scale = abs(self.g0) + abs(self.a1) + abs(self.a2) + float(np.sum(np.abs(self.amplitudes)))
         return 64 * np.finfo(float).eps * max(1.0, self.error_scale) * scale
 
     @property
@@ -61,28 +78,32 @@ class ExpSum:
         """The constant part a0 = g0 - Re(sum a_j) (the value approached if all modes decay)."""
         return self.g0 - float(np.sum(self.amplitudes).real)
 
-    def shifted(self, level: float, sign: float = 1.0) -> ExpSum:
-        """sign * g - level."""
-        return ExpSum(sign * self.g0 - level, sign * self.a1, sign * self.amplitudes, self.rates, self.error_scale)
+    def shifted(self, level: float, sign: float = 1.0, slope: float = 0.0) -> ExpSum:
+        """sign * g - level - slope t (``slope`` [1/s]: a level that ramps in time)."""
+        a1 = sign * self.a1 - slope if slope else sign * self.a1
+        return ExpSum(sign * self.g0 - level, a1, sign * self.amplitudes, self.rates, self.error_scale, sign * self.a2)
 
     def derivative(self) -> ExpSum:
         """g'(t) as an ExpSum."""
         weights = self.amplitudes * self.rates
-        return ExpSum(self.a1 + float(np.sum(weights).real), 0.0, weights, self.rates, self.error_scale)
+        return ExpSum(self.a1 + float(np.sum(weights).real), 2.0 * self.a2, weights, self.rates, self.error_scale)
 
     def bound(self, a, b):
         """Upper bound of |g| on each interval [a, b] (scalars or arrays):
-        |limit| + |a1| max(|a|, |b|) + sum |a_j| exp(Re lambda_j t*), t* the end where
-        the mode is largest."""
+        |limit| + |a1| max(|a|, |b|) + |a2| max(a^2, b^2) + sum |a_j| exp(Re lambda_j t*),
+        t* the end where the mode is largest."""
         a = np.asarray(a, dtype=float)
         b = np.asarray(b, dtype=float)
         growth = self.rates.real
         at = np.where(growth > 0, np.multiply.outer(b, growth), np.multiply.outer(a, growth))
-        return abs(self.limit) + abs(self.a1) * np.maximum(np.abs(a), np.abs(b)) + np.exp(at) @ np.abs(self.amplitudes)
+        total = abs(self.limit) + abs(self.a1) * np.maximum(np.abs(a), np.abs(b)) + np.exp(at) @ np.abs(self.amplitudes)
+        if self.a2:
+            total = total + abs(self.a2) * np.maximum(a * a, b * b)
+        return total
 
     def envelope_time(self, level: float) -> float:
         """A time after which |g - limit| < level for ever (inf if none is proved)."""
-        if self.a1 != 0.0 or level <= 0.0:
+        if self.a1 != 0.0 or self.a2 != 0.0 or level <= 0.0:
             return math.inf
         weights = np.abs(self.amplitudes)
         if np.any((self.rates.real >= 0) & (weights > 0)):
@@ -199,15 +220,18 @@ def _search_from_zero(g: ExpSum, a: float, b: float, slope: ExpSum, curvature: E
 
 
 class AffineFlow:
-    """Exact flow of y' = A y + b (module doc).
+    """Exact flow of y' = A y + b (+ b1 t with a ``drift``) (module doc).
 
     Parameters
     ----------
     matrix : (n, n) array
     offset : (n,) array
+        b, the forcing at t = 0.
+    drift : (n,) array, optional
+        b1, the forcing's rate [1/s] (an input ramp); None or zeros: constant forcing.
     """
 
-    def __init__(self, matrix, offset):
+    def __init__(self, matrix, offset, drift=None):
         A = np.asarray(matrix, dtype=float)
         self.matrix = A
         self.offset = np.asarray(offset, dtype=float)
@@ -229,15 +253,38 @@ class AffineFlow:
         self.condition = float(condition)
         scale = max(1.0, float(np.max(np.abs(rates)))) if rates.size else 1.0
         self.zero = np.abs(rates) < 1e-12 * scale
+        self._force(offset, drift)
+
+    def _force(self, offset, drift) -> None:
+        self.offset = np.asarray(offset, dtype=float)
         self.beta = self.inverse @ self.offset
-        safe = np.where(self.zero, 1.0, rates)
+        safe = np.where(self.zero, 1.0, self.rates)
         self.fixed = np.where(self.zero, 0.0, -self.beta / safe)
+        self.drift = None
+        if drift is not None and np.any(np.asarray(drift, dtype=float) != 0.0):
+            self.drift = np.asarray(drift, dtype=float)
+            beta1 = self.inverse @ self.drift
+            self.ramp = np.where(self.zero, 0.0, -beta1 / safe)  # c1 (module doc)
+            self.fixed = np.where(self.zero, 0.0, (self.ramp - self.beta) / safe)  # c0
+            self.quadratic = np.where(self.zero, 0.5 * beta1, 0.0)
+
+    def forced(self, offset, drift=None) -> AffineFlow:
+        """The same A with another forcing b + b1 t (the eigen-decomposition is shared)."""
+        flow = object.__new__(AffineFlow)
+        for name in ("matrix", "rates", "vectors", "inverse", "condition", "zero"):
+            setattr(flow, name, getattr(self, name))
+        flow._force(offset, drift)
+        return flow
 
     def modal(self, y0):
-        """(constant, linear, oscillating) modal coefficients of the solution from y0."""
+        """(constant, linear, oscillating) modal coefficients of the solution from y0
+        (plus the quadratic ones, :attr:`quadratic`, with a drift)."""
         w0 = self.inverse @ np.asarray(y0, dtype=float)
         constant = np.where(self.zero, w0, self.fixed)
-        linear = np.where(self.zero, self.beta, 0.0)
+        if self.drift is None:
+            linear = np.where(self.zero, self.beta, 0.0)
+        else:
+            linear = np.where(self.zero, self.beta, self.ramp)
         moving = np.where(self.zero, 0.0, w0 - self.fixed)
         return constant, linear, moving
 
@@ -246,15 +293,20 @@ class AffineFlow:
         constant, linear, moving = self.modal(y0)
         t = np.asarray(t, dtype=float)
         w = constant + np.multiply.outer(t, linear) + np.exp(np.multiply.outer(t, self.rates)) * moving
+        if self.drift is not None:
+            w = w + np.multiply.outer(t * t, self.quadratic)
         return (w @ self.vectors.T).real
 
-    def functional(self, y0, row, const: float = 0.0) -> ExpSum:
-        """g(t) = row . y(t) + const as an :class:`ExpSum`."""
+    def functional(self, y0, row, const: float = 0.0, const_rate: float = 0.0) -> ExpSum:
+        """g(t) = row . y(t) + const + const_rate t as an :class:`ExpSum`."""
         row = np.asarray(row, dtype=float)
         _constant, linear, moving = self.modal(y0)
         weights = row @ self.vectors
         g0 = const + float(row @ np.asarray(y0, dtype=float))
         a1 = float((weights @ linear).real)
+        if const_rate:
+            a1 += const_rate
+        a2 = 0.0 if self.drift is None else float((weights @ self.quadratic).real)
         amplitudes = weights * moving
         keep = amplitudes != 0
-        return ExpSum(g0, a1, amplitudes[keep], self.rates[keep], self.condition)
+        return ExpSum(g0, a1, amplitudes[keep], self.rates[keep], self.condition, a2)

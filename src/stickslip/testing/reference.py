@@ -151,8 +151,13 @@ def integrate_chain(
     atol: float = 1e-10,
     max_step: float = float("inf"),
     max_phases: int = 100_000,
+    inputs=None,
 ) -> IvpResult:
     """Integrate a chain with bit friction by solve_ivp + events (reference and baseline).
+
+    ``inputs`` (:class:`~stickslip.physics.inputs.Inputs`, optional): time-varying table
+    speed phi(t) and WOB W(t), knots or functions, evaluated directly in the right-hand
+    sides and the break-away event (:func:`_integrate_chain_driven`).
 
     Slip: the full equations with the friction torque s T(|w_b|); terminal event on the
     bit speed reaching zero, non-terminal events on zero bit acceleration (the peaks).
@@ -165,6 +170,10 @@ def integrate_chain(
     """
     from ..solvers.events import break_away_level, rest_direction
 
+    if inputs is not None:
+        return _integrate_chain_driven(
+            chain, friction, duration, initial_state, inputs, method, rtol, atol, max_step, max_phases
+        )
     m = chain.size
     bit = m + chain.bit
     A_slip, b_slip = chain.matrices("slip", 0, 0.0)
@@ -273,6 +282,125 @@ def integrate_chain(
         result.stop_times.append(t)
         y[bit] = 0.0
         pending = rest_direction(chain, friction, y)
+        stuck = pending == 0
+    result.final_state = y
+    return result
+
+
+def _integrate_chain_driven(chain, friction, duration, initial_state, inputs, method, rtol, atol, max_step, max_phases):
+    """:func:`integrate_chain` under time-varying inputs: y' = A y + b_0 + phi(t) b_phi with
+    the state relative to Phi(t) (:mod:`stickslip.solvers.driven`), the friction torque
+    s mu(|w_b|) W(t) R_bar and the break-away event |T_r(t)| = mu_b W(t) R_bar. Every
+    solve_ivp call stops at the knots of piecewise-linear inputs (where the right-hand
+    side has a kink or a step); a function input is integrated as it is."""
+    import dataclasses
+
+    from ..solvers.events import BitFriction, break_away_level, rest_direction
+
+    m = chain.size
+    bit = m + chain.bit
+    still = dataclasses.replace(chain, rotary_speed=0.0)
+    moving = dataclasses.replace(chain, rotary_speed=1.0)
+    A_slip, b0_slip = still.matrices("slip", 0, 0.0)
+    bphi_slip = moving.matrices("slip", 0, 0.0)[1] - b0_slip
+    A_stick, b0_stick = still.matrices("stick")
+    bphi_stick = moving.matrices("stick")[1] - b0_stick
+    row, unit = moving.reaction()
+    J_bit = chain.node_inertias()[chain.bit]
+    law = friction.law
+    mu_break = max(law.mu_static, float(law.coefficient(0.0)))
+
+    def phi(s):
+        return float(inputs.speed(s, chain.rotary_speed))
+
+    def normal(s):
+        return float(inputs.normal_torque(s, friction.normal_torque))
+
+    def rest(s, z):
+        return rest_direction(dataclasses.replace(chain, rotary_speed=phi(s)), BitFriction(law, normal(s)), z)
+
+    knots = inputs.breakpoints(0.0, duration) if inputs.piecewise_linear else np.empty(0)
+    y = np.zeros(2 * m) if initial_state is None else np.array(initial_state, dtype=float)
+    t = 0.0
+    result = IvpResult()
+    stuck = y[bit] == 0.0
+    pending = 0
+    options = {"method": method, "rtol": rtol, "atol": atol, "max_step": max_step}
+    for _ in range(max_phases):
+        if t >= duration:
+            break
+        i = np.searchsorted(knots, t, side="right")
+        end = float(knots[i]) if i < len(knots) else duration
+        if stuck:
+            y[bit] = 0.0
+            start = rest(t, y)
+            if start:
+                stuck, pending = False, start
+                continue
+
+            def up(s, z):
+                return row @ z + unit * phi(s) - break_away_level(mu_break * normal(s))
+
+            def down(s, z):
+                return -(row @ z + unit * phi(s)) - break_away_level(mu_break * normal(s))
+
+            for event in (up, down):
+                event.terminal, event.direction = True, 1
+            sol = solve_ivp(lambda s, z: A_stick @ z + b0_stick + phi(s) * bphi_stick, (t, end), y, events=(up, down), **options)
+            result.evaluations += sol.nfev
+            if not sol.success:
+                raise SolverError(sol.message)
+            y, t = sol.y[:, -1].copy(), float(sol.t[-1])
+            if not any(e.size for e in sol.t_events):
+                t = end  # a knot (or the end): still stuck, re-tested with the new inputs
+                continue
+            result.break_times.append(t)
+            torque = row @ y + unit * phi(t)
+            stuck, pending = False, (1 if torque > 0 else -1)
+            continue
+        direction = pending or (1 if y[bit] > 0 else -1)
+        pending = 0
+
+        def rhs(s, z, d=direction):
+            dz = A_slip @ z + b0_slip + phi(s) * bphi_slip
+            dz[bit] -= d * normal(s) * law.coefficient(z[bit]) / J_bit
+            return dz
+
+        offset = 1e-12 * max(1.0, abs(phi(t)))
+
+        def stop(_s, z, d=direction):
+            return d * z[bit] + offset
+
+        def peak(s, z):
+            return rhs(s, z)[bit]
+
+        stop.terminal, stop.direction = True, -1
+        sol = solve_ivp(rhs, (t, end), y, events=(stop, peak), **options)
+        result.evaluations += sol.nfev
+        if not sol.success:
+            raise SolverError(sol.message)
+        peak_times, peak_states = list(sol.t_events[1]), list(sol.y_events[1])
+        t_slip, y_slip = t, y
+        y, t = sol.y[:, -1].copy(), float(sol.t[-1])
+        stopped = bool(sol.t_events[0].size)
+        dip = next((k for k, z in enumerate(peak_states) if stop(0.0, z) < 0.0), None)
+        if dip is not None:  # a dip through zero within a step (integrate_chain)
+            t_lo, y_lo = (peak_times[dip - 1], peak_states[dip - 1]) if dip else (t_slip, y_slip)
+            fine = solve_ivp(rhs, (t_lo, peak_times[dip]), y_lo, dense_output=True, **options)
+            result.evaluations += fine.nfev
+            t = brentq(lambda time: stop(time, fine.sol(time)), t_lo, peak_times[dip], xtol=1e-14, rtol=1e-15)
+            y = fine.sol(t)
+            peak_times, peak_states = peak_times[:dip], peak_states[:dip]
+            stopped = True
+        result.peak_times += peak_times
+        result.peak_speeds += [float(z[bit]) for z in peak_states]
+        if not stopped:
+            t = end
+            pending = direction  # a knot: slip on with the next segment's inputs
+            continue
+        result.stop_times.append(t)
+        y[bit] = 0.0
+        pending = rest(t, y)
         stuck = pending == 0
     result.final_state = y
     return result
