@@ -26,6 +26,7 @@ W(t) R_bar, R_bar = 2 R_B / 3 the bit's equivalent radius, Tang et al. 2017 eq. 
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -80,6 +81,7 @@ class Series:
             raise InputError(f"{name}.time", list(t), "non-decreasing times (a step is two knots at one time)")
         self.times = t
         self.values = v
+        self._time_list, self._value_list = t.tolist(), v.tolist()
         # closed-form integral of the series from the first knot to each knot [value s]
         widths = np.diff(t)
         self._cumulative = np.concatenate([[0.0], np.cumsum(0.5 * (v[:-1] + v[1:]) * widths)])
@@ -118,6 +120,16 @@ class Series:
         if self.function is not None:
             out = np.vectorize(lambda s: float(self.function(s)), otypes=[float])(np.asarray(t, dtype=float))
             return float(out) if np.ndim(t) == 0 else out
+        if np.ndim(t) == 0:  # scalar fast path (right-hand sides of the integrators)
+            t = float(t)
+            i = bisect.bisect_right(self._time_list, t) - 1
+            if i < 0:
+                return self._value_list[0]
+            if i >= len(self._time_list) - 1:
+                return self._value_list[-1]
+            t0, t1 = self._time_list[i], self._time_list[i + 1]
+            v0, v1 = self._value_list[i], self._value_list[i + 1]
+            return float(v0 + (v1 - v0) / (t1 - t0) * (t - t0))
         start, slope, _ = self._segment(np.asarray(t, dtype=float))
         base = self._base(np.asarray(t, dtype=float))
         out = start + slope * (np.asarray(t, dtype=float) - base)

@@ -237,7 +237,9 @@ class _Run:
         self.speed_row = np.zeros(2 * m)
         self.speed_row[self.bitv] = 1.0
         self.mu_break = max(self.law.mu_static, float(self.law.coefficient(0.0)))
-        scale = max(1.0, float(np.max(np.abs(inputs.speed(np.append(self.knots, [0.0, duration]), chain.rotary_speed)))))
+        scale = max(
+            1.0, float(np.max(np.abs(inputs.speed(np.append(self.knots, [0.0, duration]), chain.rotary_speed))))
+        )
         self.rtol, self.atol = rtol, (1e-9 * scale if atol is None else atol)
         self.record = max(step * 16.0 / 2000.0, duration * 2 * m / 4e6)
         if method == "auto":
@@ -431,7 +433,15 @@ class _Run:
         grid = np.arange(t0, end, self.record)
         grid = np.append(grid[grid < end], end)
         result = solve_ivp(
-            rhs, (t0, end), self.y, method=self.method, rtol=self.rtol, atol=self.atol, t_eval=grid, events=events, **kwargs
+            rhs,
+            (t0, end),
+            self.y,
+            method=self.method,
+            rtol=self.rtol,
+            atol=self.atol,
+            t_eval=grid,
+            events=events,
+            **kwargs,
         )
         if not result.success:
             raise SolverError(f"integration failed at t = {result.t[-1]:.6g} s: {result.message}")

@@ -346,7 +346,9 @@ def _integrate_chain_driven(chain, friction, duration, initial_state, inputs, me
 
             for event in (up, down):
                 event.terminal, event.direction = True, 1
-            sol = solve_ivp(lambda s, z: A_stick @ z + b0_stick + phi(s) * bphi_stick, (t, end), y, events=(up, down), **options)
+            sol = solve_ivp(
+                lambda s, z: A_stick @ z + b0_stick + phi(s) * bphi_stick, (t, end), y, events=(up, down), **options
+            )
             result.evaluations += sol.nfev
             if not sol.success:
                 raise SolverError(sol.message)
