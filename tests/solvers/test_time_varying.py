@@ -26,8 +26,10 @@ from scipy.integrate import solve_ivp
 
 from stickslip.config.casefile import load_case
 from stickslip.physics.friction import FrictionLaw
+from stickslip.physics.geometry import Section
 from stickslip.physics.inputs import Inputs, Series
 from stickslip.physics.topdrive import TopDrive
+from stickslip.solvers.characteristics import WaveString
 from stickslip.solvers.driven import DrivenSolution, simulate_driven
 from stickslip.solvers.events import BitFriction, simulate_chain
 from stickslip.solvers.linear import AffineFlow
@@ -207,3 +209,67 @@ def test_affine_ramp_flow_matches_solve_ivp(seed, zero):
     slope = g.derivative()
     dy = (A @ ref.y + b[:, None] + np.outer(b1, t)).T @ row + 0.25
     np.testing.assert_allclose(slope(t), dy, rtol=0, atol=1e-8 * (1 + np.max(np.abs(dy))))
+
+
+# -- the distributed model ----------------------------------------------------------------
+PIPE = Section("pipe", 3000.0, 0.127, 0.1086)
+
+
+def _delay_line_bit_torque(phi_lattice: np.ndarray, n: int, Z: float) -> np.ndarray:
+    """Exact bit torque of a uniform string with a fixed (stuck) bit and a prescribed top
+    speed, started at rest: a torque wave 2 Z phi enters at the top, takes n steps to the
+    bit, reflects there with +1 and at the top with +1 (d = u + 2 Z phi), so
+    T_b(k) = T_b(k - 2n) + 2 Z phi((k - n) dt) (d'Alembert on the characteristic lattice)."""
+    torque = np.zeros(len(phi_lattice))
+    for k in range(n, len(phi_lattice)):
+        torque[k] = (torque[k - 2 * n] if k >= 2 * n else 0.0) + 2.0 * Z * phi_lattice[k - n]
+    return torque
+
+
+def test_distributed_rpm_step_is_the_exact_delay_line_solution():
+    """60 -> 120 rpm at t = 1 s (between the wave's first arrival at L/c = 0.94 s and its
+    return): the recorded bit torque equals the lattice recurrence to round-off (1e-12
+    relative: sums of a few hundred terms)."""
+    friction = BitFriction(FrictionLaw("coulomb", 0.8, 0.5), 1e12)  # never breaks away
+    inputs = Inputs(rotary_speed=Series([1.0, 1.0], [60 * RPM, 120 * RPM]))
+    ws = WaveString((PIPE,), friction, 60 * RPM, 10.0, inputs=inputs)
+    run = ws.simulate(7.0, start="rest", record_step=ws.time_step)
+    k = np.arange(len(run.time))
+    phi = inputs.rotary_speed.value(k * ws.time_step)
+    expected = _delay_line_bit_torque(phi, ws.cells[0], ws.impedances[0])
+    np.testing.assert_array_equal(run.table_speed, phi)
+    np.testing.assert_allclose(run.bit_torque, expected, rtol=1e-12, atol=1e-9 * np.max(expected))
+    assert np.all(run.bit_speed == 0.0)
+
+
+def test_distributed_wob_ramp_releases_the_bit_when_the_limit_falls_below_the_torque():
+    """WOB falls 200 -> 20 kN over 10 s at 60 rpm: the stuck bit breaks away at the first
+    step k where the exact lattice torque exceeds mu_s W(k dt) R_bar (step resolution)."""
+    law = FrictionLaw("coulomb", 0.8, 0.5)
+    inputs = Inputs(wob=Series([0.0, 10.0], [200e3, 20e3]), equivalent_radius=RADIUS)
+    ws = WaveString((PIPE,), BitFriction(law, 1.0), 60 * RPM, 10.0, inputs=inputs)
+    dt = ws.time_step
+    run = ws.simulate(12.0, start="rest", record_step=dt)
+    steps = len(run.time)
+    torque = _delay_line_bit_torque(np.full(steps, 60 * RPM), ws.cells[0], ws.impedances[0])
+    limit = law.mu_static * inputs.wob.value(np.arange(steps) * dt) * RADIUS
+    first = int(np.argmax(np.abs(torque) > limit))
+    assert first > 0
+    assert run.phases[0].kind == "stick"
+    assert run.phases[0].end == pytest.approx(first * dt, abs=1e-12)
+
+
+@pytest.mark.parametrize("top", [None, TopDrive("pi", inertia=500.0, damping=0.0, kp=2000.0, ki=800.0)])
+def test_distributed_constant_series_reproduces_todays_run_bit_for_bit(top):
+    friction = BitFriction(FrictionLaw("coulomb", 0.8, 0.5), 160e3 * RADIUS)
+    kwargs = {"top": top} if top is not None else {}
+    today = WaveString((PIPE,), friction, 100 * RPM, 10.0, **kwargs).simulate(20.0)
+    inputs = Inputs(
+        rotary_speed=Series([0.0, 5.0], [100 * RPM, 100 * RPM]),
+        wob=Series([0.0], [160e3]),
+        equivalent_radius=RADIUS,
+    )
+    constant = WaveString((PIPE,), BitFriction(friction.law, 1.0), 0.0, 10.0, inputs=inputs, **kwargs).simulate(20.0)
+    for key in ("time", "bit_speed", "table_speed", "top_torque", "bit_torque", "stuck_series"):
+        np.testing.assert_array_equal(getattr(today, key), getattr(constant, key), err_msg=key)
+    assert [(p.kind, p.end) for p in today.phases] == [(p.kind, p.end) for p in constant.phases]

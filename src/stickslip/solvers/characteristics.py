@@ -23,6 +23,13 @@ dispersion, no CFL error) and only the junctions are computed:
   J_b W' = d - (Z + c_b) W - s T(|W|) by the trapezoidal rule (second order), a stop
   inside a step located by linear interpolation.
 
+Time-varying inputs (``inputs``, :class:`~stickslip.physics.inputs.Inputs`): the
+prescribed top speed W(0, t_k) = phi(t_k) and the bit's normal torque W(t_k) R_bar (its
+break-away limit and slip friction) are evaluated at every step t_k = k dt; a PI/motor
+drive's set-point enters its trapezoidal step as the mean of phi over the step (exact for
+a piecewise-linear phi between knots). The lattice solution stays exact for the sampled
+prescribed speed. Knot series and functions of time are treated alike.
+
 Numerical properties: for a prescribed top speed the scheme is exact at the grid times
 for the rounded section lengths (the solution on the time lattice is self-contained);
 the only discretisation errors are the rounding of each section to whole cells
@@ -41,6 +48,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError, SolverError, require_nonnegative, require_positive
+from ..physics.inputs import Inputs
 from ..physics.topdrive import PRESCRIBED, TopDrive, pi_release_integral
 from .events import BitFriction
 from .phases import phase_index
@@ -65,6 +73,9 @@ class WaveString:
         c_b [N m s/rad], >= 0.
     bit_inertia : float
         Lumped inertia at the bit J_b [kg m^2], >= 0 (a rigid BHA); 0: massless bit.
+    inputs : Inputs, optional
+        Time-varying phi(t) [rad/s] and W(t) [N] (module doc); None: constant
+        ``rotary_speed`` and ``friction.normal_torque``.
     """
 
     sections: tuple
@@ -74,8 +85,11 @@ class WaveString:
     top: TopDrive = field(default=PRESCRIBED)
     bit_damping: float = 0.0
     bit_inertia: float = 0.0
+    inputs: Inputs | None = None
 
     def __post_init__(self) -> None:
+        if self.inputs is not None and not isinstance(self.inputs, Inputs):
+            raise InputError("inputs", self.inputs, "an Inputs(rotary_speed=..., wob=...) or None")
         object.__setattr__(self, "sections", tuple(self.sections))
         object.__setattr__(self, "bit_inertia", require_nonnegative("bit_inertia", self.bit_inertia))
         object.__setattr__(self, "cell", require_positive("element_length", self.cell))
@@ -139,10 +153,11 @@ class WaveString:
         ]
         total = sum(compliance)
         speeds, left = [], 1.0
+        phi, friction = _inputs_at(self, 0.0)
         for comp in compliance:
-            speeds.append(self.rotary_speed * left)
+            speeds.append(phi * left)
             left -= comp / total
-        return self.friction.break_away_torque * (1 if self.rotary_speed >= 0 else -1), speeds
+        return friction.break_away_torque * (1 if phi >= 0 else -1), speeds
 
 
 @dataclass
@@ -198,6 +213,17 @@ class WavePhase:
         return self.end - self.start
 
 
+def _inputs_at(model: WaveString, t: float) -> tuple[float, BitFriction]:
+    """(phi, bit friction) at time t [s]: the model's constants without inputs."""
+    inputs = model.inputs
+    if inputs is None:
+        return model.rotary_speed, model.friction
+    phi = float(inputs.speed(t, model.rotary_speed))
+    if inputs.wob is None:
+        return phi, model.friction
+    return phi, BitFriction(model.friction.law, float(inputs.normal_torque(t, model.friction.normal_torque)))
+
+
 def _top_update(top: TopDrive, Z: float, dt: float, phi: float):
     """Trapezoidal update of the table state s = [w_t, e] (e = int(phi - w_t) dt).
 
@@ -212,7 +238,7 @@ def _top_update(top: TopDrive, Z: float, dt: float, phi: float):
     torque = top.torque if top.kind == "motor" else kp * phi
     if J == 0.0:  # massless table, motor only: algebraic
 
-        def algebraic(s, u_old, u_new):
+        def algebraic(s, u_old, u_new, speed=None):
             return np.array([(torque - u_new) / (c + Z), 0.0])
 
         return algebraic
@@ -222,8 +248,12 @@ def _top_update(top: TopDrive, Z: float, dt: float, phi: float):
     left = np.linalg.inv(np.eye(2) - 0.5 * dt * F)
     right = np.eye(2) + 0.5 * dt * F
 
-    def trapezoid(s, u_old, u_new):
-        return left @ (right @ s + 0.5 * dt * G * (u_old + u_new) + dt * h)
+    def trapezoid(s, u_old, u_new, speed=None):
+        if speed is None:  # constant set-point
+            return left @ (right @ s + 0.5 * dt * G * (u_old + u_new) + dt * h)
+        # time-varying set-point: its mean over the step (module doc)
+        forcing = np.array([(top.torque if top.kind == "motor" else kp * speed) / J, speed])
+        return left @ (right @ s + 0.5 * dt * G * (u_old + u_new) + dt * forcing)
 
     return trapezoid
 
@@ -251,6 +281,18 @@ def _slip_speed(friction: BitFriction, d: float, admittance: float, direction: i
 def _run(model: WaveString, steps: int, every: int, release: bool) -> WaveSolution:
     dt = model.time_step
     phi = model.rotary_speed
+    inputs = model.inputs
+    varying = inputs is not None and not inputs.is_constant
+    speed_varies = varying and inputs.rotary_speed is not None
+    wob_varies = varying and inputs.wob is not None
+    given = model
+    if inputs is not None and not varying:  # constant series: the constant-input arithmetic
+        phi, constant_friction = _inputs_at(model, 0.0)
+        model = WaveString(
+            model.sections, constant_friction, phi, model.cell, model.top, model.bit_damping, model.bit_inertia
+        )
+    elif speed_varies:
+        phi = _inputs_at(model, 0.0)[0]  # the start (release state, table speed at t = 0)
     Z = model.impedances
     n = model.cells
     S = len(n)
@@ -310,14 +352,23 @@ def _run(model: WaveString, steps: int, every: int, release: bool) -> WaveSoluti
         return w1
 
     r = 0
+    speed_old = _inputs_at(model, 0.0)[0] if speed_varies else phi
     for k in range(steps + 1):
+        if varying:  # the inputs at t_k (module doc)
+            speed_now, friction = _inputs_at(model, k * dt)
+            if wob_varies:
+                limit, normal = friction.break_away_torque, friction.normal_torque
         # waves arriving now
         u_top = up[0][pos[0]]
         if update is None:
-            w_top = phi
+            w_top = speed_now if speed_varies else phi
         elif k == 0:
             if top.inertia == 0.0:
                 table = update(table, u_top, u_top)  # massless motor: algebraic at once
+            w_top = table[0]
+        elif speed_varies:
+            table = update(table, u_top_old, u_top, 0.5 * (speed_old + speed_now))
+            speed_old = speed_now
             w_top = table[0]
         else:
             table = update(table, u_top_old, u_top)
@@ -404,5 +455,5 @@ def _run(model: WaveString, steps: int, every: int, release: bool) -> WaveSoluti
     if not np.all(np.isfinite(bit_speed[:r])):
         raise SolverError("the distributed run diverged (check the top-drive gains)")
     return WaveSolution(
-        model, end, time[:r], bit_speed[:r], table_speed[:r], top_torque[:r], bit_torque[:r], stuck_series[:r], phases
+        given, end, time[:r], bit_speed[:r], table_speed[:r], top_torque[:r], bit_torque[:r], stuck_series[:r], phases
     )
