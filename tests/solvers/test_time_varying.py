@@ -273,3 +273,58 @@ def test_distributed_constant_series_reproduces_todays_run_bit_for_bit(top):
     for key in ("time", "bit_speed", "table_speed", "top_torque", "bit_torque", "stuck_series"):
         np.testing.assert_array_equal(getattr(today, key), getattr(constant, key), err_msg=key)
     assert [(p.kind, p.end) for p in today.phases] == [(p.kind, p.end) for p in constant.phases]
+
+
+# -- random chains and inputs -------------------------------------------------------------
+@pytest.mark.parametrize("seed", range(8))
+def test_random_chains_and_inputs_agree_with_solve_ivp(seed):
+    """Random 1-3 node chains (J 20-200 kg m^2, K 100-1500 N m/rad, zeta 0.02-0.6) under
+    random piecewise-linear rpm (20-150) and WOB (50-250 kN) series with 1-3 knots each,
+    15 s: event counts equal, times within 1e-6 s (the module doc's reference budget).
+    Seeded numpy draws, not hypothesis: hypothesis's extreme draws (stiff, lightly damped
+    3-node chains) made the Python-callback reference run for minutes."""
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(1, 4))
+    J, K, zeta = rng.uniform(20.0, 200.0), rng.uniform(100.0, 1500.0), rng.uniform(0.02, 0.6)
+    speed_times = np.sort(rng.uniform(0.0, 12.0, int(rng.integers(1, 4))))
+    wob_times = np.sort(rng.uniform(0.0, 12.0, int(rng.integers(1, 4))))
+    c = 2 * zeta * math.sqrt(K * J)
+    chain = Chain((J / n,) * n, (n * K,) * n, (c / n,) * n, (0.0,) * (n - 1) + (c / 20,), rotary_speed=0.0)
+    friction = BitFriction(FrictionLaw("coulomb", 0.8, rng.uniform(0.3, 0.7)), 1.0)
+    inputs = Inputs(
+        rotary_speed=Series(speed_times, rng.uniform(20.0, 150.0, len(speed_times)) * RPM),
+        wob=Series(wob_times, rng.uniform(50e3, 250e3, len(wob_times))),
+        equivalent_radius=RADIUS,
+    )
+    exact = simulate_driven(chain, friction, 15.0, inputs=inputs)
+    reference = integrate_chain(chain, friction, 15.0, inputs=inputs)
+    stops, breaks = _events(exact)
+    assert len(stops) == len(reference.stop_times) and len(breaks) == len(reference.break_times)
+    np.testing.assert_allclose(stops, reference.stop_times, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(breaks, reference.break_times, rtol=0, atol=1e-6)
+
+
+def test_regularised_friction_with_inputs_matches_an_independent_solve_ivp():
+    """A regularised (non-sticking) tanh law: integrated per segment; against solve_ivp of
+    the 1-node ODE written out here (x' = w - phi(t), J w' = -K x - c (w - phi) -
+    W(t) R mu(|w|) tanh(w / eps)) with the knots as breakpoints, DOP853 rtol 1e-11. The
+    solver's rtol 1e-9 over 30 s: states agree to 1e-6 of their scale."""
+    chain, friction = _tang_chain(1)
+    law = FrictionLaw("tanh", 0.8, 0.5, reference_speed=1.0, regularisation=0.05)
+    solution = simulate_driven(chain, BitFriction(law, friction.normal_torque), 30.0, inputs=BOTH)
+    J, K, c = chain.inertias[0], chain.stiffnesses[0], chain.spring_damping[0]
+
+    def rhs(t, y):
+        phi, normal = BOTH.speed(t, 0.0), BOTH.normal_torque(t, 0.0)
+        return [y[1] - phi, (-K * y[0] - c * (y[1] - phi) - law.regularised_torque(y[1], normal)) / J]
+
+    y, out = np.zeros(2), []
+    for a, b in ((0.0, 10.0), (10.0, 20.0), (20.0, 30.0)):
+        sol = solve_ivp(rhs, (a, b), y, method="DOP853", rtol=1e-11, atol=1e-11, dense_output=True)
+        y = sol.y[:, -1]
+        out.append(sol)
+    t = np.linspace(0.5, 29.5, 59)
+    ref = np.column_stack([out[min(int(s // 10), 2)].sol(s) for s in t]).T
+    got = solution.states(t)
+    np.testing.assert_allclose(got, ref, rtol=0, atol=1e-6 * np.max(np.abs(ref)))
+    assert [ph.outcome for ph in solution.phases] == ["knot", "knot", "horizon"]
