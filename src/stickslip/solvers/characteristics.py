@@ -31,6 +31,13 @@ dispersion, no CFL error) and only the junctions are computed:
   - T(W) = 0 with the law's signed torque (massless), or the same trapezoidal rule
   (J_b > 0), solved by a bracketed Newton iteration; the run is one ``smooth`` phase.
 
+Time-varying inputs (``inputs``, :class:`~stickslip.physics.inputs.Inputs`): the
+prescribed top speed W(0, t_k) = phi(t_k) and the bit's normal torque W(t_k) R_bar (its
+break-away limit and slip friction) are evaluated at every step t_k = k dt; a PI/motor
+drive's set-point enters its trapezoidal step as the mean of phi over the step (exact for
+a piecewise-linear phi between knots). The lattice solution stays exact for the sampled
+prescribed speed. Knot series and functions of time are treated alike.
+
 Numerical properties: for a prescribed top speed the scheme is exact at the grid times
 for the rounded section lengths (the solution on the time lattice is self-contained);
 the only discretisation errors are the rounding of each section to whole cells
@@ -50,6 +57,7 @@ import numpy as np
 
 from ..errors import InputError, SolverError, require_nonnegative, require_positive
 from ..physics.control import holding_state, motor_torque, state_size, tracking_gain
+from ..physics.inputs import Inputs
 from ..physics.topdrive import PRESCRIBED, TopDrive
 from .events import BitFriction
 from .phases import SampledRun, phase_index
@@ -75,6 +83,9 @@ class WaveString:
         c_b [N m s/rad], >= 0.
     bit_inertia : float
         Lumped inertia at the bit J_b [kg m^2], >= 0 (a rigid BHA); 0: massless bit.
+    inputs : Inputs, optional
+        Time-varying phi(t) [rad/s] and W(t) [N] (module doc); None: constant
+        ``rotary_speed`` and ``friction.normal_torque``.
     """
 
     sections: tuple
@@ -84,8 +95,11 @@ class WaveString:
     top: TopDrive = field(default=PRESCRIBED)
     bit_damping: float = 0.0
     bit_inertia: float = 0.0
+    inputs: Inputs | None = None
 
     def __post_init__(self) -> None:
+        if self.inputs is not None and not isinstance(self.inputs, Inputs):
+            raise InputError("inputs", self.inputs, "an Inputs(rotary_speed=..., wob=...) or None")
         object.__setattr__(self, "sections", tuple(self.sections))
         object.__setattr__(self, "bit_inertia", require_nonnegative("bit_inertia", self.bit_inertia))
         object.__setattr__(self, "cell", require_positive("element_length", self.cell))
@@ -158,10 +172,11 @@ class WaveString:
         ]
         total = sum(compliance)
         speeds, left = [], 1.0
+        phi, friction = _inputs_at(self, 0.0)
         for comp in compliance:
-            speeds.append(self.rotary_speed * left)
+            speeds.append(phi * left)
             left -= comp / total
-        return self.friction.break_away_torque * (1 if self.rotary_speed >= 0 else -1), speeds
+        return friction.break_away_torque * (1 if phi >= 0 else -1), speeds
 
 
 @dataclass
@@ -252,6 +267,17 @@ def _top_state(top: TopDrive, phi: float, release_torque: float | None) -> np.nd
     return s
 
 
+def _inputs_at(model: WaveString, t: float) -> tuple[float, BitFriction]:
+    """(phi, bit friction) at time t [s]: the model's constants without inputs."""
+    inputs = model.inputs
+    if inputs is None:
+        return model.rotary_speed, model.friction
+    phi = float(inputs.speed(t, model.rotary_speed))
+    if inputs.wob is None:
+        return phi, model.friction
+    return phi, BitFriction(model.friction.law, float(inputs.normal_torque(t, model.friction.normal_torque)))
+
+
 def _top_update(top: TopDrive, Z: float, dt: float, phi: float):
     """Trapezoidal update of the table state s = [w_t, z] (z the controller's states).
 
@@ -270,38 +296,48 @@ def _top_update(top: TopDrive, Z: float, dt: float, phi: float):
     if J == 0.0:  # massless table, motor only: algebraic
         torque = float(motor_torque(controller, np.zeros(0), 0.0))
 
-        def algebraic(s, u_old, u_new):
+        def algebraic(s, u_old, u_new, speed=None):
             return np.array([(torque - u_new) / (c + Z), 0.0])
 
         return algebraic
     nz = ss.size
     size = 1 + max(1, nz)
 
-    def system(drive: int):
-        F = np.zeros((size, size))
+    def forcing(drive: int, setpoint: float) -> np.ndarray:
+        """The constant part h of s' = F s + h in a drive region at set-point phi [rad/s]."""
         h = np.zeros(size)
         if nz == 0:
+            h[1] = setpoint
+        if drive == 0:
+            h[0] = (ss.D * setpoint + ss.offset) / J
+            if nz:
+                h[1:] = ss.B * setpoint
+        else:
+            h[0] = drive * limit / J
+            if nz:
+                L = tracking_gain(controller)
+                h[1:] = ss.B * setpoint + L * (drive * limit - ss.D * setpoint - ss.offset)
+        return h
+
+    def system(drive: int):
+        F = np.zeros((size, size))
+        if nz == 0:
             F[1, 0] = -1.0
-            h[1] = phi
         if drive == 0:
             F[0, 0] = -(c + Z + ss.D) / J
-            h[0] = (ss.D * phi + ss.offset) / J
             if nz:
                 F[0, 1:] = ss.C / J
                 F[1:, 0] = -ss.B
                 F[1:, 1:] = ss.A
-                h[1:] = ss.B * phi
         else:
             F[0, 0] = -(c + Z) / J
-            h[0] = drive * limit / J
             if nz:
                 L = tracking_gain(controller)
                 F[1:, 0] = -ss.B + L * ss.D
                 F[1:, 1:] = ss.A - np.outer(L, ss.C)
-                h[1:] = ss.B * phi + L * (drive * limit - ss.D * phi - ss.offset)
         left = np.linalg.inv(np.eye(size) - 0.5 * dt * F)
         right = np.eye(size) + 0.5 * dt * F
-        return left, right, h
+        return left, right, forcing(drive, phi)
 
     G = np.zeros(size)
     G[0] = -1.0 / J
@@ -309,16 +345,20 @@ def _top_update(top: TopDrive, Z: float, dt: float, phi: float):
     if limit is not None:
         steps[1], steps[-1] = system(1), system(-1)
 
-    def step(s, u_old, u_new, drive):
+    def step(s, u_old, u_new, drive, speed=None):
         left, right, h = steps[drive]
+        if speed is not None:  # a time-varying set-point: its mean over the step
+            h = forcing(drive, speed)
         return left @ (right @ s + 0.5 * dt * G * (u_old + u_new) + dt * h)
 
-    def trapezoid(s, u_old, u_new):
-        new = step(s, u_old, u_new, 0)
+    def trapezoid(s, u_old, u_new, speed=None):
+        """One step; ``speed`` is the set-point's mean over the step when it varies in time."""
+        setpoint = phi if speed is None else speed
+        new = step(s, u_old, u_new, 0, speed)
         if limit is not None:
-            v = ss.D * (phi - new[0]) + ss.offset + (float(ss.C @ new[1:]) if nz else 0.0)
+            v = ss.D * (setpoint - new[0]) + ss.offset + (float(ss.C @ new[1:]) if nz else 0.0)
             if abs(v) > limit:
-                new = step(s, u_old, u_new, 1 if v > 0 else -1)
+                new = step(s, u_old, u_new, 1 if v > 0 else -1, speed)
         return new
 
     return trapezoid
@@ -374,6 +414,18 @@ def _smooth_bit_speed(law, normal: float, gain: float, share: float, target: flo
 def _run(model: WaveString, steps: int, every: int, release: bool, progress: Progress | None = None) -> WaveSolution:
     dt = model.time_step
     phi = model.rotary_speed
+    inputs = model.inputs
+    varying = inputs is not None and not inputs.is_constant
+    speed_varies = varying and inputs.rotary_speed is not None
+    wob_varies = varying and inputs.wob is not None
+    given = model
+    if inputs is not None and not varying:  # constant series: the constant-input arithmetic
+        phi, constant_friction = _inputs_at(model, 0.0)
+        model = WaveString(
+            model.sections, constant_friction, phi, model.cell, model.top, model.bit_damping, model.bit_inertia
+        )
+    elif speed_varies:
+        phi = _inputs_at(model, 0.0)[0]  # the start (release state, table speed at t = 0)
     Z = model.impedances
     n = model.cells
     S = len(n)
@@ -436,16 +488,25 @@ def _run(model: WaveString, steps: int, every: int, release: bool, progress: Pro
         return w1
 
     r = 0
+    speed_old = _inputs_at(model, 0.0)[0] if speed_varies else phi
     for k in range(steps + 1):
         if progress is not None and not k & 4095:
             progress(k, steps)
+        if varying:  # the inputs at t_k (module doc)
+            speed_now, friction = _inputs_at(model, k * dt)
+            if wob_varies:
+                limit, normal = friction.break_away_torque, friction.normal_torque
         # waves arriving now
         u_top = up[0][pos[0]]
         if update is None:
-            w_top = phi
+            w_top = speed_now if speed_varies else phi
         elif k == 0:
             if top.inertia == 0.0:
                 table = update(table, u_top, u_top)  # massless motor: algebraic at once
+            w_top = table[0]
+        elif speed_varies:
+            table = update(table, u_top_old, u_top, 0.5 * (speed_old + speed_now))
+            speed_old = speed_now
             w_top = table[0]
         else:
             table = update(table, u_top_old, u_top)
@@ -542,5 +603,5 @@ def _run(model: WaveString, steps: int, every: int, release: bool, progress: Pro
     if not np.all(np.isfinite(bit_speed[:r])):
         raise SolverError("the distributed run diverged (check the top-drive gains)")
     return WaveSolution(
-        model, end, time[:r], bit_speed[:r], table_speed[:r], top_torque[:r], bit_torque[:r], stuck_series[:r], phases
+        given, end, time[:r], bit_speed[:r], table_speed[:r], top_torque[:r], bit_torque[:r], stuck_series[:r], phases
     )
