@@ -124,8 +124,12 @@ def _run_pendulum(chosen, step, plot, csv, json) -> None:
         typer.echo(json_text(record))
         return
     rows = [
-        ("WOB", fmt(built.wob / 1e3, "kN")),
-        ("rotary speed", f"{fmt(built.rotary_speed / RPM, 'rpm')} ({fmt(built.rotary_speed, 'rad/s')})"),
+        ("WOB", fmt(built.wob / 1e3, "kN") + (" at t = 0 (a series)" if built.wob_series is not None else "")),
+        (
+            "rotary speed",
+            f"{fmt(built.rotary_speed / RPM, 'rpm')} ({fmt(built.rotary_speed, 'rad/s')})"
+            + (" at t = 0 (a series)" if built.rotary_speed_series is not None else ""),
+        ),
         ("damping model", built.damping_model.name),
         ("stick-slip", fmt(summary.stick_slip) + f" ({summary.regime})"),
         ("slip duration", fmt(summary.slip_duration, "s")),
@@ -175,8 +179,12 @@ def _run_model(chosen, step, plot, csv, json, quiet) -> None:
     omegas = ", ".join(f"{w:.5g}" for w in record["natural_frequencies_rad_s"])
     rows = [
         ("model", f"{chosen.name} (friction {built.law.name}, top {built.top.kind}, start {built.start})"),
-        ("WOB", fmt(built.wob / 1e3, "kN")),
-        ("rotary speed", f"{fmt(built.rotary_speed / RPM, 'rpm')} ({fmt(built.rotary_speed, 'rad/s')})"),
+        ("WOB", fmt(built.wob / 1e3, "kN") + (" at t = 0 (a series)" if built.wob_series is not None else "")),
+        (
+            "rotary speed",
+            f"{fmt(built.rotary_speed / RPM, 'rpm')} ({fmt(built.rotary_speed, 'rad/s')})"
+            + (" at t = 0 (a series)" if built.rotary_speed_series is not None else ""),
+        ),
         ("natural frequencies", f"{omegas} rad/s"),
         ("stick-slip (after transient)", fmt(summary.stick_slip) + f" ({summary.regime})"),
         ("period (mean)", fmt(summary.period, "s")),

@@ -180,6 +180,11 @@ class Case:
         raise InputError("equivalent", rule, "one of " + ", ".join(EQUIVALENTS))
 
     @property
+    def inputs(self):
+        """Time-varying phi(t), W(t) (:class:`~stickslip.physics.inputs.Inputs`), or None."""
+        return self.operation.inputs(self.equivalent_radius)
+
+    @property
     def law(self) -> FrictionLaw:
         """The bit friction law with this case's coefficients."""
         return self.bit.friction_law()
@@ -276,6 +281,9 @@ class Case:
             changes.setdefault("damping_coefficient", None)
         if "damping_coefficient" in changes and changes["damping_coefficient"] is not None:
             changes.setdefault("damping_ratio", None)
+        for scalar, name in (("rotary_speed", "rotary_speed_series"), ("wob", "wob_series")):
+            if changes.get(name) is not None:  # a new series sets its start value
+                changes.setdefault(scalar, float(changes[name].value(0.0)))
         direct = {}
         parts: dict[str, dict] = {}
         own = {f.name for f in dataclasses.fields(self)}

@@ -88,6 +88,7 @@ from pathlib import Path
 from ..errors import CaseFileError, InputError
 from ..physics.friction import friction_law_entry
 from ..physics.geometry import DrillString, Section
+from ..physics.inputs import Series
 from ..physics.topdrive import TopDrive
 from ..solvers.closed_form import InitialState
 from ..systems.chain import Chain
@@ -107,7 +108,12 @@ _TABLES = {
         "reference_speed": "bit_speed",
         "regularisation": "bit_speed",
     },
-    "operation": {"wob": "force", "rotary_speed": "angular_speed"},
+    "operation": {
+        "wob": "force",
+        "rotary_speed": "angular_speed",
+        "rotary_speed_series": ("series", "angular_speed"),
+        "wob_series": ("series", "force"),
+    },
     "damping": {"ratio": None, "coefficient": "damping", "model": "text", "placement": "text"},
     "simulation": {"duration": "time"},
     "initial": {"relative_angle": "angle", "bit_speed": "bit_speed"},
@@ -152,6 +158,8 @@ FLAT_KEYS = {
     ("friction", "regularisation"): "friction_regularisation",
     ("operation", "wob"): "wob",
     ("operation", "rotary_speed"): "rotary_speed",
+    ("operation", "rotary_speed_series"): "rotary_speed_series",
+    ("operation", "wob_series"): "wob_series",
     ("damping", "ratio"): "damping_ratio",
     ("damping", "coefficient"): "damping_coefficient",
     ("damping", "model"): "damping_model",
@@ -281,6 +289,12 @@ def _value(table: str, key: str, raw, kind):
         if isinstance(raw, bool) or not isinstance(raw, int):
             raise CaseFileError(field, raw, "a whole number")
         return raw
+    if isinstance(kind, tuple) and kind[0] == "series":  # {time = [...], value = [...]}
+        if not isinstance(raw, dict) or set(raw) != {"time", "value"}:
+            raise CaseFileError(field, raw, "an inline table {time = [...], value = [...]} (time in s)")
+        times = _value(table, f"{key}.time", raw["time"], ("list", "time"))
+        values = _value(table, f"{key}.value", raw["value"], ("list", kind[1]))
+        return Series(times, values, name=field)
     if isinstance(kind, tuple):
         if not isinstance(raw, list) or not raw:
             raise CaseFileError(field, raw, "a non-empty array of values")
@@ -395,6 +409,10 @@ def case_from_dict(data: dict, default_name: str = "case") -> Case:
     own = {k: v for k, v in friction.items() if k not in _TABLES["friction"]}  # the law's own keys
     if own:
         values["friction_parameters"] = own
+    for scalar, series in (("rotary_speed", "rotary_speed_series"), ("wob", "wob_series")):
+        if series in operation:  # a series gives the start value; a scalar beside it must agree
+            values.setdefault(scalar, float(operation[series].value(0.0)))
+            operation.setdefault(scalar, values[scalar])
     for table, key in REQUIRED_KEYS:
         _require(tables[table], table, key)
     try:
@@ -437,6 +455,12 @@ def _file_value(table: str, key: str, value):
     speed (bare numbers there are rpm), written exactly with its SI unit."""
     if (table, key) == ("operation", "rotary_speed"):
         return f"{float(value)!r} rad/s"
+    if isinstance(value, Series):
+        if not value.piecewise_linear:
+            raise InputError(f"{table}.{key}", value, "knots (a function of time cannot be written)")
+        times, values = value.knots
+        rows = [f"{v!r} rad/s" for v in values.tolist()] if key == "rotary_speed_series" else values.tolist()
+        return {"time": times.tolist(), "value": rows}
     if hasattr(value, "name") and table == "damping":  # a DampingModel
         return value.name
     return value

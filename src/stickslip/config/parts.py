@@ -26,10 +26,13 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
+import numpy as np
+
 from ..errors import InputError, require_finite, require_nonnegative, require_positive
 from ..physics.damping import PAPER, DampingModel, damping_model
 from ..physics.friction import FrictionLaw, friction_law_entry
 from ..physics.geometry import DrillString, equivalent_bit_radius
+from ..physics.inputs import Inputs, Series
 from ..solvers.closed_form import InitialState
 from ..systems.chain import Chain, Discretisation
 
@@ -147,17 +150,46 @@ class Operation:
     Parameters
     ----------
     wob : float
-        Weight on bit W_B [N], >= 0.
+        Weight on bit W_B [N], >= 0 (with a WOB series: its value at t = 0).
     rotary_speed : float
-        Rotary-table speed (or top-drive set-point) phi [rad/s], any sign.
+        Rotary-table speed (or top-drive set-point) phi [rad/s], any sign (with a speed
+        series: its value at t = 0).
+    rotary_speed_series, wob_series : Series, optional
+        Time-varying phi(t) [rad/s] and W(t) [N] (:mod:`stickslip.physics.inputs`):
+        knots (piecewise linear, steps allowed) or a function of time.
     """
 
     wob: float
     rotary_speed: float
+    rotary_speed_series: Series | None = None
+    wob_series: Series | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "wob", require_nonnegative("wob", self.wob))
-        object.__setattr__(self, "rotary_speed", require_finite("rotary_speed", self.rotary_speed))
+        setf = object.__setattr__
+        for name in ("rotary_speed_series", "wob_series"):
+            series = getattr(self, name)
+            if series is not None and not isinstance(series, Series):
+                raise InputError(name, series, "a Series (knots or a function of time) or None")
+        setf(self, "wob", require_nonnegative("wob", self.wob))
+        setf(self, "rotary_speed", require_finite("rotary_speed", self.rotary_speed))
+        # with a series the scalar is its value at t = 0 (the start); a different scalar is
+        # refused rather than silently overridden (Case.replace sets it from a new series)
+        for scalar, name in (("rotary_speed", "rotary_speed_series"), ("wob", "wob_series")):
+            series = getattr(self, name)
+            if series is not None and float(series.value(0.0)) != getattr(self, scalar):
+                raise InputError(
+                    scalar,
+                    getattr(self, scalar),
+                    f"the value of {name} at t = 0 ({float(series.value(0.0)):.10g}), or no {name}",
+                )
+        if self.wob_series is not None and self.wob_series.piecewise_linear and np.any(self.wob_series.values < 0):
+            raise InputError("wob_series", self.wob_series.values.tolist(), "weights on bit >= 0 [N]")
+
+    def inputs(self, equivalent_radius: float) -> Inputs | None:
+        """The time-varying inputs for the solvers, None if both inputs are constant scalars."""
+        if self.rotary_speed_series is None and self.wob_series is None:
+            return None
+        return Inputs(self.rotary_speed_series, self.wob_series, equivalent_radius)
 
 
 @dataclass(frozen=True)
@@ -271,6 +303,8 @@ FLAT_FIELDS: dict[str, tuple[str, str]] = {
     "custom_friction": ("bit", "custom"),
     "wob": ("operation", "wob"),
     "rotary_speed": ("operation", "rotary_speed"),
+    "rotary_speed_series": ("operation", "rotary_speed_series"),
+    "wob_series": ("operation", "wob_series"),
     "damping_ratio": ("damping_spec", "ratio"),
     "damping_coefficient": ("damping_spec", "coefficient"),
     "damping_model": ("damping_spec", "model"),

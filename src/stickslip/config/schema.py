@@ -52,6 +52,18 @@ def _key(table: str, key: str, kind) -> dict:
         return {"type": "boolean"}
     if kind == "integer":
         return {"type": "integer", "minimum": 1}
+    if isinstance(kind, tuple) and kind[0] == "series":
+        return {
+            "description": f"a time series: knots time [s] and value ({kind[1].replace('_', ' ')}), "
+            "linear in between, constant outside; a time given twice is a step",
+            "type": "object",
+            "additionalProperties": False,
+            "required": ["time", "value"],
+            "properties": {
+                "time": {"type": "array", "minItems": 1, "items": _quantity("time")},
+                "value": {"type": "array", "minItems": 1, "items": _quantity(kind[1])},
+            },
+        }
     if isinstance(kind, tuple):
         return {"type": "array", "minItems": 1, "items": _key(table, key, kind[1])}
     return _quantity(kind)
@@ -69,7 +81,12 @@ def case_schema() -> dict:
             "properties": {key: _key(table, key, kind) for key, kind in keys.items()},
         }
     for table, key in REQUIRED_KEYS:
-        tables[table].setdefault("required", []).append(key)
+        if table != "operation":  # a series may stand for the operating point's scalar
+            tables[table].setdefault("required", []).append(key)
+    tables["operation"]["allOf"] = [
+        {"anyOf": [{"required": ["rotary_speed"]}, {"required": ["rotary_speed_series"]}]},
+        {"anyOf": [{"required": ["wob"]}, {"required": ["wob_series"]}]},
+    ]
     # [friction]: the classic keys and every registered law's own; a named law allows only its keys
     every = {}
     conditions = []

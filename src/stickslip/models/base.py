@@ -28,7 +28,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from ..analysis.outcome import RunSummary, summarise
+from ..analysis.outcome import WINDOW_FRACTION, RunSummary, summarise
 from ..config.case import Case
 from ..errors import InputError, quiet_physics, require_positive
 from ..physics.topdrive import TopDrive
@@ -115,8 +115,13 @@ class BaseModel:
         return 2.0 * math.pi / float(self.natural_frequencies(1)[0])
 
     def summary(self, run) -> RunSummary:
-        """Model-independent summary (:mod:`stickslip.analysis.outcome`)."""
-        return summarise(run, self.case.rotary_speed, self.first_period)
+        """Model-independent summary (:mod:`stickslip.analysis.outcome`). Under a table-speed
+        series, severity and speed ratio are relative to the mean table speed over the window."""
+        speed = self.case.rotary_speed
+        if self.case.rotary_speed_series is not None:
+            start = run.duration * (1.0 - WINDOW_FRACTION)
+            speed = float(np.mean(run.sample(np.linspace(start, run.duration, 2001))["table_speed"]))
+        return summarise(run, speed, self.first_period)
 
     def critical_wob(self, **kwargs) -> float:
         """Critical WOB [N] by bisection on the simulated outcome."""
@@ -130,6 +135,11 @@ class BaseModel:
         friction = bit_friction(self.case)
         if y0 is None and self.case.start == "release":
             y0 = release_state(chain, friction.break_away_torque)
+        inputs = self.case.inputs
+        if inputs is not None:  # time-varying phi(t), W(t): exact between knots
+            from ..solvers.driven import simulate_driven
+
+            return simulate_driven(chain, friction, duration, y0, inputs=inputs)
         return simulate_chain(chain, friction, duration, y0)
 
 
@@ -150,6 +160,8 @@ def bisect_critical_wob(
     ``max_wob`` gives stick-slip. ``progress(done, total)`` is told the fraction done
     (:mod:`stickslip.solvers.progress`), each probe run's own progress included.
     """
+    if case.wob_series is not None:
+        raise InputError("operation.wob_series", "a series", "a constant WOB (the critical WOB is a constant WOB)")
     with Steps(progress, 2 + math.ceil(math.log2(1.0 / rtol))) as steps:
         return _bisect(case, model or case.model, rtol, duration, max_wob, steps)
 

@@ -36,7 +36,7 @@ class DistributedModel(BaseModel):
         else:
             cell = c.element_length or DEFAULT_CELL
         return WaveString(
-            tuple(sections), bit_friction(c), c.rotary_speed, cell, top, c.damping, lumped + c.bit_inertia
+            tuple(sections), bit_friction(c), c.rotary_speed, cell, top, c.damping, lumped + c.bit_inertia, c.inputs
         )
 
     def natural_frequencies(self, count: int = 5) -> np.ndarray:

@@ -26,7 +26,8 @@ class PendulumModel(BaseModel):
 
     @property
     def closed_form(self) -> bool:
-        return self.case.law.piecewise_linear and self.case.top.kind == "speed"
+        c = self.case
+        return c.law.piecewise_linear and c.top.kind == "speed" and c.inputs is None
 
     def chain(self) -> Chain:
         """The pendulum as a 1-node chain (for the chain solver)."""

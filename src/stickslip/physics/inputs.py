@@ -206,6 +206,18 @@ class Series:
         inside = self._cumulative[np.clip(i, 0, None)] + start * h + 0.5 * slope * h * h
         return np.where(i < 0, before, inside)
 
+    def __eq__(self, other) -> bool:
+        if not isinstance(other, Series):
+            return NotImplemented
+        if self.function is not None or other.function is not None:
+            return self.function is other.function
+        return self._time_list == other._time_list and self._value_list == other._value_list
+
+    def __hash__(self) -> int:
+        if self.function is not None:
+            return hash(self.function)
+        return hash((tuple(self._time_list), tuple(self._value_list)))
+
     def __repr__(self) -> str:
         if self.function is not None:
             return f"Series(function={self.function!r}, name={self.name!r})"
