@@ -20,7 +20,13 @@ def _python_block(heading):
 
 
 @pytest.mark.parametrize(
-    "heading", ["## Quick start: Python API", "## Case files (TOML)", "## Operating maps, sweeps and risk"]
+    "heading",
+    [
+        "## Quick start: Python API",
+        "## Case files (TOML)",
+        "## Plug-in physics and time-varying inputs",
+        "## Operating maps, sweeps and risk",
+    ],
 )
 def test_python_examples_print_what_readme_shows(heading):
     block = _python_block(heading)
