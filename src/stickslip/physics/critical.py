@@ -42,8 +42,6 @@ from ..errors import InputError, require_finite, require_nonnegative, require_po
 from .damping import DampingModel, damping_model
 from .oscillator import FreeOscillator
 
-ONSET_RTOL = 1e-12  # relative tolerance on Pi_c (far below the 1e-6 asked for W_c)
-
 
 def first_minimum_speed(friction_drop_number: float, damping_ratio: float) -> float:
     """m(Pi): first minimum of the bit speed after break-away, in units of |phi| [-].
@@ -65,8 +63,8 @@ def first_minimum_speed(friction_drop_number: float, damping_ratio: float) -> fl
 def critical_friction_drop_number(damping_ratio: float) -> float:
     """Pi_c(zeta): the friction-drop number at the onset of stick-slip [-].
 
-    Root of :func:`first_minimum_speed` (bracketed, Brent); 0 for zeta = 0 and inf for
-    zeta >= 1. Tang et al. (2017) Table 1 (zeta = 0.1) gives Pi_c = 1.2699...
+    Root of :func:`first_minimum_speed`, bracketed and bisected to the last bit (the
+    smallest Pi with m(Pi) <= 0); 0 for zeta = 0 and inf for zeta >= 1. Tang et al. (2017) Table 1 (zeta = 0.1) gives Pi_c = 1.2699...
     """
     zeta = require_nonnegative("damping_ratio", damping_ratio)
     if zeta == 0.0:
@@ -78,9 +76,19 @@ def critical_friction_drop_number(damping_ratio: float) -> float:
         high *= 2.0
         if high > 1e12:
             return math.inf  # zeta so close to 1 that the first minimum never reaches zero
-    from scipy.optimize import brentq  # here, not at import: a fast start for the CLI
-
-    return brentq(first_minimum_speed, 0.0, high, args=(zeta,), xtol=1e-300, rtol=ONSET_RTOL)
+    # Bisection to the last bit of the double (m > 0 below the root, m <= 0 from it on):
+    # ~55 closed-form evaluations, cached per zeta. Brent's method (scipy) was used before
+    # with rtol 1e-12; the bisection is exact to round-off instead, and keeps scipy.optimize
+    # (a third of a second to import) off the start of `stickslip critical`.
+    low = 0.0
+    while True:
+        mid = 0.5 * (low + high)
+        if mid <= low or mid >= high:
+            return high
+        if first_minimum_speed(mid, zeta) > 0.0:
+            low = mid
+        else:
+            high = mid
 
 
 def _onset_number(damping_ratio: float, model: DampingModel) -> float:
