@@ -64,7 +64,8 @@ def critical_friction_drop_number(damping_ratio: float) -> float:
     """Pi_c(zeta): the friction-drop number at the onset of stick-slip [-].
 
     Root of :func:`first_minimum_speed`, bracketed and bisected to the last bit (the
-    smallest Pi with m(Pi) <= 0); 0 for zeta = 0 and inf for zeta >= 1. Tang et al. (2017) Table 1 (zeta = 0.1) gives Pi_c = 1.2699...
+    smallest Pi with m(Pi) <= 0); 0 for zeta = 0 and inf for zeta >= 1. Tang et al.
+    (2017) Table 1 (zeta = 0.1) gives Pi_c = 1.2699...
     """
     zeta = require_nonnegative("damping_ratio", damping_ratio)
     if zeta == 0.0:
