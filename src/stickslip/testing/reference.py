@@ -339,6 +339,7 @@ def _integrate_smooth_chain(A, b, bit, J_bit, friction, y, duration, method, rto
     result.peak_times = list(sol.t_events[0])
     result.peak_speeds = [float(z[bit]) for z in sol.y_events[0]]
     result.final_state = sol.y[:, -1].copy()
+    return result
 
 
 def _integrate_chain_driven(chain, friction, duration, initial_state, inputs, method, rtol, atol, max_step, max_phases):
