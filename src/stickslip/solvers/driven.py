@@ -84,41 +84,17 @@ class DrivenSolution(ChainSolution):
         t = np.asarray(t, dtype=float)
         index = phase_index(self.phases, t)
         y = self._states(t, index)
-        m = c.size
         phi = np.asarray(inputs.speed(t, c.rotary_speed), dtype=float)
         angle = np.asarray(inputs.angle(t, c.rotary_speed), dtype=float)
         normal = np.asarray(inputs.normal_torque(t, self.friction.normal_torque), dtype=float)
-        row, unit = dataclasses.replace(c, rotary_speed=1.0).reaction()
-        driving = y @ row + unit * phi
-        bit_speed = y[:, m + c.bit]
-        stuck = np.array([ph.kind == "stick" for ph in self.phases])[index]
+        bit_speed = y[:, c.size + c.bit]
         law = self.friction.law
         if law.sticks:
             slip_friction = np.sign(bit_speed) * normal * law.coefficient(bit_speed)
         else:  # a smooth law: its signed torque, proportional to the normal torque
             slip_friction = law.torque(bit_speed, 1.0) * normal
-        friction = np.where(stuck, driving, slip_friction)
-        upper, lower, k, d = c.springs()[0]
-        x_top = 0.0 if upper < 0 else y[:, upper]
-        w_top = phi if upper < 0 else y[:, m + upper]
-        top_torque = k * (x_top - y[:, lower]) + d * (w_top - y[:, m + lower])
-        table_speed = np.broadcast_to(w_top, t.shape).astype(float)
-        out = {
-            "time": t,
-            "table_angle": x_top + angle,
-            "table_speed": table_speed,
-            "bit_angle": y[:, c.bit] + angle,
-            "bit_speed": bit_speed,
-            "relative_angle": y[:, c.bit],
-            "relative_speed": bit_speed - table_speed,
-            "driving_torque": driving,
-            "damping_torque": -c.node_absolute_damping()[c.bit] * bit_speed,
-            "friction_torque": friction,
-            "top_torque": top_torque,
-            "stuck": stuck,
-            "reference_speed": phi,
-            "normal_torque": normal,
-        }
+        out = self._series(t, index, y, phi, angle, slip_friction)
+        out.update(reference_speed=phi, normal_torque=normal)
         if inputs.wob is not None:
             out["wob"] = normal / inputs.equivalent_radius
         return out

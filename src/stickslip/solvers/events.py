@@ -22,6 +22,7 @@ with no sticking. The solver asks the law only through the protocol
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -124,20 +125,27 @@ class ChainSolution(SampledRun):
         ``driving_torque`` is the string's torque on the bit (springs and relative dampers),
         ``damping_torque`` the bit's absolute damper, ``top_torque`` the torque into the
         string at the top [N m]."""
-        c = self.chain
         t = np.asarray(t, dtype=float)
         index = phase_index(self.phases, t)
         y = self._states(t, index)
-        m = c.size
-        row, const = c.reaction()
-        driving = y @ row + const
-        bit_speed = y[:, m + c.bit]
-        stuck = np.array([ph.kind == "stick" for ph in self.phases])[index]
+        bit_speed = y[:, self.chain.size + self.chain.bit]
         slip_friction = np.sign(bit_speed) * self.friction.kinetic_torque(bit_speed)
         if not self.friction.law.sticks:  # smooth law: its signed torque
             slip_friction = self.friction.law.torque(bit_speed, self.friction.normal_torque)
+        phi = self.chain.rotary_speed
+        return self._series(t, index, y, phi, phi * t, slip_friction)
+
+    def _series(self, t, index, y, phi, angle, slip_friction) -> dict[str, np.ndarray]:
+        """The sample series from the states ``y`` at ``t`` [s] (phase ``index``), the table
+        speed ``phi`` [rad/s] and reference angle ``angle`` [rad] (scalars or arrays) and the
+        friction torque of a slipping bit ``slip_friction`` [N m]."""
+        c = self.chain
+        m = c.size
+        row, unit = dataclasses.replace(c, rotary_speed=1.0).reaction()  # T_r = row . y + unit phi
+        driving = y @ row + unit * phi
+        bit_speed = y[:, m + c.bit]
+        stuck = np.array([ph.kind == "stick" for ph in self.phases])[index]
         friction = np.where(stuck, driving, slip_friction)
-        phi = c.rotary_speed
         upper, lower, k, d = c.springs()[0]
         x_top = 0.0 if upper < 0 else y[:, upper]
         w_top = phi if upper < 0 else y[:, m + upper]
@@ -145,9 +153,9 @@ class ChainSolution(SampledRun):
         table_speed = np.broadcast_to(w_top, t.shape).astype(float)
         return {
             "time": t,
-            "table_angle": x_top + phi * t,
+            "table_angle": x_top + angle,
             "table_speed": table_speed,
-            "bit_angle": y[:, c.bit] + phi * t,
+            "bit_angle": y[:, c.bit] + angle,
             "bit_speed": bit_speed,
             "relative_angle": y[:, c.bit],
             "relative_speed": bit_speed - table_speed,
