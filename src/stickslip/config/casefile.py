@@ -81,6 +81,7 @@ Higher-fidelity models (every table optional)::
 
 from __future__ import annotations
 
+import dataclasses
 import tomllib
 from importlib import resources
 from pathlib import Path
@@ -437,17 +438,16 @@ def case_from_dict(data: dict, default_name: str = "case") -> Case:
 
 
 # -- writing -----------------------------------------------------------------------------
-_SECTION_DEFAULTS = {"density": 7850.0, "shear_modulus": 8.0e10, "bha": None}
-_TOP_DEFAULTS = {
-    "inertia": 0.0,
-    "damping": 0.0,
-    "torque": 0.0,
-    "kp": None,
-    "ki": None,
-    "tuning": "",
-    "torque_limit": None,
-    "tracking_time": None,
-}
+def _defaults(cls, names) -> dict:
+    """The dataclass defaults of ``names`` (written once, in the class itself)."""
+    fields = {f.name: f.default for f in dataclasses.fields(cls)}
+    return {name: fields[name] for name in names}
+
+
+_SECTION_DEFAULTS = _defaults(Section, ("density", "shear_modulus", "bha"))
+_TOP_DEFAULTS = _defaults(
+    TopDrive, ("inertia", "damping", "torque", "kp", "ki", "tuning", "torque_limit", "tracking_time")
+)
 
 
 def _file_value(table: str, key: str, value):
