@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import operator
 import warnings
 from dataclasses import dataclass
 
@@ -302,12 +303,11 @@ class Case:
 
 
 def _flat(part: str, attr: str, flat: str) -> property:
-    def get(self):
-        return getattr(getattr(self, part), attr)
-
-    get.__name__ = flat
-    get.__doc__ = f"``{part}.{attr}``: read by its flat name (:mod:`stickslip.config.parts`)."
-    return property(get)
+    # attrgetter resolves the dotted path in C: a flat read costs what a field read did
+    return property(
+        operator.attrgetter(f"{part}.{attr}"),
+        doc=f"``{part}.{attr}``: read by its flat name (:mod:`stickslip.config.parts`).",
+    )
 
 
 for _flat_name, (_part, _attr) in FLAT_FIELDS.items():
