@@ -15,6 +15,7 @@ system. Either ``structure.string`` (sections, eqs. 1-4), a direct chain, or bot
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import operator
 import warnings
@@ -152,14 +153,19 @@ class Case:
         """J [kg m^2]: given, or from the string by the ``equivalent`` rule (eq. 1 default)."""
         if self.inertia is not None:
             return self.inertia
-        return self.equivalent_pendulum(self.equivalent)[0]
+        return self._own_equivalent[0]
 
     @property
     def equivalent_stiffness(self) -> float:
         """K_D [N m/rad]: given, or from the string by the ``equivalent`` rule (eqs. 2-4)."""
         if self.stiffness is not None:
             return self.stiffness
-        return self.equivalent_pendulum(self.equivalent)[1]
+        return self._own_equivalent[1]
+
+    @functools.cached_property
+    def _own_equivalent(self) -> tuple[float, float]:
+        # (J, K) by the case's own rule, computed once: the case is frozen
+        return self.equivalent_pendulum(self.equivalent)
 
     def equivalent_pendulum(self, rule: str) -> tuple[float, float]:
         """(J, K) of the 1-DOF equivalent of the string (or direct chain) by ``rule``."""
