@@ -70,15 +70,15 @@ class Series:
         if v is None or v.ndim != 1:
             raise InputError(f"{name}.value", values, "a 1-D sequence of finite values")
         if t.size == 0:
-            raise InputError(f"{name}.time", list(t), "at least one knot")
+            raise InputError(f"{name}.time", t.tolist(), "at least one knot")
         if t.size != v.size:
-            raise InputError(f"{name}.value", list(v), f"{t.size} values, one per time")
+            raise InputError(f"{name}.value", v.tolist(), f"{t.size} values, one per time")
         if not np.all(np.isfinite(t)):
-            raise InputError(f"{name}.time", list(t), "finite times [s]")
+            raise InputError(f"{name}.time", t.tolist(), "finite times [s]")
         if not np.all(np.isfinite(v)):
-            raise InputError(f"{name}.value", list(v), "finite values")
+            raise InputError(f"{name}.value", v.tolist(), "finite values")
         if np.any(np.diff(t) < 0):
-            raise InputError(f"{name}.time", list(t), "non-decreasing times (a step is two knots at one time)")
+            raise InputError(f"{name}.time", t.tolist(), "non-decreasing times (a step is two knots at one time)")
         self.times = t
         self.values = v
         self._time_list, self._value_list = t.tolist(), v.tolist()
