@@ -33,11 +33,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from ..errors import SolverError
 from ..physics.friction import slip_torque_functions
 from ..systems.chain import Chain
+from .integrated import integrate_phase
 from .linear import AffineFlow, ExpSum, first_root
 
 
@@ -102,7 +102,7 @@ def simulate_limited(
             rates = np.linalg.eigvals(chain.matrices("slip", 0, 0.0)[0])
             if np.max(-rates.real) > 500.0 * (2.0 * math.pi / (16.0 * step)):
                 method = "Radau"
-    integrate = _Integrator(chain, friction, rtol, atol, method, record, kit._StepSamples)
+    integrate = _Integrator(chain, friction, rtol, atol, method, record)
     if not law.sticks:
         dense, _ = integrate(y, 0.0, duration, 0, False)
         solution.phases.append(ChainPhase("smooth", 0.0, duration, y, 0, "horizon", dense))
@@ -195,11 +195,10 @@ def _drive_event(v: ExpSum, drive: int, T_max: float, horizon: float, step: floa
 class _Integrator:
     """solve_ivp of a slip phase (or a whole smooth run) with the saturated drive in the
     right-hand side: the region's affine matrices by the sign of |v| - T_max, plus the bit
-    friction (as :func:`stickslip.solvers.events._integrate`); ``samples`` is events'
-    ``_StepSamples`` (the record grid with cubic Hermite interpolation)."""
+    friction (as :func:`stickslip.solvers.events._integrate`), integrated by
+    :func:`~stickslip.solvers.integrated.integrate_phase`."""
 
-    def __init__(self, chain: Chain, friction, rtol, atol, method, record_step, samples):
-        self.samples = samples
+    def __init__(self, chain: Chain, friction, rtol, atol, method, record_step):
         self.chain, self.friction = chain, friction
         self.rtol, self.atol, self.method, self.record_step = rtol, atol, method, record_step
         self.regions = {r: chain.matrices("slip", 0, 0.0, r) for r in (0, 1, -1)}
@@ -228,30 +227,18 @@ class _Integrator:
             jm[bit, bit] -= dtorque(y[bit]) / J_bit
             return jm
 
-        events = None
-        if terminal:
-            offset = 1e-12 * max(1.0, abs(chain.rotary_speed))
-
-            def stop(_t, y):
-                return direction * y[bit] + offset
-
-            stop.terminal = True
-            stop.direction = -1
-            events = stop
-        kwargs = {"jac": jac} if self.method in ("Radau", "BDF", "LSODA") else {}
-        grid = np.arange(t0, duration, self.record_step)
-        grid = np.append(grid[grid < duration], duration)
-        tolerances = {"rtol": self.rtol, "atol": self.atol}
-        result = solve_ivp(
-            rhs, (t0, duration), y0, method=self.method, t_eval=grid, events=events, **tolerances, **kwargs
+        return integrate_phase(
+            rhs,
+            jac,
+            y0,
+            t0,
+            duration,
+            bit=bit,
+            direction=direction,
+            terminal=terminal,
+            speed=chain.rotary_speed,
+            rtol=self.rtol,
+            atol=self.atol,
+            method=self.method,
+            record_step=self.record_step,
         )
-        if not result.success:
-            raise SolverError(f"integration failed at t = {result.t[-1]:.6g} s: {result.message}")
-        end = None
-        times, states = result.t, result.y
-        if terminal and result.t_events[0].size:
-            end = float(result.t_events[0][0])
-            keep = times < end
-            times = np.append(times[keep], end)
-            states = np.column_stack([states[:, keep], result.y_events[0][0]])
-        return self.samples(times, states, rhs), end

@@ -46,7 +46,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from ..errors import InputError, SolverError, require_positive
 from ..physics.inputs import Inputs
@@ -58,11 +57,11 @@ from .events import (
     ChainSolution,
     _first_threshold,
     _scan_step,
-    _StepSamples,
     break_away_level,
     rest_direction,
     simulate_chain,
 )
+from .integrated import integrate_phase
 from .linear import AffineFlow, first_root
 from .phases import phase_index
 
@@ -400,40 +399,21 @@ class _Run:
             jm[bit, bit] -= dtorque(s, y[bit]) / J_bit
             return jm
 
-        events = None
-        if terminal:
-            offset = 1e-12 * max(1.0, abs(speed))
-
-            def stop(_s, y):
-                return direction * y[bit] + offset
-
-            stop.terminal = True
-            stop.direction = -1
-            events = stop
-        kwargs = {"jac": jac} if self.method in ("Radau", "BDF", "LSODA") else {}
-        grid = np.arange(t0, end, self.record)
-        grid = np.append(grid[grid < end], end)
-        result = solve_ivp(
+        return integrate_phase(
             rhs,
-            (t0, end),
+            jac,
             self.y,
-            method=self.method,
+            t0,
+            end,
+            bit=bit,
+            direction=direction,
+            terminal=terminal,
+            speed=speed,
             rtol=self.rtol,
             atol=self.atol,
-            t_eval=grid,
-            events=events,
-            **kwargs,
+            method=self.method,
+            record_step=self.record,
         )
-        if not result.success:
-            raise SolverError(f"integration failed at t = {result.t[-1]:.6g} s: {result.message}")
-        times, states = result.t, result.y
-        stop_time = None
-        if terminal and result.t_events[0].size:
-            stop_time = float(result.t_events[0][0])
-            keep = times < stop_time
-            times = np.append(times[keep], stop_time)
-            states = np.column_stack([states[:, keep], result.y_events[0][0]])
-        return _StepSamples(times, states, rhs), stop_time
 
 
 def _ramp_threshold(g, limit: float, rate: float, horizon: float, step: float) -> tuple[float | None, bool]:

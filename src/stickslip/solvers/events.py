@@ -31,6 +31,7 @@ import numpy as np
 from ..errors import InputError, SolverError, require_positive
 from ..physics.friction import FrictionLaw, slip_torque_functions
 from ..systems.chain import Chain
+from .integrated import integrate_phase
 from .linear import AffineFlow, ExpSum, first_root
 from .phases import SampledRun, phase_index
 from .progress import Progress, current
@@ -396,44 +397,21 @@ def _integrate(chain, friction, y0, t0, duration, direction, rtol, atol, method,
         jm[bit, bit] -= dtorque(y[bit]) / J_bit
         return jm
 
-    events = None
-    if terminal:
-        offset = 1e-12 * max(1.0, abs(chain.rotary_speed))
-
-        def stop(_t, y):
-            return direction * y[bit] + offset
-
-        stop.terminal = True
-        stop.direction = -1
-        events = stop
-    kwargs = {"jac": jac} if method in ("Radau", "BDF", "LSODA") else {}
-    # keep the state every record_step (and at the event), not every solver step
-    grid = np.arange(t0, duration, record_step)
-    grid = np.append(grid[grid < duration], duration)
-    from scipy.integrate import solve_ivp  # here, not at import: a fast start for the CLI
-
-    result = solve_ivp(
+    return integrate_phase(
         rhs,
-        (t0, duration),
+        jac,
         y0,
-        method=method,
+        t0,
+        duration,
+        bit=bit,
+        direction=direction,
+        terminal=terminal,
+        speed=chain.rotary_speed,
         rtol=rtol,
         atol=atol,
-        t_eval=grid,
-        dense_output=False,
-        events=events,
-        **kwargs,
+        method=method,
+        record_step=record_step,
     )
-    if not result.success:
-        raise SolverError(f"integration failed at t = {result.t[-1]:.6g} s: {result.message}")
-    end = None
-    times, states = result.t, result.y
-    if terminal and result.t_events[0].size:
-        end = float(result.t_events[0][0])
-        keep = times < end
-        times = np.append(times[keep], end)
-        states = np.column_stack([states[:, keep], result.y_events[0][0]])
-    return _StepSamples(times, states, rhs), end
 
 
 _MATRICES: dict = {}
@@ -448,27 +426,3 @@ def _free_matrices(chain: Chain):
         cached = (chain, *chain.matrices("slip", 0, 0.0))
         _MATRICES[key] = cached
     return cached[1], cached[2]
-
-
-class _StepSamples:
-    """Integrated phase kept on a record grid (T_1/2000, coarser for very big runs; the
-    integrator's own accuracy at those points) and evaluated in between by cubic Hermite
-    interpolation with the exact derivative (fourth order). Keeping solve_ivp's dense
-    output instead took ~800 MB for a 600 s run of a 75-element chain; event times and
-    event states are not affected."""
-
-    def __init__(self, times, states, rhs):
-        self.times = np.asarray(times, dtype=float)
-        self.states = np.asarray(states, dtype=float)
-        self.rhs = rhs
-        self._spline = None
-
-    def __call__(self, t):
-        if self._spline is None:
-            if len(self.times) < 2:
-                return np.repeat(self.states[:, :1], np.size(t), axis=1) if np.ndim(t) else self.states[:, 0]
-            derivatives = np.column_stack([self.rhs(tk, yk) for tk, yk in zip(self.times, self.states.T)])
-            from scipy.interpolate import CubicHermiteSpline
-
-            self._spline = CubicHermiteSpline(self.times, self.states, derivatives, axis=1)
-        return self._spline(t)
