@@ -151,10 +151,10 @@ class Case:
             notes.append(overdamped_note(self.zeta))
         if self.wob == 0.0:
             notes.append("wob = 0: no bit friction, the bit cannot stick")
-        if self.contact_friction > 0.0 and self.survey is not None and self.model != "lumped":
+        if self.contact_friction > 0.0 and self.survey is not None and self.model not in ("lumped", "distributed"):
             notes.append(
                 f"the {self.model} model has no string-wall contact friction: the survey enters only "
-                "`stickslip well`; model = lumped carries it"
+                "`stickslip well`; model = lumped or distributed carries it"
             )
         return notes
 

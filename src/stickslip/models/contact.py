@@ -1,4 +1,8 @@
-"""String-wall contact friction for the lumped model: torque and drag -> node friction.
+"""String-wall contact friction for the lumped and distributed models: torque and drag -> node friction.
+
+The distributed model's wave string gets the same wall forces per cell (:func:`wave_wall`,
+solved by :mod:`stickslip.solvers.characteristics`, "Wall contact"); the rest of this doc
+is the lumped chain's.
 
 A lumped chain built from sections (:func:`~stickslip.systems.chain.chain_from_sections`)
 has its nodes at the element ends. Each element's wall contact force N_e [N] comes from the
@@ -85,6 +89,53 @@ def wall_contact(model) -> ContactFriction | None:
     )
 
 
+def wall_law(case):
+    """The string-wall friction law of a case: Coulomb with mu_c (static = kinetic)."""
+    from ..physics.friction.coulomb import CoulombLaw
+
+    return CoulombLaw(case.contact_friction, case.contact_friction)
+
+
+def wave_wall(model, ws) -> tuple | None:
+    """The wall normal torque N r [N m] on each lattice node of the distributed model's wave
+    string ``ws`` (module doc of :mod:`stickslip.solvers.characteristics`, "Wall contact"),
+    or None when there is no contact (mu_c = 0, a vertical hole, no sections).
+
+    Each section's real length is cut into its cells (the lattice rounds the modelled
+    length, not where the wall force acts); each cell's wall force N (soft-string torque
+    and drag in steady rotation on bottom, :func:`stickslip.config.well.rotating_normal_force`)
+    times its outer radius goes half to each end node; the table's half is the drive's
+    (left out, as in the lumped chain); a rigid BHA's contact goes whole to the bit node."""
+    from ..config.well import rotating_normal_force
+
+    c = model.case
+    if c.contact_friction == 0.0 or c.string is None or c.chain is not None or c.survey is None:
+        return None
+    flags = c.string.bha_flags
+    rigid = c.bha == "rigid"
+    sections = [s for s, f in zip(c.string.sections, flags) if not (rigid and f)]
+    bounds = [0.0]
+    radius = []
+    for s, n in zip(sections, ws.cells):
+        top = bounds[-1]
+        bounds.extend(top + s.length * np.arange(1, n + 1) / n)
+        radius.extend([s.outer_diameter / 2.0] * n)
+    cells = len(radius)
+    if rigid:  # the BHA's sections below the lattice, each at its own radius
+        for s, f in zip(c.string.sections, flags):
+            if f:
+                bounds.append(bounds[-1] + s.length)
+                radius.append(s.outer_diameter / 2.0)
+    torque = rotating_normal_force(c, np.array(bounds)) * np.array(radius)
+    wall = np.zeros(cells + 1)
+    wall[1:] += 0.5 * torque[:cells]
+    wall[1:-1] += 0.5 * torque[1:cells]
+    wall[-1] += float(np.sum(torque[cells:]))  # a rigid BHA: whole on the bit node
+    if not np.any(wall > 0.0):
+        return None
+    return tuple(wall.tolist())
+
+
 def contact_release_state(chain, friction: BitFriction, contact: ContactFriction) -> np.ndarray:
     """Release from break-away with the wall contact slipping: the speeds of
     :func:`~stickslip.systems.chain.release_state` (every spring winding at one rate) and
@@ -125,6 +176,7 @@ def simulate_with_contact(model, chain, contact: ContactFriction, duration: floa
 
 __all__ = [
     "contact_release_state",
+    "wave_wall",
     "element_boundaries",
     "node_contact_torques",
     "simulate_with_contact",

@@ -19,6 +19,7 @@ and :func:`refine` halves it for a convergence study.
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 
 import numpy as np
@@ -63,9 +64,15 @@ class DistributedModel(BaseModel):
             cell = sum(s.length for s in sections) / c.elements
         else:
             cell = c.element_length or DEFAULT_CELL
-        return WaveString(
+        ws = WaveString(
             tuple(sections), bit_friction(c), c.rotary_speed, cell, top, c.damping, bit, c.inputs, string_beta(c)
         )
+        from .contact import wall_law, wave_wall  # string-wall friction ([well])
+
+        wall = wave_wall(self, ws)
+        if wall is None:
+            return ws
+        return dataclasses.replace(ws, wall=wall, wall_law=wall_law(c))
 
     @property
     def cell(self) -> float:

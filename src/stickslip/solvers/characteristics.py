@@ -51,6 +51,30 @@ is beta omega_n / 2 to -1.7 % at 10 m cells (-1.4 % at 5 m), the frequencies exa
 cell (the splitting and the event location). With beta = 0 and no drag the lossless
 arithmetic is unchanged.
 
+Wall contact (``wall``, ``wall_law``; the string lying on the wall of a deviated hole,
+:func:`stickslip.models.contact.wave_wall`): every lattice node g carries the wall friction
+of its half cells, a set-valued torque of magnitude N_g r_g mu(|W|) (N_g the soft-string
+wall force of its half cells, r_g the contact radius; a Coulomb law with a static limit
+mu_s >= mu_k, or Stribeck from mu_s at rest to mu_k). A contact node is a junction of the
+lattice with a point friction torque F: continuity of W and the jump T_above - T_below = F
+give W = (a - b - F) / (Z_above + Z_below) with the arriving waves a, b, so the node is
+stuck (W = 0, F = a - b, the torque jump it holds) while |a - b| <= N r mu_s, and slips
+otherwise with (Z_above + Z_below) W = a - b - s N r mu(|W|) -- the massless bit's rule at
+every node (:func:`~stickslip.solvers.wave_steps.wall_step`; a slipping node stops when no
+positive speed solves it, a stuck one breaks away above its static limit). Without damping
+this is exact on the lattice (the junction solution, as at the section interfaces): the
+remaining error is the lumping of the distributed wall force onto the nodes, first order in
+the cell. Measured on the closed form of a sticking front (a string on the wall turned
+from rest with its bit held: top torque sqrt(2 G I_p q phi t)): -1.42 %, -0.72 %, -0.36 %
+at 10, 5, 2.5 m cells. With along-string damping the damping step comes first and the wall
+step acts on its speeds (operator splitting). The table's half cell is carried by the drive
+(left out); the bit node's share is added to the bit's friction (the sum of the bit law and
+the wall law; a bit law without a static limit is then refused). The release start state
+carries the slipping wall: each cell's torque is the bit's break-away torque plus the
+kinetic wall torque below it. A Stribeck wall needs Z_above + Z_below > N r |dmu/dw| at
+every node (refused otherwise: a finer cell). Without ``wall`` the arithmetic is exactly
+that of the string without contact.
+
 Time-varying inputs (``inputs``, :class:`~stickslip.physics.inputs.Inputs`): the
 prescribed top speed W(0, t_k) = phi(t_k) and the bit's normal torque W(t_k) R_bar (its
 break-away limit and slip friction) are evaluated at every step t_k = k dt; a PI/motor
@@ -112,6 +136,14 @@ class WaveString:
         T = -G I_p (theta_x + beta W_x), modal damping ratio beta omega_n / 2 (module doc);
         0: lossless sections. The sections' ``viscous_damping`` [N m s/rad per m] adds the
         mud's drag.
+    wall : sequence of float, optional
+        String-wall contact: the wall normal torque N r [N m] on each lattice node (one
+        value per node, table first, ``sum(cells) + 1`` values, the table's 0: its half
+        cell is carried by the drive; the bit's last, added to the bit's friction; module
+        doc, "Wall contact"). None: no contact (the former arithmetic, unchanged).
+    wall_law : FrictionLaw, optional
+        The wall's friction coefficient mu(|w|): a :class:`CoulombLaw` (static limit
+        mu_static >= mu_kinetic) or a :class:`StribeckLaw`; required with ``wall``.
     """
 
     sections: tuple
@@ -123,6 +155,8 @@ class WaveString:
     bit_inertia: float = 0.0
     inputs: Inputs | None = None
     string_damping: float = 0.0
+    wall: tuple | None = None
+    wall_law: object = None
 
     def __post_init__(self) -> None:
         if self.inputs is not None and not isinstance(self.inputs, Inputs):
@@ -136,6 +170,30 @@ class WaveString:
             raise InputError("sections", [], "at least one section for the distributed model")
         if any(n > 5_000_000 for n in self.cells):
             raise InputError("element_length", self.cell, "a cell giving at most 5e6 cells per section")
+        if self.wall is not None:
+            _check_wall(self)
+
+    @property
+    def node_inertias(self) -> np.ndarray:
+        """Inertia of each lattice node [kg m^2]: rho I_p h / 2 = Z dt / 2 from each cell it
+        ends (the table and bit inertias not included)."""
+        dt = self.time_step
+        out = np.zeros(sum(self.cells) + 1)
+        g = 0
+        for ni, zi in zip(self.cells, self.impedances):
+            out[g : g + ni] += 0.5 * zi * dt
+            out[g + 1 : g + ni + 1] += 0.5 * zi * dt
+            g += ni
+        return out
+
+    @property
+    def bit_wall(self) -> float:
+        """The wall normal torque N r on the bit node [N m] (0 without contact)."""
+        return 0.0 if self.wall is None else float(self.wall[-1])
+
+    def bit_wall_static(self) -> float:
+        """The static wall torque on the bit node, N r mu_static [N m]."""
+        return 0.0 if self.wall is None else self.bit_wall * float(self.wall_law.mu_static)
 
     @property
     def wave_speeds(self) -> list[float]:
@@ -236,7 +294,7 @@ class WaveString:
         for comp in compliance:
             speeds.append(phi * left)
             left -= comp / total
-        return friction.break_away_torque * (1 if phi >= 0 else -1), speeds
+        return (friction.break_away_torque + self.bit_wall_static()) * (1 if phi >= 0 else -1), speeds
 
 
 @dataclass
@@ -252,6 +310,8 @@ class WaveSolution(SampledRun):
     bit_torque: np.ndarray
     stuck_series: np.ndarray
     phases: list
+    #: Share of the wall contact nodes stuck at each recorded time [-] (None without contact).
+    wall_stuck: np.ndarray | None = None
 
     def sample(self, t=None) -> dict[str, np.ndarray]:
         """Series on the recorded grid (``t`` None) or linearly interpolated onto ``t`` [s]:
@@ -325,6 +385,66 @@ def _top_state(top: TopDrive, phi: float, release_torque: float | None) -> np.nd
     if release_torque is not None and state_size(controller) and (top.kind != "pi" or top.ki):
         s[1:] = holding_state(controller, release_torque + top.damping * phi, release_torque)
     return s
+
+
+def _wall_code(law) -> tuple[int, np.ndarray]:
+    """(code of :func:`~stickslip.solvers.wave_steps.wall_mu`, parameters) of a wall law."""
+    from ..physics.friction.coulomb import CoulombLaw
+    from ..physics.friction.stribeck import StribeckLaw
+
+    p = np.zeros(9)
+    p[0], p[1] = law.mu_static, law.mu_kinetic
+    if type(law) is CoulombLaw:
+        return 0, p
+    if type(law) is StribeckLaw:
+        p[2], p[3] = law.decay, law.reference_speed
+        return 1, p
+    raise InputError("wall_law", getattr(law, "name", law), "a Coulomb or Stribeck wall law")
+
+
+def _check_wall(model: WaveString) -> None:
+    """Validate the wall contact of a wave string (module doc, "Wall contact")."""
+    wall = np.asarray(model.wall, dtype=float)
+    nodes = sum(model.cells) + 1
+    if wall.shape != (nodes,) or not np.all(np.isfinite(wall)) or np.any(wall < 0.0):
+        raise InputError("wall", f"{wall.size} values", f"{nodes} finite wall normal torques >= 0 [N m], one per node")
+    if wall[0] != 0.0:
+        raise InputError("wall[0]", float(wall[0]), "0 (the table's half cell is carried by the drive)")
+    law = model.wall_law
+    if law is None:
+        raise InputError("wall_law", None, "a Coulomb or Stribeck wall law with the wall contact")
+    _wall_code(law)
+    if getattr(law, "regularisation", 0.0):
+        raise InputError("wall_law.regularisation", law.regularisation, "0 (the wall law sticks truly)")
+    if law.mu_static < law.mu_kinetic:
+        raise InputError("wall_law.mu_static", law.mu_static, f">= mu_kinetic = {law.mu_kinetic}")
+    if wall[-1] > 0.0 and not model.friction.law.sticks:
+        raise InputError(
+            "friction.law", model.friction.law.name, "a law with a static limit when the bit node carries wall contact"
+        )
+    weakening = float(np.max(weakening_slope(law)))
+    if weakening > 0.0:  # the wall step needs Z_above + Z_below > N r |mu'| (wave_steps.wall_step)
+        gain = 2.0 * model.node_inertias / model.time_step
+        worst = wall[1:-1] * weakening / np.maximum(gain[1:-1], 1e-300)
+        if worst.size and float(np.max(worst)) >= 1.0:
+            raise InputError(
+                "element_length",
+                model.cell,
+                f"a finer cell: the wall law weakens at {weakening:.3g} s/rad and a node's wall torque "
+                f"{float(np.max(wall[1:-1])):.4g} N m outweighs its impedance (the implicit wall step needs "
+                "N r |dmu/dw| < Z); halve the cell or use a gentler wall law (larger reference_speed)",
+            )
+
+
+def wall_profile(model: WaveString) -> np.ndarray:
+    """Extra torque of the slipping release state in each cell [N m] (cell e between nodes
+    e and e + 1): the kinetic wall torque of the string nodes below it (module doc, "Wall
+    contact")."""
+    if model.wall is None:
+        return np.zeros(sum(model.cells))
+    kinetic = np.asarray(model.wall, dtype=float) * float(model.wall_law.mu_kinetic)
+    kinetic[-1] = 0.0  # the bit's own is in its break-away torque
+    return np.cumsum(kinetic[::-1])[::-1][1:]
 
 
 def _inputs_at(model: WaveString, t: float) -> tuple[float, BitFriction]:
@@ -487,11 +607,12 @@ def weakening_slope(law, speeds: np.ndarray = _SPEEDS) -> np.ndarray:
     return -np.asarray(law.torque_slope(speeds, 1.0), dtype=float)
 
 
-def bit_resolution(model: WaveString, normal: float, dashpot: float = 0.0) -> tuple[float, int, int]:
+def bit_resolution(model: WaveString, normal: float, dashpot: float = 0.0, wall: float = 0.0) -> tuple[float, int, int]:
     """(speed [rad/s] below which the bit takes the fine sub-steps, sub-steps per wave step
     above it, fine sub-steps below it) for the normal torque W R ``normal`` [N m];
     ``dashpot`` [N m s/rad]: the last cell's Kelvin-Voigt dashpot, which the bit's equation
-    carries (it speeds the decay, not the growth).
+    carries (it speeds the decay, not the growth); ``wall`` [N m]: the wall normal torque on
+    the bit node (its wall law's weakening adds to the bit law's).
 
     The bit's own dynamics J_b w' = d - (Z + c_b) w - T(w) linearise to the rate
     lambda = (|dT/dw| - Z - c_b) / J_b between the decay -(Z + c_b) / J_b (no weakening)
@@ -505,6 +626,8 @@ def bit_resolution(model: WaveString, normal: float, dashpot: float = 0.0) -> tu
     """
     load = model.impedances[-1] + model.bit_damping
     slope = normal * weakening_slope(model.friction.law)
+    if wall > 0.0:
+        slope = slope + wall * weakening_slope(model.wall_law)
     excess = slope - load
     J_b = model.bit_inertia
     growing = bool(np.any(excess > 0.0))
@@ -586,6 +709,11 @@ def _run(model: WaveString, steps: int, every: int, release: bool, progress: Pro
                 a[top_node + m] = torque + Z[i] * (ends[i] + (speeds[i] - ends[i]) * j / n[i])
             for j in range(n[i]):  # b at j cells below the top
                 b[top_node + j] = torque - Z[i] * (speeds[i] + (ends[i] - speeds[i]) * j / n[i])
+        if model.wall is not None:  # the slipping wall's torque below each node (module doc)
+            sign = 1.0 if torque >= 0 else -1.0
+            extra = sign * wall_profile(model)
+            a[1:] += extra  # the cell above node g
+            b[:-1] += extra  # the cell below node g
         if top.is_dof:
             table = _top_state(top, phi, torque)
         u_top_old = b[0]
@@ -600,8 +728,20 @@ def _run(model: WaveString, steps: int, every: int, release: bool, progress: Pro
         mass[-1] += model.bit_inertia
     else:
         mass, cond, visc = np.ones(N + 1), np.zeros(N), np.zeros(N + 1)
+    walled = model.wall is not None
+    if walled:
+        wall = np.ascontiguousarray(model.wall, dtype=float).copy()
+        bit_wall = float(wall[-1])
+        wall[-1] = 0.0  # the bit node's contact is in the bit's friction
+        wall_gain = 2.0 * model.node_inertias / dt  # Z_above + Z_below (wave_steps.wall_step)
+        wall_code, wall_p = _wall_code(model.wall_law)
+    else:
+        wall, wall_gain, bit_wall = np.zeros(1), np.ones(1), 0.0
+        wall_code, wall_p = 0, np.zeros(9)
+    wall_stuck = np.full(wall.shape[0], 0 if release else 1, dtype=np.int64)
+    bit_wall_static = bit_wall * float(wall_p[0])
     W = np.zeros(N + 1)
-    if damped:  # the nodal speeds of the start state (the bit's dashpot reads W[N - 1])
+    if damped or walled:  # the nodal speeds of the start state (the bit's dashpot reads W[N - 1])
         W[1:N] = (a[1:N] - b[1:N]) / (2.0 * zcell[1:N])
         for g, z1, z2 in zip(jnode, jz1, jz2):
             W[g] = (a[g] - b[g]) / (z1 + z2)
@@ -613,13 +753,15 @@ def _run(model: WaveString, steps: int, every: int, release: bool, progress: Pro
     kernel = wave_steps.steps if code is not None else wave_steps.interpreted_steps(law)
     code = 0 if code is None else code
     smooth = not law.sticks
+    piecewise = bool(law.piecewise_linear and (bit_wall == 0.0 or wall_code == 0))
     records = steps // every + 2
     rec = [np.empty(records) for _ in range(5)]
     rec_stuck = np.empty(records, dtype=bool)
+    rec_wall = np.zeros(records)
     factor = max(law.mu_static, float(law.coefficient(0.0)))
-    normal0, limit0 = friction.normal_torque, friction.break_away_torque
+    normal0, limit0 = friction.normal_torque, friction.break_away_torque + bit_wall_static
     start_speed = _inputs_at(model, 0.0)[0] if speed_varies else phi
-    state = np.array([0.0, 0.0, u_top_old, 0.0, start_speed, 0.0, normal0, limit0, table[0], 0.0])
+    state = np.array([0.0, 0.0, u_top_old, 0.0, start_speed, 0.0, normal0, limit0, table[0], 0.0, 0.0])
     istate = np.array([0 if smooth else 1, 0, 0, 0], dtype=np.int64)
     ev_kind = np.zeros(CHUNK, dtype=np.int64)
     ev_dir = np.zeros(CHUNK, dtype=np.int64)
@@ -635,19 +777,20 @@ def _run(model: WaveString, steps: int, every: int, release: bool, progress: Pro
         phi_arr = np.asarray(inputs.speed(times, phi), dtype=float) if speed_varies else constant
         if wob_varies:
             normal_arr = np.asarray(inputs.normal_torque(times, friction.normal_torque), dtype=float)
-            limit_arr = normal_arr * factor
+            limit_arr = normal_arr * factor + bit_wall_static
             top_normal = float(np.max(normal_arr))
         else:
             normal_arr = limit_arr = constant
             top_normal = normal0
-        fast_speed, substeps, fine = bit_resolution(model, top_normal, cond[-1] if damped else 0.0)
+        fast_speed, substeps, fine = bit_resolution(model, top_normal, cond[-1] if damped else 0.0, bit_wall)
         kernel(
-            k0, k1, dt, a, b, zcell, jnode, jz1, jz2, code, p, law.piecewise_linear, smooth, state, istate,
+            k0, k1, dt, a, b, zcell, jnode, jz1, jz2, code, p, piecewise, smooth, state, istate,
             table, ta["kind"], ta["torque"], ta["damping"], ta["left"], ta["right"], ta["hconst"], ta["h0"],
             ta["h1"], ta["G"], ta["limit"], ta["D"], ta["offset"], ta["C"], ta["DT"], ta["nz"], phi_arr, normal_arr,
             limit_arr, speed_varies, wob_varies, release, model.bit_inertia, load, fast_speed, substeps, fine,
             damped, mass, cond, visc, W, T, factors, work, every, rec[0], rec[1], rec[2], rec[3], rec[4], rec_stuck,
-            ev_kind, ev_start, ev_end, ev_dir,
+            ev_kind, ev_start, ev_end, ev_dir, walled, wall, wall_gain, wall_code, wall_p, wall_stuck, bit_wall,
+            rec_wall,
         )  # fmt: skip
         for e in range(istate[3]):
             was_stuck = bool(ev_kind[e])
@@ -670,4 +813,7 @@ def _run(model: WaveString, steps: int, every: int, release: bool, progress: Pro
     time, bit_speed, table_speed, top_torque, bit_torque = (x[:r] for x in rec)
     if not np.all(np.isfinite(bit_speed)):
         raise SolverError("the distributed run diverged (check the top-drive gains)")
-    return WaveSolution(given, end, time, bit_speed, table_speed, top_torque, bit_torque, rec_stuck[:r], phases)
+    wall_share = rec_wall[:r] if walled else None
+    return WaveSolution(
+        given, end, time, bit_speed, table_speed, top_torque, bit_torque, rec_stuck[:r], phases, wall_share
+    )

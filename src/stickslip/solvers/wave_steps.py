@@ -20,6 +20,12 @@ k (W_{N-1} - w_b) (k = beta G I_p / h) into its own equation, implicit in w_b wi
 at the same time (from the waves that have just arrived), so its stick, break-away and slip see one torque
 d + k (W_{N-1} - w_b) and its inertia (or massless balance) is solved with it.
 
+String-wall contact (``walled``) routes every step through the nodal path: after the damping
+step (if any) :func:`wall_step` applies each contact node's point friction (the junction
+rule of :mod:`stickslip.solvers.characteristics`, "Wall contact") and the emitted waves
+carry the torque jump F it holds (down-going T - F/2 + Z W, up-going T + F/2 - Z W); the
+bit node's wall share is added to the bit's friction (:func:`bit_friction`).
+
 The friction law of the bit is evaluated by :func:`mu`, :func:`mu_slope`, :func:`torque`
 and :func:`torque_slope` from a law code and parameters (:data:`LAW_CODES`); a law without
 a code (a user law) runs the same loop's Python source with the law's own methods
@@ -91,16 +97,56 @@ def torque_slope(code, p, w, normal):
 
 
 @njit(cache=True)
-def slip_speed(code, p, piecewise, normal, d, admittance, direction, guess):
-    """Massless bit: solve d - W / admittance - s T(|W|) = 0 for s W > 0 (Newton)."""
+def wall_mu(code, p, w):
+    """mu(|w|) [-] of a wall law (code 0 Coulomb, 1 Stribeck; :func:`mu`'s formulas, kept
+    apart so that a user bit law replacing :func:`mu` leaves the wall law alone)."""
+    w = abs(w)
+    if code == 0:
+        return p[P_MUK]
+    return p[P_MUK] + (p[P_MUS] - p[P_MUK]) * math.exp(-p[P_DECAY] * w / p[P_VREF])
+
+
+@njit(cache=True)
+def wall_mu_slope(code, p, w):
+    """d mu / d|w| [s/rad] of a wall law."""
+    if code == 0:
+        return 0.0
+    rate = p[P_DECAY] / p[P_VREF]
+    return -(p[P_MUS] - p[P_MUK]) * rate * math.exp(-rate * abs(w))
+
+
+@njit(cache=True)
+def bit_friction(code, p, normal, wcode, wp, wall, w):
+    """Slip friction magnitude at the bit [N m]: the bit law's normal mu(|w|) plus the wall
+    contact lumped on the bit node, ``wall`` mu_wall(|w|) (0 without contact)."""
+    out = normal * mu(code, p, w)
+    if wall != 0.0:
+        out += wall * wall_mu(wcode, wp, w)
+    return out
+
+
+@njit(cache=True)
+def bit_friction_slope(code, p, normal, wcode, wp, wall, w):
+    """d :func:`bit_friction` / d|w| [N m s/rad]."""
+    out = normal * mu_slope(code, p, w)
+    if wall != 0.0:
+        out += wall * wall_mu_slope(wcode, wp, w)
+    return out
+
+
+@njit(cache=True)
+def slip_speed(code, p, piecewise, normal, d, admittance, direction, guess, wcode, wp, wall):
+    """Massless bit: solve d - W / admittance - s T(|W|) = 0 for s W > 0 (Newton); T the
+    bit law plus the bit node's wall contact (:func:`bit_friction`)."""
+    kinetic = normal * p[P_MUK] + wall * wp[P_MUK]
     if piecewise:
-        return (d - direction * normal * p[P_MUK]) * admittance
-    w = guess if guess * direction > 0 else (d - direction * normal * p[P_MUK]) * admittance
+        return (d - direction * kinetic) * admittance
+    w = guess if guess * direction > 0 else (d - direction * kinetic) * admittance
     for _ in range(50):
-        residual = d - w / admittance - direction * normal * mu(code, p, w)
-        slope = -1.0 / admittance - normal * mu_slope(code, p, w)
+        residual = d - w / admittance - direction * bit_friction(code, p, normal, wcode, wp, wall, w)
+        slope = -1.0 / admittance - bit_friction_slope(code, p, normal, wcode, wp, wall, w)
         if slope >= 0.0:  # steeper weakening than the impedance (refused before the run)
-            w = (d - direction * normal * p[P_MUK]) * admittance
+            w = (d - direction * kinetic) * admittance
             continue
         step = residual / slope
         w -= step
@@ -134,21 +180,73 @@ def smooth_speed(code, p, normal, gain, share, target, guess):
 
 
 @njit(cache=True)
-def trapezoid_slip(code, p, piecewise, normal, lag, load, w0, d0, d1, s_dir):
+def trapezoid_slip(code, p, piecewise, normal, lag, load, w0, d0, d1, s_dir, wcode, wp, wall):
     """Trapezoidal step of J_b w' = d - load w - s T(|w|) from w0 slipping in s_dir
-    (lag = J_b / step)."""
-    rhs = w0 * (lag - 0.5 * load) + 0.5 * (d0 + d1) - 0.5 * s_dir * normal * mu(code, p, w0)
+    (lag = J_b / step; T the bit law plus the bit node's wall contact)."""
+    rhs = w0 * (lag - 0.5 * load) + 0.5 * (d0 + d1) - 0.5 * s_dir * bit_friction(code, p, normal, wcode, wp, wall, w0)
     if piecewise:
-        return (rhs - 0.5 * s_dir * normal * p[P_MUK]) / (lag + 0.5 * load)
+        return (rhs - 0.5 * s_dir * (normal * p[P_MUK] + wall * wp[P_MUK])) / (lag + 0.5 * load)
     w1 = w0
     for _ in range(50):
-        residual = w1 * (lag + 0.5 * load) + 0.5 * s_dir * normal * mu(code, p, w1) - rhs
-        slope = lag + 0.5 * load + 0.5 * normal * mu_slope(code, p, w1) * (1 if w1 * s_dir >= 0 else -1)
+        residual = w1 * (lag + 0.5 * load) + 0.5 * s_dir * bit_friction(code, p, normal, wcode, wp, wall, w1) - rhs
+        slope_f = bit_friction_slope(code, p, normal, wcode, wp, wall, w1)
+        slope = lag + 0.5 * load + 0.5 * slope_f * (1 if w1 * s_dir >= 0 else -1)
         step_w = residual / slope
         w1 -= step_w
         if abs(step_w) <= 1e-13 * (abs(w1) + 1e-9):
             break
     return w1
+
+
+@njit(cache=True)
+def wall_step(W, wall, gain, wcode, wp, wall_stuck, force):
+    """The string-wall friction at every contact node, in place (module doc): node g with
+    wall normal torque ``wall[g]`` (N r of its half cells [N m]) is a junction of the
+    lattice carrying a point friction torque F: with the arriving waves a (from above) and
+    b (from below), continuity of W and the torque jump F across the node give
+    W = (a - b - F) / (Z_above + Z_below), so ``gain[g]`` = Z_above + Z_below [N m s/rad]
+    and W[g] on entry is the speed without friction (a - b) / gain (after the damping
+    step, if any). A stuck node stays at rest while the torque that holds it, |gain W|,
+    is within its static limit wall mu_s; a slipping node stops when no positive speed
+    solves gain w + wall mu(w) = |gain W| (Coulomb: |gain W| <= wall mu_k), else takes
+    that speed (the massless bit's rule; Newton for Stribeck, the function being convex and
+    increasing: the run checks gain > wall |mu'|). ``force[g]`` gets F [N m] (the emitted
+    waves carry the jump). Exact on the lattice without damping (the junction solution).
+    Returns the stuck count."""
+    count = 0
+    for g in range(W.shape[0]):
+        tn = wall[g]
+        if tn == 0.0:
+            continue
+        held = gain[g] * W[g]
+        a = abs(held)
+        if wall_stuck[g] != 0 and a <= tn * wp[P_MUS]:
+            W[g] = 0.0
+            force[g] = held
+            count += 1
+            continue
+        w = (a - tn * wp[P_MUK]) / gain[g]  # Coulomb; for Stribeck an upper bound (mu >= mu_k)
+        if wcode != 0 and w > 0.0:
+            if a <= tn * wp[P_MUS]:
+                w = 0.0
+            else:
+                for _ in range(60):
+                    residual = gain[g] * w + tn * wall_mu(wcode, wp, w) - a
+                    slope = gain[g] + tn * wall_mu_slope(wcode, wp, w)
+                    step_w = residual / slope
+                    w -= step_w
+                    if abs(step_w) <= 1e-14 * (abs(w) + 1e-12):
+                        break
+        if w <= 0.0:
+            W[g] = 0.0
+            force[g] = held
+            wall_stuck[g] = 1
+            count += 1
+        else:
+            W[g] = w if held > 0.0 else -w
+            force[g] = held - gain[g] * W[g]
+            wall_stuck[g] = 0
+    return count
 
 
 @njit(cache=True)
@@ -293,11 +391,21 @@ def steps(
     ev_start,
     ev_end,
     ev_dir,
+    walled,
+    wall,
+    wall_gain,
+    wall_code,
+    wall_p,
+    wall_stuck,
+    bit_wall,
+    rec_wall,
 ):
     """Steps k0 <= k < k1 of the run (module doc). ``state`` = [w_bit, d_old, u_top_old,
     phase_start, speed_old, q_bit, normal, limit, w_top_last, T_top_last]; ``istate`` =
     [stuck, direction, record index, events]; events are written to the ``ev_*`` buffers
-    (their index restarts in every call)."""
+    (their index restarts in every call). With ``walled`` the string nodes carry the wall
+    contact (:func:`wall_step`; ``rec_wall`` the stuck share of the contact nodes) and the
+    bit the wall contact ``bit_wall`` [N m] of its node."""
     N = a.shape[0] - 1
     Z0 = zcell[0]
     Zl = zcell[N - 1]
@@ -319,6 +427,13 @@ def steps(
     lag = J_b / dt
     w_top = state[8]
     T_top = state[9]
+    walls = 0
+    for g in range(wall.shape[0]):
+        if wall[g] != 0.0:
+            walls += 1
+    walls = max(walls, 1)
+    stuck_walls = state[10]
+    wall_force = np.zeros(wall.shape[0])
     for k in range(k0, k1):
         i = k - k0
         if speed_varies:
@@ -420,13 +535,17 @@ def steps(
                             da = d_old if j == 0 else d_old + (d - d_old) * j / m
                             db = d if j == m - 1 else d_old + (d - d_old) * (j + 1) / m
                             w_bit = trapezoid_slip(
-                                law_code, p, piecewise, normal, lag_m, loadk, w_bit, da, db, direction
-                            )
+                                law_code, p, piecewise, normal, lag_m, loadk, w_bit, da, db, direction,
+                                wall_code, wall_p, bit_wall,
+                            )  # fmt: skip
                 else:
                     for j in range(m):
                         da = d_old if j == 0 else d_old + (d - d_old) * j / m
                         db = d if j == m - 1 else d_old + (d - d_old) * (j + 1) / m
-                        w_new = trapezoid_slip(law_code, p, piecewise, normal, lag_m, loadk, w_bit, da, db, direction)
+                        w_new = trapezoid_slip(
+                            law_code, p, piecewise, normal, lag_m, loadk, w_bit, da, db, direction,
+                            wall_code, wall_p, bit_wall,
+                        )  # fmt: skip
                         if w_new * direction <= 0.0:  # a stop inside substep j
                             x = w_bit / (w_bit - w_new) if w_bit != w_new else 1.0
                             event_time = (k - 1 + (j + x) / m) * dt if w_bit != w_new else (k - 1 + (j + 1) / m) * dt
@@ -443,16 +562,18 @@ def steps(
             if abs(reaction) > limit or (k == 0 and release and abs(d) >= limit * (1 - 1e-12) and d != 0.0):
                 stuck = False
                 direction = 1 if reaction > 0 else -1
-                w_bit = slip_speed(law_code, p, piecewise, normal, d, admk, direction, 0.0)
+                w_bit = slip_speed(law_code, p, piecewise, normal, d, admk, direction, 0.0, wall_code, wall_p, bit_wall)
             else:
                 w_bit = 0.0
         else:
-            w_bit = slip_speed(law_code, p, piecewise, normal, d, admk, direction, w_bit)
+            w_bit = slip_speed(law_code, p, piecewise, normal, d, admk, direction, w_bit, wall_code, wall_p, bit_wall)
             if w_bit * direction <= 0.0:
                 w_bit = 0.0
                 if abs(reaction) > limit:
                     direction = 1 if reaction > 0 else -1
-                    w_bit = slip_speed(law_code, p, piecewise, normal, d, admk, direction, 0.0)
+                    w_bit = slip_speed(
+                        law_code, p, piecewise, normal, d, admk, direction, 0.0, wall_code, wall_p, bit_wall
+                    )
                 else:
                     stuck = True
         bit_up = raw - 2.0 * Zl * w_bit
@@ -470,8 +591,9 @@ def steps(
             rec_top_torque[r] = T_top + (cond[0] * (W[0] - W[1]) if damped else 0.0)
             rec_bit_torque[r] = d - (Zl + qc) * w_bit if damped else d - Zl * w_bit
             rec_stuck[r] = stuck
+            rec_wall[r] = stuck_walls
             r += 1
-        if not damped:  # move every wave one cell; the computed nodes emit theirs
+        if not damped and not walled:  # move every wave one cell; the computed nodes emit theirs
             for g in range(N, 1, -1):
                 a[g] = a[g - 1]
             a[1] = down_top
@@ -483,7 +605,8 @@ def steps(
                 a[g + 1] = jdown[j]
                 b[g - 1] = jup[j]
             continue
-        # damped: the nodal field at t_k, one damping step, then the waves it emits
+        # damped or walled: the nodal field at t_k, one damping step, the wall contact step,
+        # then the waves they emit
         W[0], T[0] = w_top, T_top
         W[N], T[N] = w_bit, raw - Zl * w_bit
         for g in range(1, N):
@@ -493,20 +616,39 @@ def steps(
         for j in range(nj):
             W[jnode[j]] = jw[j]
             T[jnode[j]] = jt[j]
-        damp(W, mass, cond, visc, dt, top_kind == 0, True, factors, work)
-        for g in range(N, 0, -1):  # down-going from node g - 1 into cell g - 1
-            a[g] = T[g - 1] + zcell[g - 1] * W[g - 1]
-        for g in range(0, N):  # up-going from node g + 1 into cell g
-            b[g] = T[g + 1] - zcell[g] * W[g + 1]
+        if damped:
+            damp(W, mass, cond, visc, dt, top_kind == 0, True, factors, work)
+        if walled:
+            stuck_walls = wall_step(W, wall, wall_gain, wall_code, wall_p, wall_stuck, wall_force) / walls
+            for g in range(N, 0, -1):  # down-going from node g - 1: the torque below its wall
+                a[g] = T[g - 1] - 0.5 * wall_force[g - 1] + zcell[g - 1] * W[g - 1]
+            for g in range(0, N):  # up-going from node g + 1: the torque above its wall
+                b[g] = T[g + 1] + 0.5 * wall_force[g + 1] - zcell[g] * W[g + 1]
+        else:
+            for g in range(N, 0, -1):  # down-going from node g - 1 into cell g - 1
+                a[g] = T[g - 1] + zcell[g - 1] * W[g - 1]
+            for g in range(0, N):  # up-going from node g + 1 into cell g
+                b[g] = T[g + 1] - zcell[g] * W[g + 1]
         if top_kind == 2:
             tbl[0] = W[0]
     state[0], state[1], state[2], state[3], state[4], state[5] = w_bit, d_old, u_top_old, phase_start, speed_old, q_bit
-    state[6], state[7], state[8], state[9] = normal, limit, w_top, T_top
+    state[6], state[7], state[8], state[9], state[10] = normal, limit, w_top, T_top, stuck_walls
     istate[0], istate[1], istate[2], istate[3] = 1 if stuck else 0, direction, r, nev
 
 
 _KERNELS = ("mu", "mu_slope", "torque", "torque_slope", "slip_speed", "smooth_speed", "trapezoid_slip")
-_PLAIN = ("damping_factors", "solve_factored", "damp", "top_step", "steps")
+_PLAIN = (
+    "wall_mu",
+    "wall_mu_slope",
+    "bit_friction",
+    "bit_friction_slope",
+    "wall_step",
+    "damping_factors",
+    "solve_factored",
+    "damp",
+    "top_step",
+    "steps",
+)
 
 
 def interpreted_steps(law=None):
