@@ -59,6 +59,7 @@ KINDS: dict[str, QuantityKind] = {
         QuantityKind("damping_per_length", "N*s/rad", "N*s/rad", "0.5 N*m*s/rad/m"),
         QuantityKind("density", "kg/m**3", "kg/m**3", "7850 kg/m^3"),
         QuantityKind("pressure", "Pa", "Pa", "80 GPa"),
+        QuantityKind("viscosity", "Pa*s", "Pa*s", "0.03 Pa*s, 30 cP"),
         QuantityKind("torque", "N*m", "N*m", "9216 N*m, 6.8 kft*lbf"),
     )
 }

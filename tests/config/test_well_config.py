@@ -64,3 +64,39 @@ def test_element_grid_and_contact_force_bookkeeping():
     assert coarse.shape == (50,) and np.all(coarse >= 0)
     assert coarse.sum() == pytest.approx(fine.sum(), rel=1e-4)
     assert np.all(rotating_normal_force(ss.load_case("volve-f5"), bounds) == 0.0)  # vertical: no contact
+
+
+def test_wall_law_and_mud_viscosity_keys_read_and_round_trip():
+    """The wall law's static coefficient and Stribeck speed, the mud viscosity and the hole
+    diameter: read with units, written back, read again to the same case."""
+    data = _volve_data()
+    data["well"].update(
+        contact_static_friction=0.3,
+        contact_stribeck_speed="6 rpm",
+        mud_viscosity="19 cP",
+        hole_diameter="8.5 in",
+    )
+    case = case_from_dict(data)
+    assert case.contact_static_friction == 0.3
+    assert case.contact_stribeck_speed == pytest.approx(6 * 2 * math.pi / 60, rel=1e-12)
+    assert case.mud_viscosity == pytest.approx(0.019, rel=1e-12)
+    assert case.hole_diameter == pytest.approx(8.5 * 0.0254, rel=1e-12)
+    assert case_from_dict(tomllib.loads(case_toml(case))) == case
+    plain = ss.load_case("volve-f5-survey")
+    assert plain.contact_static_friction is None and plain.mud_viscosity == 0.0
+
+
+@pytest.mark.parametrize(
+    ("change", "match"),
+    [
+        ({"contact_static_friction": 0.2}, "contact_friction"),
+        ({"contact_stribeck_speed": "0 rad/s"}, "contact_stribeck_speed"),
+        ({"mud_viscosity": "-1 cP"}, "mud_viscosity"),
+        ({"hole_diameter": "0 in"}, "hole_diameter"),
+    ],
+)
+def test_bad_wall_law_and_mud_keys_refused(change, match):
+    data = _volve_data()
+    data["well"].update(change)
+    with pytest.raises(InputError, match=match):
+        case_from_dict(data)

@@ -135,3 +135,23 @@ def test_refusals():
         simulate_contact_chain(chain, bit, ContactFriction((1,), (10.0,)), 1.0)
     with pytest.raises(InputError, match="one torque per contact"):
         ContactFriction((0, 1), (10.0,))
+
+
+def test_case_wall_law_reaches_the_contact_nodes():
+    """contact_static_friction sets every node's break-away limit to mu_c,s / mu_c times its
+    kinetic torque (bit node too); a Stribeck wall is refused by the lumped model with the
+    reason (its phases are affine flows) and carried by the distributed one."""
+    from stickslip.models.contact import wall_contact
+
+    case = ss.load_case("volve-f5-survey").replace(model="lumped", elements=12, bha="rigid")
+    plain = wall_contact(build_model(case))
+    static = wall_contact(build_model(case.replace(contact_static_friction=0.3)))
+    assert plain.static == plain.kinetic
+    assert static.kinetic == plain.kinetic
+    assert np.allclose(static.static, np.array(plain.kinetic) * 0.3 / 0.25, rtol=1e-14)
+    assert static.bit_static == pytest.approx(plain.bit_kinetic * 0.3 / 0.25, rel=1e-14)
+    stribeck = case.replace(contact_static_friction=0.3, contact_stribeck_speed=0.5)
+    with pytest.raises(InputError, match="affine"):
+        build_model(stribeck).simulate(1.0)
+    ws = build_model(stribeck.replace(model="distributed", elements=None)).wave_string()
+    assert ws.wall_law.name == "stribeck" and ws.wall_law.mu_static == 0.3

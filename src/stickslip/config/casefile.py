@@ -86,6 +86,10 @@ The hole (optional; default vertical, in air, no wall friction)::
     [well]
     mud_density = "1460 kg/m^3"       # buoyancy
     contact_friction = 0.25           # string-wall friction factor mu_c (torque and drag)
+    contact_static_friction = 0.3     # optional: wall break-away mu_c,s >= mu_c (default mu_c)
+    contact_stribeck_speed = "0.5 rad/s"  # optional: Stribeck wall law (distributed); else Coulomb
+    mud_viscosity = "30 cP"           # optional: Couette mud drag on sections without viscous_damping
+    hole_diameter = "8.5 in"          # optional: hole for that drag (default the bit diameter)
 
     [well.survey]                     # stations: MD and angles in degrees
     md = [0, 500, 1000]               # m (or strings with units)
@@ -167,7 +171,15 @@ _TABLES = {
         "torque_limit": "torque",
         "tracking_time": "time",
     },
-    "well": {"mud_density": "density", "contact_friction": None, "survey": "survey"},
+    "well": {
+        "mud_density": "density",
+        "contact_friction": None,
+        "contact_static_friction": None,
+        "contact_stribeck_speed": "bit_speed",
+        "mud_viscosity": "viscosity",
+        "hole_diameter": "length",
+        "survey": "survey",
+    },
 }
 #: Keys of a ``[well.survey]`` table: station depths and angles (degrees unless
 #: ``angle_unit = "rad"``, which the writer uses so that a case round-trips exactly).
@@ -203,6 +215,10 @@ FLAT_KEYS = {
     ("model", "start"): "start",
     ("well", "mud_density"): "mud_density",
     ("well", "contact_friction"): "contact_friction",
+    ("well", "contact_static_friction"): "contact_static_friction",
+    ("well", "contact_stribeck_speed"): "contact_stribeck_speed",
+    ("well", "mud_viscosity"): "mud_viscosity",
+    ("well", "hole_diameter"): "hole_diameter",
     ("well", "survey"): "survey",
 }
 #: Keys every case file gives, in the order they are checked.

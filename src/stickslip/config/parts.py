@@ -335,18 +335,47 @@ class Well:
         Mud density rho_mud [kg/m^3], >= 0 (0: in air, no buoyancy).
     contact_friction : float
         String-wall friction factor mu_c [-], >= 0 (soft-string torque and drag,
-        :mod:`stickslip.physics.torque_drag`); 0: no wall friction.
+        :mod:`stickslip.physics.torque_drag`; the kinetic wall friction of the dynamic
+        models); 0: no wall friction.
+    contact_static_friction : float, optional
+        Static wall friction mu_c,s [-] >= mu_c: the break-away limit of a string node
+        stuck at the wall (default: = mu_c, Coulomb with one coefficient).
+    contact_stribeck_speed : float, optional
+        Stribeck speed v_s [rad/s] > 0 of the wall law mu(w) = mu_c + (mu_c,s - mu_c)
+        exp(-|w| / v_s) (distributed model); None: Coulomb (static mu_c,s, kinetic mu_c).
+    mud_viscosity : float
+        Mud viscosity mu_m [Pa s], >= 0 (Newtonian, laminar): with it every section that
+        gives no ``viscous_damping`` gets the Couette drag of the pipe turning in the hole,
+        :func:`~stickslip.physics.damping.couette_drag_per_length`; 0: none.
+    hole_diameter : float, optional
+        Hole (or casing inner) diameter for that drag [m] (default: the bit diameter).
     """
 
     survey: Survey | None = None
     mud_density: float = 0.0
     contact_friction: float = 0.0
+    contact_static_friction: float | None = None
+    contact_stribeck_speed: float | None = None
+    mud_viscosity: float = 0.0
+    hole_diameter: float | None = None
 
     def __post_init__(self) -> None:
         if self.survey is not None and not isinstance(self.survey, Survey):
             raise InputError("survey", self.survey, "a Survey (md, inclination, azimuth) or None")
         object.__setattr__(self, "mud_density", require_nonnegative("mud_density", self.mud_density))
         object.__setattr__(self, "contact_friction", require_nonnegative("contact_friction", self.contact_friction))
+        if self.contact_static_friction is not None:
+            static = require_nonnegative("contact_static_friction", self.contact_static_friction)
+            if static < self.contact_friction:
+                raise InputError("contact_static_friction", static, f">= contact_friction = {self.contact_friction}")
+            object.__setattr__(self, "contact_static_friction", static)
+        if self.contact_stribeck_speed is not None:
+            object.__setattr__(
+                self, "contact_stribeck_speed", require_positive("contact_stribeck_speed", self.contact_stribeck_speed)
+            )
+        object.__setattr__(self, "mud_viscosity", require_nonnegative("mud_viscosity", self.mud_viscosity))
+        if self.hole_diameter is not None:
+            object.__setattr__(self, "hole_diameter", require_positive("hole_diameter", self.hole_diameter))
 
 
 #: Flat names of the case (``Case.wob``, ``case.replace(wob=...)``, CLI flags, sweep
@@ -387,6 +416,10 @@ FLAT_FIELDS: dict[str, tuple[str, str]] = {
     "survey": ("well", "survey"),
     "mud_density": ("well", "mud_density"),
     "contact_friction": ("well", "contact_friction"),
+    "contact_static_friction": ("well", "contact_static_friction"),
+    "contact_stribeck_speed": ("well", "contact_stribeck_speed"),
+    "mud_viscosity": ("well", "mud_viscosity"),
+    "hole_diameter": ("well", "hole_diameter"),
 }
 
 PART_TYPES = {

@@ -169,3 +169,27 @@ def rotating_normal_force(case, boundaries: np.ndarray, on_bottom: bool = True) 
     result: TorqueDrag = td.torque_and_drag(path, loads, name, wob=case.wob, torque_on_bit=case.kinetic_torque)
     owner = np.clip(np.searchsorted(boundaries, 0.5 * (grid[:-1] + grid[1:]), side="right") - 1, 0, len(boundaries) - 2)
     return np.bincount(owner, weights=result.normal_force, minlength=len(boundaries) - 1)
+
+
+def drag_sections(case) -> tuple:
+    """The case's sections with their mud drag (``viscous_damping`` [N m s/rad per m]): a
+    section's own value where it gives one (> 0), else with ``[well] mud_viscosity`` > 0
+    the laminar Couette drag of the section turning in the hole
+    (:func:`~stickslip.physics.damping.couette_drag_per_length`; hole: ``hole_diameter``,
+    default the bit diameter). Without a mud viscosity: the sections as they are."""
+    import dataclasses
+
+    from ..physics.damping import couette_drag_per_length
+
+    sections = tuple(case.string.sections)
+    if case.mud_viscosity == 0.0:
+        return sections
+    hole = case.hole_diameter if case.hole_diameter is not None else 2.0 * case.bit_radius
+    return tuple(
+        s
+        if s.viscous_damping > 0.0
+        else dataclasses.replace(
+            s, viscous_damping=couette_drag_per_length(case.mud_viscosity, s.outer_diameter / 2.0, hole / 2.0)
+        )
+        for s in sections
+    )

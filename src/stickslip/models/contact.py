@@ -13,8 +13,10 @@ lumped half on each end node, as its inertia is (with a rigid BHA, the BHA's con
 the bit node with its inertia). The half element on a prescribed-speed table acts on the
 table only (the drive supplies it: it adds to the surface torque, not to the dynamics) and
 is left out of the chain; on a top-drive degree of freedom it is left out too (the table
-is not a contact node). The node's law is Coulomb with one coefficient (static = kinetic
-= mu_c), so a node sticks truly when its reaction is within mu_c N r.
+is not a contact node). The node's law is Coulomb: kinetic mu_c, static mu_c,s
+(``contact_static_friction``, default mu_c), so a node sticks truly when its reaction is
+within mu_c,s N r. A Stribeck wall law (``contact_stribeck_speed``) is refused here (the
+exact solver's phases are affine flows) and carried by the distributed model.
 
 The contact torque lumped on the bit node is added to the bit's Coulomb friction (the
 sum of two Coulomb laws at one node is a Coulomb law): ``friction_torque`` of a run then
@@ -80,20 +82,41 @@ def wall_contact(model) -> ContactFriction | None:
     string_nodes, bit_node = node_contact_torques(model)
     if not np.any(string_nodes > 0.0) and bit_node == 0.0:
         return None
+    if c.contact_stribeck_speed is not None:
+        from ..errors import InputError
+
+        raise InputError(
+            "contact_stribeck_speed",
+            c.contact_stribeck_speed,
+            "none for the lumped model (its exact solver's phases are affine flows; a speed-dependent wall "
+            "law is not): use model = distributed, or a Coulomb wall (contact_static_friction >= contact_friction)",
+        )
     shift = 1 if c.top.kind != "speed" else 0  # a top-drive degree of freedom is free node 0
     keep = np.flatnonzero(string_nodes > 0.0)
+    ratio = wall_static(c) / c.contact_friction  # static / kinetic, the same at every node
     return ContactFriction(
         tuple(int(i) + shift for i in keep),
         tuple(string_nodes[keep].tolist()),
+        tuple((string_nodes[keep] * ratio).tolist()),
         bit_kinetic=bit_node,
+        bit_static=bit_node * ratio,
     )
 
 
-def wall_law(case):
-    """The string-wall friction law of a case: Coulomb with mu_c (static = kinetic)."""
-    from ..physics.friction.coulomb import CoulombLaw
+def wall_static(case) -> float:
+    """The wall's static coefficient mu_c,s [-] (``contact_static_friction``, default mu_c)."""
+    return case.contact_friction if case.contact_static_friction is None else case.contact_static_friction
 
-    return CoulombLaw(case.contact_friction, case.contact_friction)
+
+def wall_law(case):
+    """The string-wall friction law of a case: Coulomb (static mu_c,s, kinetic mu_c) or,
+    with ``contact_stribeck_speed`` v_s, Stribeck mu_c + (mu_c,s - mu_c) exp(-|w| / v_s)."""
+    from ..physics.friction.coulomb import CoulombLaw
+    from ..physics.friction.stribeck import StribeckLaw
+
+    if case.contact_stribeck_speed is not None:
+        return StribeckLaw(wall_static(case), case.contact_friction, 1.0, case.contact_stribeck_speed)
+    return CoulombLaw(wall_static(case), case.contact_friction)
 
 
 def wave_wall(model, ws) -> tuple | None:

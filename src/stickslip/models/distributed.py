@@ -25,6 +25,7 @@ import warnings
 import numpy as np
 
 from ..config.case import Case
+from ..config.well import drag_sections
 from ..errors import InputError, PhysicsWarning, require_positive
 from ..physics.bit import bit_body_inertia
 from ..solvers.characteristics import WaveString, weakening_slope
@@ -53,7 +54,7 @@ class DistributedModel(BaseModel):
             raise InputError("damping.placement", "string", "'bit' for the distributed model (lossless sections)")
         flags = c.string.bha_flags
         rigid = c.bha == "rigid"
-        sections = [s for s, f in zip(c.string.sections, flags) if not (rigid and f)]
+        sections = [s for s, f in zip(drag_sections(c), flags) if not (rigid and f)]
         if not sections:
             raise InputError("bha", "rigid", "at least one section above the BHA")
         lumped = sum(s.mass_moment_of_inertia for s, f in zip(c.string.sections, flags) if rigid and f)

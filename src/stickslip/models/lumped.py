@@ -6,6 +6,7 @@ import dataclasses
 
 import numpy as np
 
+from ..config.well import drag_sections
 from ..errors import InputError
 from ..systems.chain import Chain, Discretisation, chain_from_sections, viscous_node_damping
 from .base import BaseModel, register_model, top_drive, top_impedance
@@ -76,7 +77,7 @@ class LumpedModel(BaseModel):
         beta = c.damping_spec.string_beta
         if beta:
             spring = [d + beta * k for d, k in zip(spring, K)]
-        drag, table_drag = viscous_node_damping(c.string.sections, c.string.bha_flags, self._discretisation())
+        drag, table_drag = viscous_node_damping(drag_sections(c), c.string.bha_flags, self._discretisation())
         if any(drag):
             node = [a + v for a, v in zip(node, drag)]
             if top.is_dof:

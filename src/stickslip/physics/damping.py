@@ -72,3 +72,35 @@ def damping_model(name: str | DampingModel) -> DampingModel:
 def damping_coefficient(damping_ratio: float, stiffness: float, inertia: float) -> float:
     """c = 2 zeta sqrt(K J) [N m s/rad] (paper: zeta = c / (2 J sqrt(K/J)))."""
     return 2.0 * damping_ratio * math.sqrt(stiffness * inertia)
+
+
+def couette_drag_per_length(viscosity: float, pipe_radius: float, hole_radius: float) -> float:
+    """Viscous mud drag on a pipe turning in its hole, per unit length [N m s/rad per m].
+
+    c_v = 4 pi mu r_o^2 r_h^2 / (r_h^2 - r_o^2): the torque per unit length and unit
+    angular speed on a cylinder of radius r_o turning concentrically in a stationary one of
+    radius r_h filled with a Newtonian fluid of viscosity mu in laminar (circular Couette)
+    flow, u_theta = A r + B / r (Landau and Lifshitz, *Fluid Mechanics*, 2nd ed., 1987,
+    Sec. 18, flow between rotating cylinders). Narrow gap: 2 pi mu r_o^3 / (r_h - r_o).
+
+    Parameters
+    ----------
+    viscosity : float
+        mu [Pa s], >= 0 (for a drilling mud its plastic viscosity PV = theta_600 -
+        theta_300 [cP] from the viscometer dial readings, API RP 13D; the yield stress's
+        constant torque is not included, so the drag is a lower bound).
+    pipe_radius, hole_radius : float
+        r_o < r_h [m].
+
+    Notes
+    -----
+    Laminar while the Taylor number stays below its critical value (~1700 for a narrow gap,
+    Ta = (rho Omega r_o / mu)^2 (r_h - r_o)^3 / r_o); above it Taylor vortices raise the
+    drag. The pipe's eccentricity in a deviated hole (it lies on the low side) is not
+    modelled.
+    """
+    if not (math.isfinite(viscosity) and viscosity >= 0.0):
+        raise InputError("mud_viscosity", viscosity, "a viscosity >= 0 [Pa s]")
+    if not (0.0 < pipe_radius < hole_radius and math.isfinite(hole_radius)):
+        raise InputError("hole_diameter", 2.0 * hole_radius, f"> the pipe's outer diameter {2.0 * pipe_radius:.4g} m")
+    return 4.0 * math.pi * viscosity * pipe_radius**2 * hole_radius**2 / (hole_radius**2 - pipe_radius**2)

@@ -431,8 +431,8 @@ def _check_wall(model: WaveString) -> None:
                 "element_length",
                 model.cell,
                 f"a finer cell: the wall law weakens at {weakening:.3g} s/rad and a node's wall torque "
-                f"{float(np.max(wall[1:-1])):.4g} N m outweighs its impedance (the implicit wall step needs "
-                "N r |dmu/dw| < Z); halve the cell or use a gentler wall law (larger reference_speed)",
+                f"{float(np.max(wall[1:-1])):.4g} N m outweighs its impedance (the wall step needs "
+                "N r |dmu/dw| < Z_above + Z_below); halve the cell or use a gentler wall law (a larger Stribeck speed)",
             )
 
 
