@@ -35,7 +35,6 @@ def _stick_time_in_window(run, duration):
 ONE_SLIP = ss.Pendulum(0.66, 0.00426, 0.0, 1.0, 243241.0, 86552.0, ss.ABSOLUTE)
 
 
-@pytest.mark.xfail(reason="outcome rule of #6 (analysis/outcome.py, being rewritten by cycle)", strict=False)
 def test_one_slip_then_stuck_is_stuck():
     run, summary = _summary(ONE_SLIP)
     assert [ph.kind for ph in run.phases] == ["slip", "stick"]  # the run itself is right
