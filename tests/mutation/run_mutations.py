@@ -20,12 +20,22 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 PKG = "src/stickslip"
 
-# name: (file, old text, new text, test files)
+# the random sectioned chains against the reference's own ODE (first: it must catch the chain
+# mutations by itself; the issue found them passing the older solve_ivp reference)
+RANDOM_CHAINS = "tests/testing/test_chain_reference.py::test_random_sectioned_chains_agree_with_the_reference"
+
+# name: (file, old text, new text, test files or node ids)
 MUTATIONS = {
     "distributed: Coulomb kinetic friction at the bit -3 %": (
         "solvers/wave_steps.py",
         "        return p[P_MUK]\n    drop = p[P_MUS] - p[P_MUK]\n    if code == 1:",
         "        return 0.97 * p[P_MUK]\n    drop = p[P_MUS] - p[P_MUK]\n    if code == 1:",
+        ["tests/testing/test_wave_reference.py", "tests/solvers/test_distributed.py"],
+    ),
+    "distributed: Coulomb kinetic friction at the bit -10 %": (
+        "solvers/wave_steps.py",
+        "        return p[P_MUK]\n    drop = p[P_MUS] - p[P_MUK]\n    if code == 1:",
+        "        return 0.90 * p[P_MUK]\n    drop = p[P_MUS] - p[P_MUK]\n    if code == 1:",
         ["tests/testing/test_wave_reference.py", "tests/solvers/test_distributed.py"],
     ),
     "distributed: section junction impedance +5 %": (
@@ -62,13 +72,19 @@ MUTATIONS = {
         "solvers/events.py",
         "return self.normal_torque * max(self.law.mu_static, float(self.law.coefficient(0.0)))",
         "return 1.05 * self.normal_torque * max(self.law.mu_static, float(self.law.coefficient(0.0)))",
-        ["tests/solvers/test_chain_solver.py", "tests/testing/test_solver_vs_ivp.py"],
+        [RANDOM_CHAINS, "tests/solvers/test_chain_solver.py"],
     ),
     "chain: element stiffness +5 %": (
         "systems/chain.py",
         "stiffnesses += [section.torsional_stiffness * n] * n",
         "stiffnesses += [1.05 * section.torsional_stiffness * n] * n",
-        ["tests/systems/test_modes.py", "tests/solvers/test_chain_solver.py"],
+        [RANDOM_CHAINS, "tests/systems/test_modes.py"],
+    ),
+    "chain: table damper sign flipped": (
+        "systems/chain.py",
+        "return np.array(([self.top.damping] if self.top.is_dof else []) + a)",
+        "return np.array(([-self.top.damping] if self.top.is_dof else []) + a)",
+        [RANDOM_CHAINS, "tests/testing/test_chain_reference.py"],
     ),
 }
 

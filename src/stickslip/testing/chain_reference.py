@@ -184,3 +184,24 @@ def tang_pendulum_from_sections(
         mu_kinetic,
         rotary_speed=rpm * math.pi / 30.0,
     )
+
+
+def lumped_from_sections(sections, counts, bit_inertia: float = 0.0) -> tuple[list[float], list[float], float]:
+    """(inertias, stiffnesses, table share) of a sectioned string cut into elements, from
+    the plain section data (length, D, d, density, G) and the element count of each
+    section: an element of length l has polar moment I_p = pi (D^4 - d^4) / 32, stiffness
+    G I_p / l and inertia rho I_p l, half of it on each end node (the lumped-mass rule);
+    ``bit_inertia`` is added to the last node. The table share is the top half element."""
+    element_inertia, stiffnesses = [], []
+    for (length, D, d, rho, G), n in zip(sections, counts):
+        polar = math.pi * (D**4 - d**4) / 32.0
+        step = length / n
+        element_inertia += [rho * polar * step] * n
+        stiffnesses += [G * polar / step] * n
+    inertias = [0.0] * len(element_inertia)
+    for e, Je in enumerate(element_inertia):
+        inertias[e] += Je / 2.0
+        if e > 0:
+            inertias[e - 1] += Je / 2.0
+    inertias[-1] += bit_inertia
+    return inertias, stiffnesses, element_inertia[0] / 2.0
