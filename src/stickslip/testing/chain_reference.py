@@ -15,9 +15,11 @@ The table is prescribed (x_0 = phi t) or driven by a constant motor torque on it
 (J_t w_0' = T_m - c_t w_0 - k_1 (x_0 - x_1) - d_1 (w_0 - w_1)). Bit friction: in slip
 T_f = s N mu(|w|) with mu(w) = mu_k + (mu_s - mu_k) exp(-decay |w| / v_ref) (decay = inf:
 Coulomb); at rest it balances the net torque R on the bit (everything but friction) up to
-N mu_s. Stick/slip logic: a slip ends at w_b = 0 (event); the bit then sticks if
-|R| <= N mu_s, else slips on the other way; a stick ends when |R| reaches N mu_s (event),
-slipping in the direction of R. Phases are integrated with scipy's DOP853 at rtol 1e-10.
+N mu_s (``stick_on_spring``: the last spring's torque alone decides, the rule of Tang et al.
+(2017) as their numbers need it, ../shared/docs/PAPER_NOTES.md). Stick/slip logic: a slip
+ends at w_b = 0 (event); the bit then sticks if |R| <= N mu_s, else slips on the other way;
+a stick ends when |R| reaches N mu_s (event), slipping in the direction of R.
+Phases are integrated with scipy's DOP853 at rtol 1e-10.
 """
 
 from __future__ import annotations
@@ -45,6 +47,7 @@ class ChainReference:
     motor_torque: float | None = None  # None: prescribed table speed
     table_inertia: float = 0.0
     table_damping: float = 0.0
+    stick_on_spring: bool = False  # True: stick decisions on the spring torque alone (the paper's rule)
     events: list[tuple[float, str]] = field(default_factory=list)
 
     @property
@@ -101,7 +104,13 @@ class ChainReference:
         return out
 
     def reaction(self, t, y) -> float:
-        """Net torque on the bit from the string and its own damper (friction excluded)."""
+        """Net torque on the bit from the string and its own damper (friction excluded);
+        with ``stick_on_spring``, the last spring's torque k_n (x_{n-1} - x_n) alone."""
+        if self.stick_on_spring:
+            x0, _, off = self._top(t, y)
+            m = self.n + off
+            upper = x0 if self.n == 1 else y[m - 2]
+            return float(self.stiffnesses[-1] * (upper - y[m - 1]))
         return float(self._torques(t, y)[0][-1])
 
     # -- the run -----------------------------------------------------------------------
@@ -164,25 +173,38 @@ class ChainReference:
 
 
 def tang_pendulum_from_sections(
-    sections, radius: float, wob: float, mu_static: float, mu_kinetic: float, zeta: float, rpm: float
+    sections,
+    radius: float,
+    wob: float,
+    mu_static: float,
+    mu_kinetic: float,
+    zeta: float,
+    rpm: float,
+    damping: str = "absolute",
 ) -> ChainReference:
-    """The paper's 1-DOF pendulum with ABSOLUTE damping c w (mud drag on the bit), built
-    from the sections by Tang et al. (2017) eqs. (1)-(4): J = pi rho sum L_i (D_i^4 -
-    d_i^4) / 96, K_D = series of K_i = pi G (D_i^4 - d_i^4) / (32 L_i); sections are
-    (length, D, d, density, G); friction radius 2 R / 3."""
+    """The paper's 1-DOF pendulum built from the sections by Tang et al. (2017) eqs.
+    (1)-(4): J = pi rho sum L_i (D_i^4 - d_i^4) / 96, K_D = series of K_i = pi G (D_i^4 -
+    d_i^4) / (32 L_i); sections are (length, D, d, density, G); friction radius 2 R / 3.
+    ``damping`` ``absolute``: c w (mud drag on the bit); ``paper``: c (w - phi) while
+    slipping and the stick broken on the spring torque alone (the variant that reproduces
+    the paper's numbers, ../shared/docs/PAPER_NOTES.md)."""
     inertia = sum(math.pi * rho * L * (D**4 - d**4) / 96.0 for L, D, d, rho, _ in sections)
     compliance = sum(32.0 * L / (math.pi * G * (D**4 - d**4)) for L, D, d, _, G in sections)
     stiffness = 1.0 / compliance
     c = 2.0 * zeta * math.sqrt(stiffness * inertia)
+    if damping not in ("absolute", "paper"):
+        raise ValueError(f"damping {damping!r}: 'absolute' or 'paper'")
+    paper = damping == "paper"
     return ChainReference(
         [inertia],
         [stiffness],
-        [0.0],
-        [c],
+        [c if paper else 0.0],
+        [0.0 if paper else c],
         wob * 2.0 * radius / 3.0,
         mu_static,
         mu_kinetic,
         rotary_speed=rpm * math.pi / 30.0,
+        stick_on_spring=paper,
     )
 
 
