@@ -151,3 +151,30 @@ def test_unknown_method_is_refused():
     friction = BitFriction(FrictionLaw("stribeck", 0.8, 0.5), LOAD)
     with pytest.raises(InputError):
         simulate_chain(TWO_NODES, friction, 1.0, method="euler")
+
+
+@pytest.mark.parametrize("law", ["stribeck", "tanh"])
+def test_compiled_loop_takes_the_interpreted_loops_steps(law, monkeypatch):
+    """The compiled slip loop (solvers/modal_steps.py) is the interpreted one of
+    solvers/modal.py in numba: on the Table 1 string (20 elements, two stick-slip cycles)
+    both take the same number of steps and find the same stops and break-aways to 1e-11 s
+    (the same arithmetic but for the order of the modal sums: round-off, ~1e-14 s measured,
+    amplified by nothing worse than the stop search's 1e-14 s tolerance)."""
+    import stickslip.solvers.events as events
+
+    case = load_case("tang2017", [f"friction.law={law}", "friction.reference_speed=2", "model.elements=20"])
+    chain = build_model(case.replace(model="lumped")).chain()
+    friction = bit_friction(case)
+    y0 = release_state(chain, friction.break_away_torque)
+    compiled = simulate_chain(chain, friction, 12.0, y0)
+    assert any(isinstance(ph.dense, ModalSamples) and ph.dense.slip.law is not None for ph in compiled.phases)
+    monkeypatch.setattr(events, "_compiled_law", lambda *args: None)
+    interpreted = simulate_chain(chain, friction, 12.0, y0)
+    assert [ph.outcome for ph in compiled.phases] == [ph.outcome for ph in interpreted.phases]
+    assert [ph.dense.steps for ph in compiled.phases if ph.dense is not None] == [
+        ph.dense.steps for ph in interpreted.phases if ph.dense is not None
+    ]
+    ends = np.array([[a.end, b.end] for a, b in zip(compiled.phases, interpreted.phases)])
+    assert np.max(np.abs(ends[:, 0] - ends[:, 1])) < 1e-11
+    t = np.linspace(0.0, 12.0, 601)
+    assert np.allclose(compiled.sample(t)["bit_speed"], interpreted.sample(t)["bit_speed"], rtol=0, atol=1e-9)

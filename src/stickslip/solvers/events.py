@@ -451,6 +451,7 @@ def _modal_slip(chain: Chain, friction: BitFriction, rtol: float, first_period: 
 def _integrate_modal(modal, friction: BitFriction, y0, t0, duration, direction, terminal):
     """A slip phase (or a smooth law's whole run) by the modal integrator: (samples, stop)."""
     torque, dtorque = slip_torque_functions(friction.law, friction.normal_torque, direction)
+    modal.law = _compiled_law(friction, direction, terminal, torque, dtorque)
     if terminal:  # past the stop (a step that overshoots it) continue the slip branch C^1-linearly
         # from w = 0, so the stop search's Newton solves never meet the law's kink at rest
         rest_torque, s0 = float(torque(0.0)), float(dtorque(0.0))
@@ -467,6 +468,21 @@ def _integrate_modal(modal, friction: BitFriction, y0, t0, duration, direction, 
     samples, stop, final = modal.run(y0, t0, duration, direction, terminal, offset, 50_000_000)
     samples.final = final
     return samples, stop
+
+
+def _compiled_law(friction: BitFriction, direction: int, terminal: bool, torque, dtorque):
+    """The law as the compiled modal loop takes it (:mod:`stickslip.solvers.modal_steps`):
+    (code, parameters, W_B R_B_bar, direction, smooth, rest torque, rest slope), the rest
+    values NaN unless a terminal slip continues C^1-linearly past rest; None for a law the
+    compiled loop has no code for (a user law: the interpreted loop)."""
+    from .characteristics import _law_code
+
+    code, p = _law_code(friction.law)
+    if code is None:
+        return None
+    smooth = not friction.law.sticks
+    rest, s0 = (float(torque(0.0)), float(dtorque(0.0))) if terminal and not smooth else (math.nan, math.nan)
+    return (int(code), p, float(friction.normal_torque), int(direction), smooth, rest, s0)
 
 
 def _integrate(chain, friction, y0, t0, duration, direction, rtol, atol, method, terminal, record_step):

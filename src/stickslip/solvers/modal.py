@@ -41,6 +41,11 @@ order); any full state is rebuilt exactly by replaying the steps from the phase 
 The step is also limited so that these columns' Hermite midpoint is within
 ``column_tolerance`` of the exact midpoint state (high modes at the table, say, must not
 be aliased by long steps that the bit's torque alone would allow).
+
+Compiled loop. For the registered laws (Coulomb, Stribeck, tanh, Ritto) the phase loop
+runs compiled (:mod:`stickslip.solvers.modal_steps`, numba: the same steps in the same
+arithmetic, ~1 us a step instead of ~100 us); a user law runs the interpreted
+:meth:`ModalSlip.run` below with its own methods.
 """
 
 from __future__ import annotations
@@ -160,6 +165,11 @@ class ModalSlip:
         self.column_tolerance = 1e-6  # [rad, rad/s] of the kept columns, set by the solver
         self._cache: dict[int, _StepConstants] = {}
         self._start_level: dict[int, int] = {}
+        #: (code, parameters, normal torque, direction, smooth, rest torque, rest slope) of a
+        #: law the compiled loop knows (:mod:`stickslip.solvers.modal_steps`; set by the
+        #: solver per phase), or None: the interpreted loop with ``torque``, ``dtorque``
+        self.law = None
+        self._table = None
 
     # -- one step ----------------------------------------------------------------------
     def constants(self, level: int) -> _StepConstants:
@@ -234,6 +244,8 @@ class ModalSlip:
     def run(self, y0, t0: float, end: float, direction: int, terminal: bool, offset: float, max_steps: int):
         """Integrate from (t0, y0) to ``end`` or, with ``terminal``, to the stop where
         direction * w_b reaches -offset. Returns (samples, stop time or None, end state)."""
+        if self.law is not None:
+            return self._run_compiled(y0, t0, end, direction, terminal, offset, max_steps)
         q, w, a, u, up = self.start(y0)
         samples = ModalSamples(self, t0, q)
         ends = self.kept(q, u)
@@ -280,6 +292,34 @@ class ModalSlip:
                 room = -math.log2(error) if error > 0 else 8.0
                 level += 2 * max(0, min(2, (int(room) - 1) // 2))  # grow (half octaves) while there is room
         return samples, None, self.state(q)
+
+    def _run_compiled(self, y0, t0, end, direction, terminal, offset, max_steps):
+        """:meth:`run` by the compiled loop (:func:`stickslip.solvers.modal_steps.slip_run`)."""
+        from . import modal_steps
+
+        if self._table is None:
+            self._table = modal_steps.new_table(len(self.rates))
+        vt, st, slots, used = self._table
+        q0 = (self.inverse @ np.asarray(y0, dtype=float)).astype(complex)
+        status, t_end, q, level, count, ts, us, ups, ys, dys = modal_steps.slip_run(
+            q0, float(t0), float(end), bool(terminal), float(offset), int(max_steps),
+            int(self._start_level.get(direction, 0)), self.rates, self.beta, self.g, self.c, self.cl,
+            self.cbeta, self.inv_J, self.Vk, self.Vkl, self.bk, self.gk, self.law, float(self.tolerance),
+            float(self.column_tolerance), float(self.speed_scale), float(self.base), vt, st, slots, used,
+        )  # fmt: skip
+        if status == modal_steps.TOO_MANY_STEPS:
+            raise SolverError(f"more than {max_steps} modal steps in one slip phase from t = {t0:.6g} s")
+        if status == modal_steps.NO_SOLUTION:
+            raise SolverError(f"the bit equation has no solution at t = {t_end:.9g} s (ill-posed bit)")
+        if status == modal_steps.NO_STOP:
+            raise SolverError("the bit stop could not be located (the bit equation has no solution)")
+        if count > 1:
+            self._start_level[direction] = int(level)
+        samples = ModalSamples(self, t0, q0)
+        samples._t, samples._u, samples._up = ts[:count].copy(), us[:count].copy(), ups[:count].copy()
+        samples._y, samples._dy = ys[:count].copy(), dys[:count].copy()
+        stop = float(t_end) if status == modal_steps.STOPPED else None
+        return samples, stop, self.state(q)
 
     def _land(self, q, u, up, w, a, tau):
         """The implicit step of length tau from (q, u, u') (no midpoint constants)."""
