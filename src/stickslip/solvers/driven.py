@@ -62,7 +62,7 @@ from .events import (
     simulate_chain,
 )
 from .integrated import integrate_phase
-from .linear import AffineFlow, first_root, one_blas_thread
+from .linear import AffineFlow, first_root, first_root_of, one_blas_thread
 from .phases import phase_index, sample_times
 
 
@@ -424,12 +424,5 @@ def _ramp_threshold(g, limit: float, rate: float, horizon: float, step: float) -
     (None, False) if not within horizon (no settling proof with a ramping limit)."""
     level = break_away_level(limit)
     slope = rate * (1 + BREAK_AWAY_RTOL)
-    roots = [
-        r
-        for r in (
-            first_root(g.shifted(level, 1.0, slope), horizon, step, skip_start=False),
-            first_root(g.shifted(level, -1.0, slope), horizon, step, skip_start=False),
-        )
-        if r is not None
-    ]
-    return (min(roots), False) if roots else (None, False)
+    sides = (g.shifted(level, 1.0, slope), g.shifted(level, -1.0, slope))
+    return first_root_of(sides, horizon, step, skip_start=False), False  # in lock step (linear.py)

@@ -35,7 +35,7 @@ from ..errors import InputError, SolverError, require_positive
 from ..physics.friction import FrictionLaw, slip_torque_functions
 from ..systems.chain import Chain
 from .integrated import integrate_phase
-from .linear import AffineFlow, ExpSum, first_root, one_blas_thread
+from .linear import AffineFlow, ExpSum, first_root, first_root_of, one_blas_thread
 from .phases import SampledRun, phase_index, sample_times
 from .progress import Progress, current
 
@@ -419,17 +419,10 @@ def _first_threshold(g: ExpSum, limit: float, horizon: float, step: float) -> tu
         settle = g.envelope_time(limit - abs(g.limit))
         if settle < horizon:
             horizon, proved = settle, True
-    roots = [
-        r
-        for r in (
-            first_root(upper, horizon, step, skip_start=False),
-            first_root(lower, horizon, step, skip_start=False),
-        )
-        if r is not None
-    ]
-    if not roots:
+    root = first_root_of((upper, lower), horizon, step, skip_start=False)  # in lock step (linear.py)
+    if root is None:
         return None, proved
-    return min(roots), False
+    return root, False
 
 
 def _modal_slip(chain: Chain, friction: BitFriction, rtol: float, first_period: float):

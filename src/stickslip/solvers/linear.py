@@ -140,11 +140,19 @@ def first_root(g: ExpSum, horizon: float, step: float, skip_start: bool = True) 
     :func:`_search`, which bisects until the bounds decide, so no root is missed whatever
     ``step``.
     """
+    return first_root_of((g,), horizon, step, skip_start)
+
+
+def first_root_of(functions, horizon: float, step: float, skip_start: bool = True) -> float | None:
+    """The earliest root in (0, horizon] of any of ``functions`` (ExpSums; :func:`first_root`
+    of each), scanned in lock step: the windows stop at the first that holds a root of
+    one of them, so a function without a root (the other side of a break-away band, say)
+    costs no more than the one that has it -- not a scan to the horizon."""
     if horizon <= 0.0:
         return None
     step = min(step, horizon)
-    slope = g.derivative()
-    curvature = slope.derivative()
+    parts = [(g, g.derivative()) for g in functions]
+    parts = [(g, slope, slope.derivative()) for g, slope in parts]
     t0 = 0.0
     window = 8  # scan points at a time: doubled up to 512, so a root soon after the
     # start costs a few evaluations rather than a fixed 512-point look-ahead
@@ -152,22 +160,30 @@ def first_root(g: ExpSum, horizon: float, step: float, skip_start: bool = True) 
         count = min(window, int(math.ceil((horizon - t0) / step)))
         window = min(2 * window, 512)
         grid = np.minimum(t0 + step * np.arange(count + 1), horizon)
-        values = g(grid)
-        ga, gb = values[:-1], values[1:]
         a, b = grid[:-1], grid[1:]
-        d = slope(grid)
-        quiet = np.maximum(np.abs(ga), np.abs(gb)) <= g.noise
-        crossing = (ga * gb < 0) | ((gb == 0) & (ga != 0))
-        open_ = crossing | ~(quiet | _cleared(a, b, ga, gb, d[:-1], d[1:], slope, curvature))
-        if t0 == 0.0 and skip_start and g.g0 == 0.0:
-            open_[0] = True
-        for i in np.flatnonzero(open_):
-            if i == 0 and t0 == 0.0 and skip_start and g.g0 == 0.0:
-                root = _search_from_zero(g, a[0], b[0], slope, curvature)
-            else:
-                root = _search(g, a[i], b[i], ga[i], gb[i], slope, curvature)
-            if root is not None:
-                return float(root)
+        found = None
+        for g, slope, curvature in parts:
+            values = g(grid)
+            ga, gb = values[:-1], values[1:]
+            d = slope(grid)
+            quiet = np.maximum(np.abs(ga), np.abs(gb)) <= g.noise
+            crossing = (ga * gb < 0) | ((gb == 0) & (ga != 0))
+            open_ = crossing | ~(quiet | _cleared(a, b, ga, gb, d[:-1], d[1:], slope, curvature))
+            from_zero = t0 == 0.0 and skip_start and g.g0 == 0.0
+            if from_zero:
+                open_[0] = True
+            for i in np.flatnonzero(open_):
+                if found is not None and a[i] >= found:
+                    break  # another function's root comes first
+                if i == 0 and from_zero:
+                    root = _search_from_zero(g, a[0], b[0], slope, curvature)
+                else:
+                    root = _search(g, a[i], b[i], ga[i], gb[i], slope, curvature)
+                if root is not None:
+                    found = float(root) if found is None else min(found, float(root))
+                    break
+        if found is not None:
+            return found
         t0 = float(grid[-1])
     return None
 
