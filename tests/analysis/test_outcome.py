@@ -126,3 +126,18 @@ def test_regime_codes_keep_their_old_positions():
     # map datasets store positions: the five old names keep theirs
     assert REGIMES[:5] == ("steady", "oscillating", "stick-slip", "stuck", "undetermined")
     assert {"bistable", "transient"} <= set(REGIMES)
+
+
+def test_the_summary_samples_in_chunks_and_gets_the_one_grid_answer(monkeypatch):
+    """The summary streams its samples a chunk at a time (bounded memory, issue #10): with
+    chunks of 7 points (crossings and episodes straddling every chunk boundary) the summary
+    of a smooth creeping run and of a sticking run equals the one-chunk summary exactly
+    (the same grid values, the same linear crossings)."""
+    import stickslip.analysis.outcome as outcome
+
+    pieces = [("stick", 1.5, 0), ("slip", 2.8, 27.0)]
+    runs = [Synthetic(pieces, 60.0, smooth=True, floor=0.014 * PHI), Synthetic(pieces, 60.0)]
+    whole = [summarise(run, PHI, first_period=4.0) for run in runs]
+    monkeypatch.setattr(outcome, "CHUNK", 7)
+    assert [summarise(run, PHI, first_period=4.0) for run in runs] == whole
+    assert whole[0].regime == whole[1].regime == "stick-slip"

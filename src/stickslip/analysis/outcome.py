@@ -62,6 +62,7 @@ sweep, Monte Carlo point and ``critical`` uses these rules (SI units):
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import asdict, dataclass
 
@@ -149,32 +150,79 @@ def stick_episodes(run, threshold: float, forward: bool, step: float) -> tuple[l
             release = ph.end if ph.outcome == "break-away" else None
             intervals.append((ph.start, ph.end, release))
     if threshold > 0.0 and not resolved:  # no true sticking: the low-speed threshold
-        n = int(math.ceil(duration / step)) + 1
-        t = np.linspace(0.0, duration, n)
-        u = np.asarray(run.sample(t)["bit_speed"], dtype=float) * (1.0 if forward else -1.0)
-        low = u <= threshold
-        if low.any():
-            edges = np.flatnonzero(np.diff(np.concatenate(([0], low.astype(np.int8), [0]))))
-            for i0, i1 in zip(edges[::2], edges[1::2] - 1):
-                a = t[i0] if i0 == 0 else _crossing(t, u, i0 - 1, threshold)
-                if i1 == n - 1:
-                    intervals.append((a, duration, None))
-                else:
-                    intervals.append((a, _crossing(t, u, i1, threshold), -1.0))
+        intervals.extend(_low_intervals(run, duration, int(math.ceil(duration / step)) + 1, threshold, forward))
     episodes = _merge(intervals, step)
+    stick_phases = [ph for ph in run.phases if ph.kind == "stick"]  # in time order, disjoint
+    stick_ends = [ph.end for ph in stick_phases]
     out = []
     for ep in episodes:
         release = ep.release
         if release is not None and release < 0.0:  # a threshold up-crossing ends it
             release = ep.end
-        # with an exact stick phase inside, the release is its break-away
-        sticks = [ph for ph in run.phases if ph.kind == "stick" and ep.start <= ph.start and ph.end <= ep.end]
+        # with an exact stick phase inside, the release is its break-away: the last stick
+        # phase ending by ep.end, if it starts inside the episode (a bisection, not a scan)
+        last = bisect.bisect_right(stick_ends, ep.end) - 1
+        inside = last >= 0 and stick_phases[last].start >= ep.start
         if ep.end >= duration - 1e-12 * max(duration, 1.0):
             release = None  # low (or stuck) at the end of the run
-        if sticks and sticks[-1].outcome == "break-away":
-            release = sticks[-1].end  # broke away; still slow at the end is no hold
+        if inside and stick_phases[last].outcome == "break-away":
+            release = stick_phases[last].end  # broke away; still slow at the end is no hold
         out.append(Episode(ep.start, ep.end, release))
     return out, resolved
+
+
+#: Samples requested from a run at once by the summary (longer grids go in chunks, so a
+#: summary's memory does not grow with the run's duration).
+CHUNK = 8192
+
+
+def _grid(start: float, stop: float, n: int):
+    """``np.linspace(start, stop, n)`` in chunks of at most CHUNK points (the same values)."""
+    if n == 1:
+        yield np.array([float(start)])
+        return
+    delta = (stop - start) / (n - 1)
+    for i0 in range(0, n, CHUNK):
+        t = np.arange(i0, min(i0 + CHUNK, n)) * delta + start
+        if i0 + t.size == n:
+            t[-1] = stop
+        yield t
+
+
+def _bit_speeds(run, start: float, stop: float, n: int):
+    """(t, bit speed) on ``np.linspace(start, stop, n)``, a chunk at a time."""
+    for t in _grid(start, stop, n):
+        yield t, np.asarray(run.sample(t)["bit_speed"], dtype=float)
+
+
+def _low_intervals(run, duration: float, n: int, threshold: float, forward: bool):
+    """The maximal intervals of the n-point grid over [0, duration] where the bit speed in
+    the table's direction is <= threshold: (start, end, -1.0) ending at an up-crossing, or
+    (start, duration, None) still low at the end; ends linearly interpolated. Streamed:
+    the grid is sampled a chunk at a time, the last sample carried to the next chunk."""
+    out = []
+    sign = 1.0 if forward else -1.0
+    prev_t = prev_u = None
+    begin = None  # start time of the low interval in progress
+    for t, u in _bit_speeds(run, 0.0, duration, n):
+        u = u * sign
+        if prev_t is None:
+            if u[0] <= threshold:
+                begin = float(t[0])
+            tt, uu = t, u
+        else:
+            tt, uu = np.concatenate(([prev_t], t)), np.concatenate(([prev_u], u))
+        low = uu <= threshold
+        for k in np.flatnonzero(np.diff(low.astype(np.int8))):
+            if low[k + 1]:  # down into the band between samples k and k + 1
+                begin = _crossing(tt, uu, k, threshold)
+            else:  # up out of it
+                out.append((begin, _crossing(tt, uu, k, threshold), -1.0))
+                begin = None
+        prev_t, prev_u = float(tt[-1]), float(uu[-1])
+    if begin is not None:
+        out.append((begin, duration, None))
+    return out
 
 
 def _crossing(t: np.ndarray, u: np.ndarray, i: int, level: float) -> float:
@@ -242,13 +290,14 @@ def summarise(
     t_w = duration * (1.0 - window_fraction)
     window = duration - t_w
     step = min(first_period / 400.0, window / 2000.0)
-    t = np.linspace(t_w, duration, int(math.ceil(window / step)) + 1)
-    speed = np.asarray(run.sample(t)["bit_speed"], dtype=float)
-    high, low = float(speed.max()), float(speed.min())
+    high, low, total, count = -math.inf, math.inf, 0.0, 0
+    for _t, speed in _bit_speeds(run, t_w, duration, int(math.ceil(window / step)) + 1):  # bounded memory
+        high, low = max(high, float(speed.max())), min(low, float(speed.min()))
+        total, count = total + float(np.sum(speed)), count + speed.size
     signed = reference_speed if reference_speed else rotary_speed
     phi, forward = abs(signed), signed >= 0.0
     if phi == 0.0:  # no reference speed: scale by the mean bit speed
-        mean = float(np.mean(speed))
+        mean = total / count
         phi, forward = abs(mean), mean >= 0.0
     peak = high if forward else -low
     episodes, resolved = stick_episodes(run, STICK_SPEED_FRACTION * phi, forward, step)
