@@ -160,3 +160,30 @@ def test_cli_max_time_and_allow_large():
     assert done.returncode == 0, done.stderr
     done = _cli("run", "--max-time", "-3")
     assert done.returncode == 2 and "--max-time" in done.stderr
+
+
+def test_many_distributed_sections_set_up_in_linear_work(monkeypatch):
+    # 10 000 distributed sections ran for minutes past --max-time: the release profile read
+    # the O(sections) time step once per section (quadratic, before the first deadline check)
+    from stickslip import Section
+    from stickslip.physics.friction.coulomb import CoulombLaw
+    from stickslip.solvers.characteristics import WaveString
+    from stickslip.solvers.events import BitFriction
+
+    sections = tuple(Section(f"s{i}", 1.5, 0.127, 0.1086) for i in range(2000))
+    ws = WaveString(sections, BitFriction(CoulombLaw(0.8, 0.5), 1e4), 10.0, 10.0)
+    reads = []
+    original = Section.wave_speed.fget
+    monkeypatch.setattr(Section, "wave_speed", property(lambda s: reads.append(1) or original(s)))
+    torque, speeds = ws.release_profile()
+    assert len(speeds) == 2000 and speeds[0] == pytest.approx(10.0)
+    assert len(reads) <= 10 * len(sections)  # was ~ sections^2 = 4e6
+
+
+def test_a_1_mm_distributed_cell_is_estimated_and_announced():
+    # ran for minutes with no estimate: 3e6 cells at dt = 3e-7 s over 60 s, about 1e14 cell steps
+    model = build_model(BASE.replace(model="distributed", element_length=1e-3))
+    estimate = run_estimate(model)
+    assert estimate.seconds > 60.0 and "cells" in estimate.size
+    with pytest.warns(LongRunWarning, match="--max-time bounds it"):
+        check(estimate)

@@ -226,8 +226,9 @@ class WaveString:
 
     def release_profile(self) -> tuple[float, list]:
         """(torque, speed at the top of each section) of the steady-winding release state."""
+        dt = self.time_step  # once: the property is O(sections) (quadratic in a comprehension)
         compliance = [
-            n * c * self.time_step / (s.shear_modulus * s.polar_moment_of_area)
+            n * c * dt / (s.shear_modulus * s.polar_moment_of_area)
             for n, s, c in zip(self.cells, self.sections, self.wave_speeds)
         ]
         total = sum(compliance)
