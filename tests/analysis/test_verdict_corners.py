@@ -86,3 +86,21 @@ def test_largest_allowed_inputs_give_finite_verdicts():
     run, summary = _summary(heavy.pendulum(), 10.0)
     samples = run.sample(np.linspace(0.0, 10.0, 1001))
     assert all(np.isfinite(v).all() for k, v in samples.items() if k != "stuck")
+
+
+def _cli(*args):
+    import subprocess
+    import sys
+
+    return subprocess.run([sys.executable, "-m", "stickslip", *args], capture_output=True, text=True, timeout=300)
+
+
+def test_cli_critical_and_run_corners():
+    # `critical --rpm 0` said "0 kN; stick-slip above it", later "none ...; stick-slip above it"
+    done = _cli("critical", "--rpm", "0")
+    assert done.returncode == 0 and done.stdout.strip() == "critical WOB at 0 rpm: none — no WOB gives stick-slip"
+    # `--wob 1e308` ran (max speed 9.1e303 rad/s); `critical --rpm 1e308` said "no WOB gives stick-slip"
+    for args in (("run", "--wob", "1e308"), ("critical", "--rpm", "1e308")):
+        done = _cli(*args)
+        assert done.returncode == 2 and "at most" in done.stderr and done.stderr.count("\n") == 1
+        assert "Traceback" not in done.stderr

@@ -310,9 +310,10 @@ def critical(
             value = built.critical_wob()
             record["critical_wob_N"] = value
             text = f"critical WOB at {built.rotary_speed / RPM:.6g} rpm: " + (
-                "none — no WOB gives stick-slip" if math.isinf(value) else f"{value / 1e3:.7g} kN ({value:.9g} N)"
+                "none — no WOB gives stick-slip"
+                if math.isinf(value)
+                else f"{value / 1e3:.7g} kN ({value:.9g} N); stick-slip above it"
             )
-            text += "; stick-slip above it"
         else:
             value = built.critical_rotary_speed()
             record["wob_N"] = built.wob
