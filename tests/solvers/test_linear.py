@@ -32,3 +32,30 @@ def test_lock_step_root_is_the_earliest_of_the_separate_scans(seed_a, seed_b, le
         assert together is None
     else:
         assert together == min(separate)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 10_000), st.floats(1e-12, 30.0))
+def test_compiled_value_and_brent_match_numpy_and_scipy(seed, t):
+    """root_steps.value (real arithmetic, expm1 x cos y - 2 sin^2(y/2)) equals ExpSum's
+    complex expm1 to round-off of the terms (1e-14 of sum |a_j| + |g0|), also at t -> 0
+    where exp(z) - 1 would lose it; root_steps.brent equals scipy's brentq (the same
+    algorithm) to the root tolerance."""
+    from scipy.optimize import brentq
+
+    from stickslip.solvers import root_steps
+
+    g = _sum(seed, 0.3)
+    par, amp, _abs, rates = g.packed
+    scale = abs(g.g0) + float(np.sum(np.abs(g.amplitudes)))
+    assert abs(root_steps.value(par[0], par[1], par[2], amp, rates, t) - float(g(t))) <= 1e-14 * scale
+    tiny = 1e-9 * t / 30.0  # each term ~ a_j lambda_j tiny: its relative accuracy is what expm1 keeps
+    exact = float((np.expm1(rates * tiny) @ amp).real)
+    terms = float(np.sum(np.abs(amp * rates))) * tiny
+    assert abs(root_steps.value(0.0, par[1], par[2], amp, rates, tiny) - exact) <= 1e-14 * terms
+    root = first_root(g, 40.0, 0.3, False)
+    if root is not None:
+        a, b = max(0.0, root - 0.05), root + 0.05
+        if g(a) * g(b) < 0:
+            ours = root_steps.brent(par, amp, rates, a, b, 1e-13, 4 * np.finfo(float).eps, 100)
+            assert abs(ours - brentq(g, a, b, xtol=1e-13, rtol=4 * np.finfo(float).eps)) <= 2e-13

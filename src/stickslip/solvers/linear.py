@@ -30,6 +30,7 @@ Defective (non-diagonalisable) A is refused with a clear error.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -81,7 +82,7 @@ class ExpSum:
             return self.g0 + self.a1 * t + self.a2 * t * t + terms.real
         return self.g0 + self.a1 * t + terms.real
 
-    @property
+    @functools.cached_property
     def noise(self) -> float:
         """Round-off level of an evaluation, 64 eps kappa (|g0| + |a1| + sum |a_j|), kappa the
         condition number of the modal basis (the amplitudes carry its error): sign changes
@@ -89,10 +90,19 @@ class ExpSum:
         scale = abs(self.g0) + abs(self.a1) + abs(self.a2) + float(np.sum(np.abs(self.amplitudes)))
         return 64 * np.finfo(float).eps * max(1.0, self.error_scale) * scale
 
-    @property
+    @functools.cached_property
     def limit(self) -> float:
         """The constant part a0 = g0 - Re(sum a_j) (the value approached if all modes decay)."""
         return self.g0 - float(np.sum(self.amplitudes).real)
+
+    @functools.cached_property
+    def packed(self):
+        """((g0, a1, a2, limit), amplitudes, |amplitudes|, rates) as the compiled search takes
+        them (:mod:`stickslip.solvers.root_steps`; complex arrays)."""
+        par = np.array([self.g0, self.a1, self.a2, self.limit], dtype=float)
+        amplitudes = np.ascontiguousarray(self.amplitudes, dtype=np.complex128)
+        rates = np.ascontiguousarray(self.rates, dtype=np.complex128)
+        return par, amplitudes, np.abs(amplitudes), rates
 
     def shifted(self, level: float, sign: float = 1.0, slope: float = 0.0) -> ExpSum:
         """sign * g - level - slope t (``slope`` [1/s]: a level that ramps in time)."""
@@ -211,51 +221,28 @@ def _search(g: ExpSum, a: float, b: float, ga: float, gb: float, slope: ExpSum, 
     scan of :func:`first_root`); otherwise it is halved, left first.
     A sign change is polished by Brent's method only once g is proved monotonic on the
     bracket (|g'(a)| + |g'(b)| > max|g''| h, same signs), so the root found is the first.
+    Compiled (:func:`stickslip.solvers.root_steps.search`).
     """
-    noise = g.noise
-    stack = [(a, b, ga, gb)]
-    evaluations = 0
-    while stack:
-        a, b, ga, gb = stack.pop()
-        if max(abs(ga), abs(gb)) <= noise:
-            continue  # within round-off of zero: an asymptotic approach, not a crossing
-        h = b - a
-        da, db = float(slope(a)), float(slope(b))
-        if (gb == 0.0 and ga != 0.0) or ga * gb < 0.0:
-            # a sign change: the root is the first one only if g is monotonic on [a, b]
-            monotonic = da * db > 0.0 and abs(da) + abs(db) > float(curvature.bound(a, b)) * h
-            if monotonic or h < ROOT_XTOL:
-                from scipy.optimize import brentq  # here, not at import: a fast start for the CLI
+    from . import root_steps
 
-                return b if gb == 0.0 else brentq(g, a, b, xtol=ROOT_XTOL, rtol=4 * np.finfo(float).eps)
-            evaluations += 1
-            m = 0.5 * (a + b)
-            gm = float(g(m))
-            stack.append((m, b, gm, gb))
-            stack.append((a, m, ga, gm))
-            continue
-        if _cleared(a, b, ga, gb, da, db, slope, curvature):
-            continue
-        evaluations += 1
-        if h < ROOT_XTOL or evaluations > 100_000:
-            continue  # a tangential touch below the root tolerance: not a crossing
-        m = 0.5 * (a + b)
-        gm = float(g(m))
-        stack.append((m, b, gm, gb))
-        stack.append((a, m, ga, gm))
-    return None
+    par, amp, _abs, rates = g.packed
+    found, root = root_steps.search(
+        float(a), float(b), float(ga), float(gb), float(g.noise), ROOT_XTOL, par, amp, *slope.packed[:3],
+        *curvature.packed[:3], rates,
+    )  # fmt: skip
+    return float(root) if found else None
 
 
 def _search_from_zero(g: ExpSum, a: float, b: float, slope: ExpSum, curvature: ExpSum) -> float | None:
-    """Like :func:`_search` on (a, b] when g(a) = 0 exactly (a phase that starts on its event)."""
-    lengths = (b - a) * 0.5 ** np.arange(0, 60)
-    # move away from the starting zero until g is clear of round-off, then search normally
-    level = 16.0 * g.noise
-    for h in lengths[::-1]:
-        if abs(float(g(a + h))) > level:
-            break
-    start = a + h
-    return _search(g, start, b, float(g(start)), float(g(b)), slope, curvature)
+    """Like :func:`_search` on (a, b] when g(a) = 0 exactly (a phase that starts on its event):
+    move away from the starting zero until g is clear of round-off, then search normally."""
+    from . import root_steps
+
+    par, amp, _abs, rates = g.packed
+    found, root = root_steps.search_from_zero(
+        float(a), float(b), float(g.noise), ROOT_XTOL, par, amp, *slope.packed[:3], *curvature.packed[:3], rates
+    )
+    return float(root) if found else None
 
 
 def _inverse_and_condition(vectors):
