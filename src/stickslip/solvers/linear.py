@@ -245,6 +245,33 @@ def _search_from_zero(g: ExpSum, a: float, b: float, slope: ExpSum, curvature: E
     return float(root) if found else None
 
 
+#: Block length of :func:`_exp_outer` on a uniform grid.
+EXP_BLOCK = 64
+
+
+def _exp_outer(t: np.ndarray, rates: np.ndarray) -> np.ndarray:
+    """exp(outer(t, rates)); on a uniform grid t_k = t_0 + k d (a sampled phase) as the
+    product exp(lambda t_{iB}) exp(lambda j d), k = iB + j, B = EXP_BLOCK: two exact
+    exponentials and one product, corrected to first order for the grid's own rounding of
+    t_k (within a few ulp of the direct value), B times fewer complex exponentials."""
+    n = t.size
+    if t.ndim != 1 or n < 4 * EXP_BLOCK or rates.size == 0:
+        return np.exp(np.multiply.outer(t, rates))
+    d = (t[-1] - t[0]) / (n - 1)
+    if not (d > 0.0 and np.all(np.abs(np.diff(t) - d) <= 1e-9 * d)):
+        return np.exp(np.multiply.outer(t, rates))
+    base = np.exp(np.multiply.outer(t[::EXP_BLOCK], rates))  # at the grid's own block starts
+    offsets = d * np.arange(EXP_BLOCK)
+    inner = np.exp(np.multiply.outer(offsets, rates))
+    out = (base[:, None, :] * inner[None, :, :]).reshape(-1, rates.size)[:n]
+    # the grid's rounding: t_k = t_{iB} + j d + delta_k, |delta_k| ~ ulp(t); exp(lambda delta_k)
+    # to first order (the second is below 1e-17 for |lambda delta| < 1e-8)
+    starts = np.repeat(t[::EXP_BLOCK], EXP_BLOCK)[:n]
+    delta = t - starts - np.tile(offsets, base.shape[0])[:n]
+    out *= 1.0 + np.multiply.outer(delta, rates)
+    return out
+
+
 def _inverse_and_condition(vectors):
     """(inverse, 1-norm condition number) of an eigenvector matrix (inf if singular)."""
     try:
@@ -374,7 +401,7 @@ class AffineFlow:
         with ``columns`` (indices) only those entries of y."""
         constant, linear, moving = self.modal(y0)
         t = np.asarray(t, dtype=float)
-        w = constant + np.multiply.outer(t, linear) + np.exp(np.multiply.outer(t, self.rates)) * moving
+        w = constant + np.multiply.outer(t, linear) + _exp_outer(t, self.rates) * moving
         if self.drift is not None:
             w = w + np.multiply.outer(t * t, self.quadratic)
         vectors = self.vectors if columns is None else self.vectors[columns]

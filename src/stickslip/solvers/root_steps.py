@@ -11,7 +11,8 @@ made ~100 numpy calls per interval: the cost of ``critical`` on a real BHA, issu
 
 An exponential sum enters as (g0, a1, a2, limit, amplitudes, |amplitudes|) with the common
 ``rates``; e^z - 1 of a complex z = x + iy is computed as
-expm1(x) cos y - 2 sin^2(y/2) + i e^x sin y, accurate near z = 0 where exp(z) - 1 is not.
+expm1(x) cos y - 2 sin^2(y/2) + i e^x sin y (cos y and sin y from sin and cos of y/2),
+accurate near z = 0 where exp(z) - 1 is not.
 """
 
 from __future__ import annotations
@@ -30,9 +31,12 @@ def value(g0, a1, a2, amp, rates, t):
     s = 0.0
     for j in range(rates.size):
         x = rates[j].real * t
-        y = rates[j].imag * t
-        er = math.expm1(x) * math.cos(y) - 2.0 * math.sin(0.5 * y) ** 2
-        ei = math.exp(x) * math.sin(y)
+        half = 0.5 * rates[j].imag * t
+        em1 = math.expm1(x)
+        sh, ch = math.sin(half), math.cos(half)
+        s2 = 2.0 * sh * sh  # 1 - cos y
+        er = em1 * (1.0 - s2) - s2  # expm1(x) cos y - (1 - cos y)
+        ei = (em1 + 1.0) * (2.0 * sh * ch)  # e^x sin y
         s += amp[j].real * er - amp[j].imag * ei
     return g0 + a1 * t + a2 * t * t + s
 
