@@ -388,6 +388,13 @@ def _top_state(top: TopDrive, phi: float, release_torque: float | None) -> np.nd
     return s
 
 
+def _law_code(law) -> tuple[int | None, np.ndarray]:
+    """:func:`stickslip.solvers.wave_steps.law_code` (imported when first needed: numba)."""
+    from .wave_steps import law_code
+
+    return law_code(law)
+
+
 def _wall_code(law) -> tuple[int, np.ndarray]:
     """(code of :func:`~stickslip.solvers.wave_steps.wall_mu`, parameters) of a wall law."""
     from ..physics.friction.coulomb import CoulombLaw
@@ -562,30 +569,6 @@ def _top_arrays(top: TopDrive, Z: float, dt: float, phi: float) -> dict:
     for key in ("hconst", "h0", "h1"):
         out.setdefault(key, np.zeros((3, size)))
     return out
-
-
-def _law_code(law) -> tuple[int | None, np.ndarray]:
-    """(code of the compiled loop or None for a law it does not know, parameters)."""
-    from ..physics.friction.coulomb import CoulombLaw
-    from ..physics.friction.ritto import RittoFriction
-    from ..physics.friction.stribeck import StribeckLaw
-    from ..physics.friction.tanh import TanhLaw
-
-    p = np.zeros(9)
-    p[0], p[1] = law.mu_static, law.mu_kinetic
-    if type(law) is CoulombLaw:
-        p[4] = law.regularisation
-        return 0, p
-    if type(law) is StribeckLaw:
-        p[2], p[3], p[4] = law.decay, law.reference_speed, law.regularisation
-        return 1, p
-    if type(law) is TanhLaw:
-        p[3], p[4] = law.reference_speed, law.regularisation
-        return 2, p
-    if type(law) is RittoFriction:
-        p[5], p[6], p[7], p[8] = law.alpha1, law.alpha2, law.alpha3, law.scale
-        return 3, p
-    return None, p
 
 
 #: Bit sub-steps are sized so that the fastest growth of the bit's own dynamics stays at

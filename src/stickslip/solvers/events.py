@@ -468,7 +468,7 @@ def _compiled_law(friction: BitFriction, direction: int, terminal: bool, torque,
     (code, parameters, W_B R_B_bar, direction, smooth, rest torque, rest slope), the rest
     values NaN unless a terminal slip continues C^1-linearly past rest; None for a law the
     compiled loop has no code for (a user law: the interpreted loop)."""
-    from .characteristics import _law_code
+    from .wave_steps import law_code as _law_code  # (not characteristics: it imports this module)
 
     code, p = _law_code(friction.law)
     if code is None:

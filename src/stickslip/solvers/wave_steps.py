@@ -636,6 +636,31 @@ def steps(
     istate[0], istate[1], istate[2], istate[3] = 1 if stuck else 0, direction, r, nev
 
 
+def law_code(law) -> tuple[int | None, np.ndarray]:
+    """(code of the compiled loops or None for a law they do not know, parameters ``p``): the
+    wave loop here and the lumped modal loop (:mod:`stickslip.solvers.modal_steps`)."""
+    from ..physics.friction.coulomb import CoulombLaw
+    from ..physics.friction.ritto import RittoFriction
+    from ..physics.friction.stribeck import StribeckLaw
+    from ..physics.friction.tanh import TanhLaw
+
+    p = np.zeros(9)
+    p[0], p[1] = law.mu_static, law.mu_kinetic
+    if type(law) is CoulombLaw:
+        p[4] = law.regularisation
+        return 0, p
+    if type(law) is StribeckLaw:
+        p[2], p[3], p[4] = law.decay, law.reference_speed, law.regularisation
+        return 1, p
+    if type(law) is TanhLaw:
+        p[3], p[4] = law.reference_speed, law.regularisation
+        return 2, p
+    if type(law) is RittoFriction:
+        p[5], p[6], p[7], p[8] = law.alpha1, law.alpha2, law.alpha3, law.scale
+        return 3, p
+    return None, p
+
+
 _KERNELS = ("mu", "mu_slope", "torque", "torque_slope", "slip_speed", "smooth_speed", "trapezoid_slip")
 _PLAIN = (
     "wall_mu",
