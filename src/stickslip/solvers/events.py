@@ -141,8 +141,9 @@ class ChainSolution(SampledRun):
         ``damping_torque`` the bit's absolute damper, ``top_torque`` the torque into the
         string at the top [N m]."""
         t = sample_times(t)
-        if t.ndim == 1 and t.size > SAMPLE_CHUNK:  # bounded memory: a chunk at a time
-            parts = [self.sample(t[i : i + SAMPLE_CHUNK]) for i in range(0, t.size, SAMPLE_CHUNK)]
+        chunk = sample_chunk(self.chain.state_size)
+        if t.ndim == 1 and t.size > chunk:  # bounded memory: a chunk at a time
+            parts = [self.sample(t[i : i + chunk]) for i in range(0, t.size, chunk)]
             return {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
         index = phase_index(self.phases, t)
         y = self._states(t, index, sample_columns(self.chain))
@@ -162,7 +163,7 @@ class ChainSolution(SampledRun):
         row, unit = dataclasses.replace(c, rotary_speed=1.0).reaction()  # T_r = row . y + unit phi
         used = np.flatnonzero(row)  # y may hold only the sampled columns (sample_columns)
         driving = y[:, used] @ row[used] + unit * phi
-        bit_speed = y[:, m + c.bit]
+        bit_speed = y[:, m + c.bit].copy()  # not a view: it would keep every state row alive
         stuck = np.array([ph.kind == "stick" for ph in self.phases])[index]
         friction = np.where(stuck, driving, slip_friction)
         upper, lower, k, d = c.springs()[0]
@@ -176,7 +177,7 @@ class ChainSolution(SampledRun):
             "table_speed": table_speed,
             "bit_angle": y[:, c.bit] + angle,
             "bit_speed": bit_speed,
-            "relative_angle": y[:, c.bit],
+            "relative_angle": y[:, c.bit].copy(),
             "relative_speed": bit_speed - table_speed,
             "driving_torque": driving,
             "damping_torque": -c.node_absolute_damping()[c.bit] * bit_speed,
@@ -193,6 +194,15 @@ class ChainSolution(SampledRun):
 #: Times sampled at once by :meth:`ChainSolution.sample` (longer requests go in chunks, so
 #: a run's summary never holds a fine grid of whole states).
 SAMPLE_CHUNK = 8192
+#: ... and at most this many (time, mode) pairs at once: an exact phase's samples pass
+#: through a (times x modes) complex array (4 MB at this size, a few of them while it is formed).
+SAMPLE_MODES = 2**18
+
+
+def sample_chunk(state_size: int) -> int:
+    """Times sampled at once for a chain of ``state_size`` states (SAMPLE_CHUNK, fewer for
+    big chains so the modal work array stays within SAMPLE_MODES entries)."""
+    return max(256, min(SAMPLE_CHUNK, SAMPLE_MODES // max(state_size, 1)))
 
 
 def sample_columns(chain: Chain) -> np.ndarray:
