@@ -126,7 +126,8 @@ def test_volve_raw_table_imports_to_the_builtin_case():
     assert table.source_order == "bit-first"
     builtin = ss.load_case("volve-f5")
     assert table.sections() == builtin.string.sections
-    assert table.bit_inertia() == builtin.bit_inertia
+    assert table.bit_inertia() == builtin.bit_body_inertia  # the bit body (physics.bit), not extra
+    assert builtin.bit_inertia == 0.0
     assert 2 * builtin.bit_radius == table.bit.outer_diameter
     assert table.bit.nozzle_area == pytest.approx(0.703 * 0.0254**2, rel=1e-15)
     assert table.length == pytest.approx(3126.43, abs=1e-9)

@@ -78,11 +78,14 @@ def test_rigid_bha_drag_goes_on_the_bit():
 
 def test_lossless_option_reproduces_the_undamped_string_chain():
     """string_ratio = 0 is the chain before along-string damping existed: built here
-    independently (bit damper c = 2 zeta sqrt(K_D J) on the bit, no spring dashpots), it is
-    equal field by field, and the run from the release state is the same bit for bit."""
+    independently (bit damper c = 2 zeta sqrt(K_D J) on the bit, no spring dashpots; the
+    discretised BHA's bit node carries the bit body, a steel cylinder of radius R_B and length
+    2 R_B: pi rho R_B^5, physics.bit), it is equal field by field, and the run from the
+    release state is the same bit for bit."""
     case = _lumped(["damping.string_ratio=0"])
     model = build_model(case)
-    J, K, _ = chain_from_sections(case.string.sections, case.string.bha_flags, Discretisation(elements=30))
+    body = math.pi * 7850.0 * case.bit_radius**5
+    J, K, _ = chain_from_sections(case.string.sections, case.string.bha_flags, Discretisation(elements=30), body)
     n = len(J)
     independent = Chain(
         tuple(J), tuple(K), (0.0,) * n, (0.0,) * (n - 1) + (case.damping,), rotary_speed=case.rotary_speed

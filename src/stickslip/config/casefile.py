@@ -21,6 +21,8 @@ string with a unit, e.g. ``"160 kN"``, ``"100 rpm"``, ``"8.5 in"``)::
 
     [bit]
     radius = "108 mm"                 # or diameter = "8.5 in"
+    inertia = "0.172 kg*m^2"          # optional: the bit's own inertia (replaces the bit-body
+                                      # estimate pi rho R_B^5, physics.bit)
 
     [friction]
     mu_static = 0.8
@@ -49,7 +51,7 @@ Higher-fidelity models (every table optional)::
     elements = 50                     # lumped: element count (or element_length)
     element_length = "10 m"           # lumped element / distributed cell length
     bha = "discretised"               # or "rigid": BHA sections lumped on the bit
-    bit_inertia = "0 kg*m^2"          # extra inertia at the bit
+    bit_inertia = "0 kg*m^2"          # extra inertia at the bit (on top of the bit body)
     start = "release"                 # release (bit at break-away) | rest (start-up)
 
     [chain]                           # a lumped chain given directly, top to bit
@@ -115,7 +117,7 @@ from .parts import FLAT_FIELDS, part_defaults
 _TABLES = {
     "sections": None,
     "pendulum": {"inertia": "inertia", "stiffness": "stiffness"},
-    "bit": {"radius": "length", "diameter": "length"},
+    "bit": {"radius": "length", "diameter": "length", "inertia": "inertia"},
     "friction": {
         "mu_static": None,
         "mu_kinetic": None,
@@ -177,6 +179,7 @@ SURVEY_KEYS = {"md": ("list", "length"), "inclination": ("list", None), "azimuth
 FLAT_KEYS = {
     ("pendulum", "inertia"): "inertia",
     ("pendulum", "stiffness"): "stiffness",
+    ("bit", "inertia"): "bit_body_inertia",
     ("friction", "mu_static"): "mu_static",
     ("friction", "mu_kinetic"): "mu_kinetic",
     ("friction", "law"): "friction_law",
@@ -457,6 +460,7 @@ def case_from_dict(data: dict, default_name: str = "case") -> Case:
         )
     top = TopDrive(**top_table) if top_table else TopDrive()
     tables = {
+        "bit": bit,
         "pendulum": pendulum,
         "friction": friction,
         "operation": operation,

@@ -8,7 +8,7 @@ part               case-file tables                  holds
 =================  ================================  ===========================================
 :class:`Structure` ``[[sections]]``, ``[pendulum]``, the string and BHA: sections, or J and K given
                    ``[chain]``, ``model.bit_inertia`` directly, or a chain; extra bit inertia
-:class:`Bit`       ``[bit]``, ``[friction]``         bit radius and the bit friction law
+:class:`Bit`       ``[bit]``, ``[friction]``         bit radius, inertia and friction law
 :class:`~stickslip.physics.topdrive.TopDrive`
                    ``[top]``                         the top boundary (prescribed speed, motor, PI)
 :class:`Operation` ``[operation]``                   WOB and rotary speed
@@ -113,6 +113,10 @@ class Bit:
     custom : FrictionLaw, optional
         A law object used as it is (e.g. a user
         :class:`~stickslip.physics.friction.CallableFriction`); ``law`` is then its name.
+    body_inertia : float, optional
+        The bit's own inertia [kg m^2], >= 0 (``[bit] inertia``); None: the bit-body
+        estimate pi rho R_B^5 where the models need one
+        (:func:`~stickslip.physics.bit.bit_end_inertia`).
     """
 
     radius: float
@@ -124,9 +128,12 @@ class Bit:
     regularisation: float = 0.0
     parameters: tuple = ()
     custom: FrictionLaw | None = None
+    body_inertia: float | None = None
 
     def __post_init__(self) -> None:
         setf = object.__setattr__
+        if self.body_inertia is not None:
+            setf(self, "body_inertia", require_nonnegative("bit_body_inertia", self.body_inertia))
         if isinstance(self.parameters, dict):
             setf(self, "parameters", tuple(sorted(self.parameters.items())))
         setf(self, "parameters", tuple((str(k), float(v)) for k, v in self.parameters))
@@ -366,6 +373,7 @@ FLAT_FIELDS: dict[str, tuple[str, str]] = {
     "friction_regularisation": ("bit", "regularisation"),
     "friction_parameters": ("bit", "parameters"),
     "custom_friction": ("bit", "custom"),
+    "bit_body_inertia": ("bit", "body_inertia"),
     "wob": ("operation", "wob"),
     "rotary_speed": ("operation", "rotary_speed"),
     "rotary_speed_series": ("operation", "rotary_speed_series"),

@@ -242,8 +242,9 @@ class ComponentTable:
         return self.bit.mass * self.bit.outer_diameter**2 / 8.0
 
     def case_tables(self) -> dict:
-        """Case-file tables from the table: ``sections``, ``bit`` (diameter) and
-        ``model.bit_inertia`` (SI numbers; merge them into a case-file dict)."""
+        """Case-file tables from the table: ``sections`` and ``bit`` (diameter and, from the
+        bit row's weight, ``inertia``: the bit body of :mod:`stickslip.physics.bit`, which
+        replaces its pi rho R_B^5 estimate) (SI numbers; merge them into a case-file dict)."""
         rows = []
         for s in self.sections():
             row = {
@@ -262,7 +263,7 @@ class ComponentTable:
             out["bit"] = {"diameter": self.bit.outer_diameter}
             inertia = self.bit_inertia()
             if inertia > 0.0:
-                out["model"] = {"bit_inertia": inertia}
+                out["bit"]["inertia"] = inertia
         return out
 
 

@@ -1,10 +1,12 @@
 """The distributed string model: the torsional wave equation along the sections.
 
-The bit end: a rigid BHA is lumped on the bit (its inertia plus ``model.bit_inertia``); a
-discretised BHA's bit carries the bit body (:func:`~stickslip.physics.bit.bit_body_inertia`,
-the rule the lumped chain shares) plus ``model.bit_inertia``, so a velocity-weakening law
-never meets a massless wave end; the solver refuses a setup whose weakening slope the bit
-cannot resolve (:func:`~stickslip.solvers.characteristics.bit_resolution`).
+The bit end (:func:`~stickslip.physics.bit.bit_end_inertia`, the rule the lumped chain
+shares): a rigid BHA is lumped on the bit (its inertia plus ``model.bit_inertia`` plus a
+given ``[bit] inertia``); a discretised BHA's bit carries the bit body (the case's
+``[bit] inertia``, else the estimate pi rho R_B^5) plus ``model.bit_inertia``, so a
+velocity-weakening law never meets a massless wave end; the solver refuses a setup whose
+weakening slope the bit cannot resolve
+(:func:`~stickslip.solvers.characteristics.bit_resolution`).
 
 Along-string damping (``[damping] string_ratio`` at ``string_frequency``): the sections get
 the stiffness-proportional coefficient beta = 2 zeta_s / omega_s [s], so mode n is damped
@@ -25,7 +27,7 @@ import numpy as np
 
 from ..config.case import Case
 from ..errors import InputError, PhysicsWarning, require_positive
-from ..physics.bit import bit_body_inertia
+from ..physics.bit import bit_end_inertia
 from ..solvers.characteristics import WaveString, weakening_slope
 from ..systems.modes import distributed_frequencies, distributed_mode_shape, first_frequency
 from .base import BaseModel, bit_friction, register_model, top_drive, top_impedance
@@ -56,7 +58,7 @@ class DistributedModel(BaseModel):
         if not sections:
             raise InputError("bha", "rigid", "at least one section above the BHA")
         lumped = sum(s.mass_moment_of_inertia for s, f in zip(c.string.sections, flags) if rigid and f)
-        bit = lumped + c.bit_inertia if rigid else bit_body_inertia(c.bit_radius) + c.bit_inertia
+        bit = lumped + bit_end_inertia(rigid, c.bit_radius, c.bit_inertia, c.bit_body_inertia)
         omega_1 = first_frequency(tuple(sections), bit)
         top = top_drive(c, top_impedance(c), omega_1)
         if c.elements is not None:

@@ -7,8 +7,9 @@ import dataclasses
 import numpy as np
 
 from ..errors import InputError
+from ..physics.bit import bit_end_inertia, check_bit_end
 from ..systems.chain import Chain, Discretisation, chain_from_sections, viscous_node_damping
-from .base import BaseModel, register_model, top_drive, top_impedance
+from .base import BaseModel, bit_friction, register_model, top_drive, top_impedance
 from .resources import chain_estimate, check, check_run, lumped_nodes
 
 
@@ -23,6 +24,11 @@ class LumpedModel(BaseModel):
     viscous mud drag per metre lumped on the nodes
     (:func:`~stickslip.systems.chain.viscous_node_damping`). A chain given directly
     (``[chain]``) is used as given.
+
+    The bit node: the rule the distributed model shares
+    (:func:`~stickslip.physics.bit.bit_end_inertia`): a discretised BHA's bit node carries
+    the bit body (``[bit] inertia``, else pi rho R_B^5) besides its half element, so the
+    bit keeps a physical inertia as N -> inf; a rigid BHA's carries the BHA.
     """
 
     name = "lumped"
@@ -34,7 +40,8 @@ class LumpedModel(BaseModel):
         if c.string is None:
             raise InputError("model", "lumped", "[[sections]] or a [chain] table in the case file")
         check(chain_estimate(lumped_nodes(c), None, 1.0))  # the dense eigenproblem (models.resources)
-        return chain_from_sections(c.string.sections, c.string.bha_flags, self._discretisation(), c.bit_inertia)
+        bit = bit_end_inertia(c.bha == "rigid", c.bit_radius, c.bit_inertia, c.bit_body_inertia)
+        return chain_from_sections(c.string.sections, c.string.bha_flags, self._discretisation(), bit)
 
     def node_depths(self) -> np.ndarray:
         """Depth of each chain node below the table [m] (node index for a direct chain)."""
@@ -87,10 +94,34 @@ class LumpedModel(BaseModel):
         check_run(self, self._run_time(duration))
         from .contact import simulate_with_contact, wall_contact  # string-wall friction ([well])
 
+        chain = self.chain()
+        self.check_bit_end(chain)
         contact = wall_contact(self)
         if contact is not None:
-            return simulate_with_contact(self, self.chain(), contact, self._run_time(duration))
-        return self._simulate_chain(self.chain(), self._run_time(duration))
+            return simulate_with_contact(self, chain, contact, self._run_time(duration))
+        return self._simulate_chain(chain, self._run_time(duration))
+
+    def check_bit_end(self, chain: Chain | None = None) -> None:
+        """Refuse a discretised BHA whose bit has no inertia of its own (``[bit] inertia = 0``
+        and no ``model.bit_inertia``) under a law that weakens faster than the impedance of
+        the string at the bit (:func:`~stickslip.physics.bit.check_bit_end`, the check the
+        distributed model makes): the bit node's half element J_e / 2 is then all that holds
+        it, and the bit's growth rate (slope - Z - c_b) / (J_e / 2) grows as fast as the
+        chain's cut-off 2 sqrt(k_e / J_e) under refinement (their ratio is slope / Z - 1 at
+        every N), so no N resolves it. The slope is taken at the case's WOB; c_b is the bit
+        node's damping (bit damper, mud)."""
+        c = self.case
+        if c.chain is not None or c.string is None or c.bha == "rigid":
+            return
+        own = bit_end_inertia(False, c.bit_radius, c.bit_inertia, c.bit_body_inertia)
+        if own > 0.0:
+            return
+        from ..solvers.characteristics import weakening_slope
+
+        chain = self.chain() if chain is None else chain
+        slope = bit_friction(c).normal_torque * float(np.max(weakening_slope(c.law)))
+        field = "bit_body_inertia" if c.bit_body_inertia is not None else "bit_inertia"
+        check_bit_end(own, slope, c.string.sections[-1].impedance, chain.node_damping[-1], field)
 
     def modal_damping(self, count: int = 5) -> np.ndarray:
         """Damping ratios of the damped chain's modes, table fixed

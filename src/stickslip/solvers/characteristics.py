@@ -77,6 +77,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError, SolverError, require_nonnegative, require_positive
+from ..physics.bit import check_bit_end
 from ..physics.control import holding_state, motor_torque, state_size, tracking_gain
 from ..physics.inputs import Inputs
 from ..physics.topdrive import PRESCRIBED, TopDrive
@@ -508,16 +509,7 @@ def bit_resolution(model: WaveString, normal: float, dashpot: float = 0.0) -> tu
     excess = slope - load
     J_b = model.bit_inertia
     growing = bool(np.any(excess > 0.0))
-    if growing and J_b == 0.0:
-        raise InputError(
-            "bit_inertia",
-            0.0,
-            f"> 0 kg m^2: the friction law weakens with speed at up to {float(np.max(slope)):.4g} N m s/rad, more "
-            f"than the string's impedance at the bit Z + c_b = {load:.4g} N m s/rad, so a massless bit is "
-            "ill-posed (it amplifies waves of every frequency: grid-dependent chatter, no convergence); give "
-            "the bit an inertia (model.bit_inertia, a discretised BHA's default bit body, or bha = 'rigid') or "
-            "use a law with a gentler slope (larger reference_speed)",
-        )
+    check_bit_end(J_b, float(np.max(slope)), float(model.impedances[-1]), float(model.bit_damping))
     if J_b == 0.0:
         return -1.0, 1, 1
     dt = model.time_step

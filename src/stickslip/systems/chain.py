@@ -437,7 +437,9 @@ def chain_from_sections(
     """(inertias, stiffnesses, table_share) of the lumped chain of a sectioned string.
 
     ``table_share`` is the half element of inertia that sits on the table node [kg m^2]
-    (added to the table's inertia when the table is a degree of freedom).
+    (added to the table's inertia when the table is a degree of freedom). ``bit_inertia``
+    [kg m^2] is added to the bit node beside its half element and a rigid BHA's inertia
+    (the models pass :func:`~stickslip.physics.bit.bit_end_inertia`).
     """
     rigid_flags = [discretisation.bha == "rigid" and bool(flag) for flag in bha_flags]
     meshed = [s for s, rigid in zip(sections, rigid_flags) if not rigid]
