@@ -82,8 +82,9 @@ def test_run_writes_csv_and_plots_for_a_higher_model(tmp_path):
 
 def test_modes_json_gives_the_exact_frequencies(tmp_path):
     """The distributed model's frequencies are the exact roots for its string with the bit
-    body (0.362 kg m^2 on the discretised BHA); the 200-element chain converges to the
-    string's (without a bit body: it moves them by < 1e-3)."""
+    body (0.362 kg m^2 on the discretised BHA); the 200-element chain, whose bit node
+    carries the same bit body (physics.bit, the rule both models share), converges to the
+    string's."""
     out = cli("modes", "--model", "distributed", "--count", "4", "--json", "--plot", str(tmp_path))
     assert out.returncode == 0, out.stderr
     record = json.loads(out.stdout)
@@ -92,7 +93,8 @@ def test_modes_json_gives_the_exact_frequencies(tmp_path):
     assert np.allclose(record["natural_frequencies_rad_s"], expected, rtol=1e-12)
     assert (tmp_path / "mode_shapes.png").exists()
     lumped = json.loads(cli("modes", "--model", "lumped", "--elements", "200", "--count", "2", "--json").stdout)
-    assert np.allclose(lumped["natural_frequencies_rad_s"], distributed_frequencies(sections, 2), rtol=1e-4)
+    string = distributed_frequencies(sections, 2, bit_body_inertia(0.108))
+    assert np.allclose(lumped["natural_frequencies_rad_s"], string, rtol=1e-4)
 
 
 def test_compare_json_has_every_model(tmp_path):

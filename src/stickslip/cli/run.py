@@ -200,6 +200,39 @@ def _run_model(chosen, step, plot, csv, json, quiet) -> None:
         console().print(f"wrote {path}")
 
 
+def _critical_converged(built, tolerance: float, levels: int, json: bool, quiet: bool) -> None:
+    """``critical --converge``: the critical WOB with its error from the refinement ladder
+    (:func:`stickslip.studies.convergence.converge` of
+    :func:`~stickslip.studies.convergence.critical_quantity`), one line and the ladder."""
+    from ..io.files import json_text
+    from ..studies.convergence import ONSET_NONE, ONSET_TRANSIENT, critical_quantity
+    from ..studies.convergence import converge as run_ladder
+
+    with ProgressBar(f"critical WOB {built.name} ({built.model}, converging)", not quiet) as bar:
+        result = run_ladder(built, critical_quantity, tolerance=tolerance, max_levels=levels, progress=bar)
+    est, onset = result["critical_wob"], result["onset"].value
+    if json:
+        typer.echo(json_text({"case": built.name, "rotary_speed_rad_s": built.rotary_speed, **result.to_dict()}))
+        return
+    if onset == ONSET_TRANSIENT:
+        shown = "undefined: the bit sticks only in transients (no stick-slip cycle at any WOB scanned)"
+    elif onset == ONSET_NONE:
+        shown = "none up to the search limit"
+    elif est.value is None or est.error is None:
+        shown = "not defined at every level" if est.value is None else f"{est.value / 1e3:.5g} kN (error unknown)"
+    else:
+        shown = (
+            f"{est.value / 1e3:.5g} ± {est.error / 1e3:.2g} kN (discretisation ±{est.discretisation_error / 1e3:.2g}, "
+            f"method ±{est.method_error / 1e3:.2g})"
+        )
+    lines = [f"critical WOB at {built.rotary_speed / RPM:.6g} rpm ({result.model} model): {shown}; {result.reason}"]
+    for level in result.levels:
+        wc = level.values.get("critical_wob")
+        size = "" if level.elements is None else f"{level.elements} elements ({level.element_length:.4g} m): "
+        lines.append(f"  {size}{'undefined' if wc is None else f'{wc / 1e3:.6g} kN'}")
+    console().print("\n".join(lines), highlight=False)
+
+
 def critical(
     case: CaseArg = "tang2017",
     wob: WobOpt = None,
@@ -216,6 +249,16 @@ def critical(
     element_length: ElementLengthOpt = None,
     set_: SetOpt = None,
     duration: DurationOpt = None,
+    converge: Annotated[
+        bool,
+        typer.Option(
+            "--converge",
+            help="Refine the lumped chain / distributed cells (N, 2N, ...) until the critical WOB "
+            "converges; print it with its discretisation error.",
+        ),
+    ] = False,
+    tolerance: Annotated[float, typer.Option("--tolerance", help="Relative tolerance of --converge [-].")] = 0.01,
+    levels: Annotated[int, typer.Option("--levels", help="Most refinement levels of --converge, >= 2.")] = 4,
     json: JsonOpt = False,
     quiet: QuietOpt = False,
 ) -> None:
@@ -225,7 +268,9 @@ def critical(
     `stickslip.physics.critical`); for any other model, friction law or top boundary, found by
     bracketing and bisection on the simulated outcome after the transient (relative
     tolerance 2e-3; --duration sets the run length), with a progress bar on stderr
-    (--quiet: none).
+    (--quiet: none). --converge refines the lumped or distributed model until the critical
+    WOB changes by less than --tolerance (`stickslip.studies.convergence`) and reports it
+    with its error (discretisation + bisection) and the ladder.
     """
     with guard():
         from ..io.files import json_text
@@ -251,6 +296,11 @@ def critical(
             set_,
         )
         chosen = build_model(built)
+        if converge:
+            if wob is not None:
+                raise InputError("--wob", wob, "no --wob with --converge (it converges the critical WOB)")
+            _critical_converged(built, tolerance, levels, json, quiet)
+            return
         if not uses_closed_form(chosen):
             if wob is not None:
                 raise InputError(
