@@ -30,6 +30,7 @@ Defective (non-diagonalisable) A is refused with a clear error.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -81,7 +82,7 @@ class ExpSum:
             return self.g0 + self.a1 * t + self.a2 * t * t + terms.real
         return self.g0 + self.a1 * t + terms.real
 
-    @property
+    @functools.cached_property
     def noise(self) -> float:
         """Round-off level of an evaluation, 64 eps kappa (|g0| + |a1| + sum |a_j|), kappa the
         condition number of the modal basis (the amplitudes carry its error): sign changes
@@ -89,10 +90,19 @@ class ExpSum:
         scale = abs(self.g0) + abs(self.a1) + abs(self.a2) + float(np.sum(np.abs(self.amplitudes)))
         return 64 * np.finfo(float).eps * max(1.0, self.error_scale) * scale
 
-    @property
+    @functools.cached_property
     def limit(self) -> float:
         """The constant part a0 = g0 - Re(sum a_j) (the value approached if all modes decay)."""
         return self.g0 - float(np.sum(self.amplitudes).real)
+
+    @functools.cached_property
+    def packed(self):
+        """((g0, a1, a2, limit), amplitudes, |amplitudes|, rates) as the compiled search takes
+        them (:mod:`stickslip.solvers.root_steps`; complex arrays)."""
+        par = np.array([self.g0, self.a1, self.a2, self.limit], dtype=float)
+        amplitudes = np.ascontiguousarray(self.amplitudes, dtype=np.complex128)
+        rates = np.ascontiguousarray(self.rates, dtype=np.complex128)
+        return par, amplitudes, np.abs(amplitudes), rates
 
     def shifted(self, level: float, sign: float = 1.0, slope: float = 0.0) -> ExpSum:
         """sign * g - level - slope t (``slope`` [1/s]: a level that ramps in time)."""
@@ -140,11 +150,19 @@ def first_root(g: ExpSum, horizon: float, step: float, skip_start: bool = True) 
     :func:`_search`, which bisects until the bounds decide, so no root is missed whatever
     ``step``.
     """
+    return first_root_of((g,), horizon, step, skip_start)
+
+
+def first_root_of(functions, horizon: float, step: float, skip_start: bool = True) -> float | None:
+    """The earliest root in (0, horizon] of any of ``functions`` (ExpSums; :func:`first_root`
+    of each), scanned in lock step: the windows stop at the first that holds a root of
+    one of them, so a function without a root (the other side of a break-away band, say)
+    costs no more than the one that has it -- not a scan to the horizon."""
     if horizon <= 0.0:
         return None
     step = min(step, horizon)
-    slope = g.derivative()
-    curvature = slope.derivative()
+    parts = [(g, g.derivative()) for g in functions]
+    parts = [(g, slope, slope.derivative()) for g, slope in parts]
     t0 = 0.0
     window = 8  # scan points at a time: doubled up to 512, so a root soon after the
     # start costs a few evaluations rather than a fixed 512-point look-ahead
@@ -152,22 +170,30 @@ def first_root(g: ExpSum, horizon: float, step: float, skip_start: bool = True) 
         count = min(window, int(math.ceil((horizon - t0) / step)))
         window = min(2 * window, 512)
         grid = np.minimum(t0 + step * np.arange(count + 1), horizon)
-        values = g(grid)
-        ga, gb = values[:-1], values[1:]
         a, b = grid[:-1], grid[1:]
-        d = slope(grid)
-        quiet = np.maximum(np.abs(ga), np.abs(gb)) <= g.noise
-        crossing = (ga * gb < 0) | ((gb == 0) & (ga != 0))
-        open_ = crossing | ~(quiet | _cleared(a, b, ga, gb, d[:-1], d[1:], slope, curvature))
-        if t0 == 0.0 and skip_start and g.g0 == 0.0:
-            open_[0] = True
-        for i in np.flatnonzero(open_):
-            if i == 0 and t0 == 0.0 and skip_start and g.g0 == 0.0:
-                root = _search_from_zero(g, a[0], b[0], slope, curvature)
-            else:
-                root = _search(g, a[i], b[i], ga[i], gb[i], slope, curvature)
-            if root is not None:
-                return float(root)
+        found = None
+        for g, slope, curvature in parts:
+            values = g(grid)
+            ga, gb = values[:-1], values[1:]
+            d = slope(grid)
+            quiet = np.maximum(np.abs(ga), np.abs(gb)) <= g.noise
+            crossing = (ga * gb < 0) | ((gb == 0) & (ga != 0))
+            open_ = crossing | ~(quiet | _cleared(a, b, ga, gb, d[:-1], d[1:], slope, curvature))
+            from_zero = t0 == 0.0 and skip_start and g.g0 == 0.0
+            if from_zero:
+                open_[0] = True
+            for i in np.flatnonzero(open_):
+                if found is not None and a[i] >= found:
+                    break  # another function's root comes first
+                if i == 0 and from_zero:
+                    root = _search_from_zero(g, a[0], b[0], slope, curvature)
+                else:
+                    root = _search(g, a[i], b[i], ga[i], gb[i], slope, curvature)
+                if root is not None:
+                    found = float(root) if found is None else min(found, float(root))
+                    break
+        if found is not None:
+            return found
         t0 = float(grid[-1])
     return None
 
@@ -195,51 +221,55 @@ def _search(g: ExpSum, a: float, b: float, ga: float, gb: float, slope: ExpSum, 
     scan of :func:`first_root`); otherwise it is halved, left first.
     A sign change is polished by Brent's method only once g is proved monotonic on the
     bracket (|g'(a)| + |g'(b)| > max|g''| h, same signs), so the root found is the first.
+    Compiled (:func:`stickslip.solvers.root_steps.search`).
     """
-    noise = g.noise
-    stack = [(a, b, ga, gb)]
-    evaluations = 0
-    while stack:
-        a, b, ga, gb = stack.pop()
-        if max(abs(ga), abs(gb)) <= noise:
-            continue  # within round-off of zero: an asymptotic approach, not a crossing
-        h = b - a
-        da, db = float(slope(a)), float(slope(b))
-        if (gb == 0.0 and ga != 0.0) or ga * gb < 0.0:
-            # a sign change: the root is the first one only if g is monotonic on [a, b]
-            monotonic = da * db > 0.0 and abs(da) + abs(db) > float(curvature.bound(a, b)) * h
-            if monotonic or h < ROOT_XTOL:
-                from scipy.optimize import brentq  # here, not at import: a fast start for the CLI
+    from . import root_steps
 
-                return b if gb == 0.0 else brentq(g, a, b, xtol=ROOT_XTOL, rtol=4 * np.finfo(float).eps)
-            evaluations += 1
-            m = 0.5 * (a + b)
-            gm = float(g(m))
-            stack.append((m, b, gm, gb))
-            stack.append((a, m, ga, gm))
-            continue
-        if _cleared(a, b, ga, gb, da, db, slope, curvature):
-            continue
-        evaluations += 1
-        if h < ROOT_XTOL or evaluations > 100_000:
-            continue  # a tangential touch below the root tolerance: not a crossing
-        m = 0.5 * (a + b)
-        gm = float(g(m))
-        stack.append((m, b, gm, gb))
-        stack.append((a, m, ga, gm))
-    return None
+    par, amp, _abs, rates = g.packed
+    found, root = root_steps.search(
+        float(a), float(b), float(ga), float(gb), float(g.noise), ROOT_XTOL, par, amp, *slope.packed[:3],
+        *curvature.packed[:3], rates,
+    )  # fmt: skip
+    return float(root) if found else None
 
 
 def _search_from_zero(g: ExpSum, a: float, b: float, slope: ExpSum, curvature: ExpSum) -> float | None:
-    """Like :func:`_search` on (a, b] when g(a) = 0 exactly (a phase that starts on its event)."""
-    lengths = (b - a) * 0.5 ** np.arange(0, 60)
-    # move away from the starting zero until g is clear of round-off, then search normally
-    level = 16.0 * g.noise
-    for h in lengths[::-1]:
-        if abs(float(g(a + h))) > level:
-            break
-    start = a + h
-    return _search(g, start, b, float(g(start)), float(g(b)), slope, curvature)
+    """Like :func:`_search` on (a, b] when g(a) = 0 exactly (a phase that starts on its event):
+    move away from the starting zero until g is clear of round-off, then search normally."""
+    from . import root_steps
+
+    par, amp, _abs, rates = g.packed
+    found, root = root_steps.search_from_zero(
+        float(a), float(b), float(g.noise), ROOT_XTOL, par, amp, *slope.packed[:3], *curvature.packed[:3], rates
+    )
+    return float(root) if found else None
+
+
+#: Block length of :func:`_exp_outer` on a uniform grid.
+EXP_BLOCK = 64
+
+
+def _exp_outer(t: np.ndarray, rates: np.ndarray) -> np.ndarray:
+    """exp(outer(t, rates)); on a uniform grid t_k = t_0 + k d (a sampled phase) as the
+    product exp(lambda t_{iB}) exp(lambda j d), k = iB + j, B = EXP_BLOCK: two exact
+    exponentials and one product, corrected to first order for the grid's own rounding of
+    t_k (within a few ulp of the direct value), B times fewer complex exponentials."""
+    n = t.size
+    if t.ndim != 1 or n < 4 * EXP_BLOCK or rates.size == 0:
+        return np.exp(np.multiply.outer(t, rates))
+    d = (t[-1] - t[0]) / (n - 1)
+    if not (d > 0.0 and np.all(np.abs(np.diff(t) - d) <= 1e-9 * d)):
+        return np.exp(np.multiply.outer(t, rates))
+    base = np.exp(np.multiply.outer(t[::EXP_BLOCK], rates))  # at the grid's own block starts
+    offsets = d * np.arange(EXP_BLOCK)
+    inner = np.exp(np.multiply.outer(offsets, rates))
+    out = (base[:, None, :] * inner[None, :, :]).reshape(-1, rates.size)[:n]
+    # the grid's rounding: t_k = t_{iB} + j d + delta_k, |delta_k| ~ ulp(t); exp(lambda delta_k)
+    # to first order (the second is below 1e-17 for |lambda delta| < 1e-8)
+    starts = np.repeat(t[::EXP_BLOCK], EXP_BLOCK)[:n]
+    delta = t - starts - np.tile(offsets, base.shape[0])[:n]
+    out *= 1.0 + np.multiply.outer(delta, rates)
+    return out
 
 
 def _inverse_and_condition(vectors):
@@ -371,7 +401,7 @@ class AffineFlow:
         with ``columns`` (indices) only those entries of y."""
         constant, linear, moving = self.modal(y0)
         t = np.asarray(t, dtype=float)
-        w = constant + np.multiply.outer(t, linear) + np.exp(np.multiply.outer(t, self.rates)) * moving
+        w = constant + np.multiply.outer(t, linear) + _exp_outer(t, self.rates) * moving
         if self.drift is not None:
             w = w + np.multiply.outer(t * t, self.quadratic)
         vectors = self.vectors if columns is None else self.vectors[columns]
