@@ -9,6 +9,9 @@ rtol 1e-8; its event times are compared with ours (event error = the largest tim
 difference of matching events, when the event counts agree). CPU time (process_time),
 best of ``--repeat``, the two interleaved, BLAS on one thread.
 
+The distributed model with wall contact on the same case (:func:`distributed`): CPU time
+and real-time factor per cell, against the same wave string without the wall.
+
     python benchmarks/bench_contact.py [--quick]
 """
 
@@ -76,6 +79,34 @@ def main() -> None:
                 f"| {n} | {len(contact.nodes)} | {ours_events.size} | {ours_t:.2f} | {duration / ours_t:.1f}x | "
                 f"{rtol:g} | {base_t:.2f} | {error:.1e} | {base_t / ours_t:.1f}x |"
             )
+    distributed(duration, args.repeat)
+
+
+def distributed(duration: float, repeat: int) -> None:
+    """The distributed model with wall contact (per-node junction friction) on the same case:
+    CPU time, its real-time factor, and the same wave string without the wall (mu_c = 0: the
+    plain transport) as the baseline, interleaved, best of ``repeat``."""
+    print()
+    print(f"## distributed model with wall contact (volve-f5-survey, 300 kN, {duration:g} s simulated, one core)")
+    print("| cell [m] | cells | contact nodes | stick phases | ours [s] | real-time factor | no wall [s] | ratio |")
+    print("|---|---|---|---|---|---|---|---|")
+    for cell in (10.0, 5.0, 2.5):
+        case = load_case("volve-f5-survey").replace(model="distributed", element_length=cell, bha="rigid", wob=3e5)
+        walled = build_model(case).wave_string()
+        plain = build_model(case.replace(contact_friction=0.0)).wave_string()
+        walled.simulate(0.1), plain.simulate(0.1)  # compile outside the timing
+        best_w = best_p = float("inf")
+        run = None
+        for _ in range(repeat):
+            t, run = cpu(lambda: walled.simulate(duration), 1)
+            best_w = min(best_w, t)
+            best_p = min(best_p, cpu(lambda: plain.simulate(duration), 1)[0])
+        sticks = sum(1 for ph in run.phases if ph.kind == "stick")
+        nodes = int(np.count_nonzero(np.asarray(walled.wall)))
+        print(
+            f"| {cell:g} | {sum(walled.cells)} | {nodes} | {sticks} | {best_w:.2f} | {duration / best_w:.0f}x | "
+            f"{best_p:.2f} | {best_w / best_p:.1f}x |"
+        )
 
 
 if __name__ == "__main__":
