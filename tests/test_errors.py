@@ -212,3 +212,29 @@ def test_cli_usage_errors_are_one_line_too(args, text):
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: ") and text in lines[0], result.stderr
+
+
+_TANG = ss.load_case("tang2017")
+_RUN = ss.simulate(_TANG.pendulum(), 5.0)
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: _TANG.replace(initial="x"),  # TypeError from Case.replace(initial=...) (issue #15 item 7)
+        lambda: _TANG.replace(initial=(1, 2, 3)),
+        lambda: _TANG.replace(initial_state="x"),
+        lambda: _TANG.replace(wob=10**400),  # OverflowError
+        lambda: ss.load_case("x" * 5000),  # OSError: file name too long
+        lambda: ss.load_case("a/" * 3000),
+        lambda: _RUN.sample("x"),  # ValueError
+        lambda: _RUN.sample([[1.0, 2.0], [3.0, 4.0]]),
+        lambda: ss.simulate(_TANG.pendulum(), "x"),
+        lambda: ss.simulate(_TANG.pendulum(), 1e308),  # ran on
+    ],
+)
+def test_adversarial_api_calls_raise_documented_errors(call):
+    # every refusal is an InputError (a ValueError naming field, value, allowed) or a
+    # SolverError, never an undocumented exception type
+    with pytest.raises((ss.InputError, ss.errors.SolverError)):
+        call()

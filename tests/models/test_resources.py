@@ -187,3 +187,15 @@ def test_a_1_mm_distributed_cell_is_estimated_and_announced():
     assert estimate.seconds > 60.0 and "cells" in estimate.size
     with pytest.warns(LongRunWarning, match="--max-time bounds it"):
         check(estimate)
+
+
+def test_an_eigenproblem_longer_than_the_deadline_is_refused_before_it_starts():
+    # --max-time cannot interrupt one LAPACK call: the dense eigenproblem of 3000 elements
+    # (~6000 states, estimated minutes) under a 5 s deadline is refused at once, not started
+    model = build_model(BASE.replace(model="lumped", elements=3000))
+    with deadline(5.0), pytest.raises(DeadlineError, match="cannot interrupt"):
+        model.natural_frequencies(3)
+    with deadline(1e6):  # within the deadline: the check passes (the estimate alone, no LAPACK here)
+        assert check(chain_estimate(3000, None, 1.0)).uninterruptible > 60.0
+    done = _cli("run", "--model", "lumped", "--elements", "3000", "--max-time", "5", "--quiet")
+    assert done.returncode == 1 and "cannot interrupt" in done.stderr and done.stderr.count("\n") == 1

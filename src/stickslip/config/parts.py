@@ -321,6 +321,9 @@ class RunSettings:
     def __post_init__(self) -> None:
         object.__setattr__(self, "start", _word("start", self.start, STARTS))
         object.__setattr__(self, "duration", require_positive("duration", self.duration))
+        if self.initial_state is not None and not isinstance(self.initial_state, InitialState):
+            # a string or tuple was accepted and failed at the run (AttributeError)
+            raise InputError("initial_state", self.initial_state, "an InitialState(relative_angle, bit_speed) or None")
 
 
 @dataclass(frozen=True)

@@ -27,8 +27,9 @@ drive the cost:
 
 The limits (:func:`limits`): memory ``STICKSLIP_MAX_MEMORY`` bytes (default: half the
 machine's memory, at most 16 GiB) and estimated CPU time ``STICKSLIP_MAX_SECONDS``
-(default 3600 s); one over 30 s is announced with a
-:class:`~stickslip.errors.LongRunWarning` before it starts. ``allow_large()`` (a context
+(default 3600 s); a dense eigenproblem (one LAPACK call, which ``--max-time`` cannot
+interrupt) estimated to outlast the deadline left is refused before it starts; one over
+30 s is announced with a :class:`~stickslip.errors.LongRunWarning` before it starts. ``allow_large()`` (a context
 manager; the CLI's ``--allow-large``) or ``STICKSLIP_ALLOW_LARGE=1`` lifts both on
 purpose; a real ``MemoryError`` is still turned into a one-line :class:`ResourceError` by :func:`guarded`.
 """
@@ -43,7 +44,8 @@ import warnings
 from collections.abc import Iterator
 from dataclasses import dataclass
 
-from ..errors import InputError, LongRunWarning
+from ..errors import DeadlineError, InputError, LongRunWarning
+from ..solvers.progress import deadline_left
 
 GIB = 1024.0**3
 PYTHON_PHASE_SECONDS = 1e-3  # a chain-solver phase's fixed cost [s]
@@ -77,6 +79,10 @@ class Estimate:
         The input to name in a refusal.
     value : object
         That input's value.
+    uninterruptible : float
+        CPU time [s] of the part done in one library call (a dense LAPACK eigenproblem)
+        that no deadline can stop once started: refused up front when it would outlast
+        the ``--max-time`` left (:func:`check`).
     """
 
     what: str
@@ -86,6 +92,7 @@ class Estimate:
     advice: str
     field: str = "size"
     value: object = None
+    uninterruptible: float = 0.0
 
 
 def _physical_memory() -> float:
@@ -158,6 +165,12 @@ def check(estimate: Estimate) -> Estimate:
     over :data:`ANNOUNCE_SECONDS` is announced with a :class:`~stickslip.errors.LongRunWarning`."""
     if not large_allowed():
         _refuse_over_limits(estimate)
+    left = deadline_left()
+    if left is not None and estimate.uninterruptible > max(left[0], 1.0):  # a call under 1 s: let it run
+        raise DeadlineError(
+            f"refused before starting: {estimate.size} takes ~{_seconds(estimate.uninterruptible)} of CPU time in one "
+            f"call that --max-time {left[1]:g} s cannot interrupt; {estimate.advice}, or allow more time"
+        )
     if estimate.seconds > ANNOUNCE_SECONDS and math.isfinite(estimate.seconds):
         warnings.warn(
             f"{estimate.what}: {estimate.size} will take roughly {_seconds(estimate.seconds)} of CPU time "
@@ -230,7 +243,7 @@ def chain_estimate(nodes: int, duration: float | None, omega: float, extra_state
     [s] (None: the modes only) at a first frequency ~ ``omega`` [rad/s] (module doc)."""
     m = 2.0 * nodes + extra_states
     memory = 64.0 * m * m
-    seconds = 30.0 * m**3 / FLOPS
+    seconds = eigen_seconds = 30.0 * m**3 / FLOPS
     size = f"{nodes} nodes (a dense {int(m)}-state eigenproblem)"
     field, value = "elements", nodes - 1
     if duration is not None:
@@ -248,6 +261,7 @@ def chain_estimate(nodes: int, duration: float | None, omega: float, extra_state
         "use fewer elements (--elements, --element-length) or a shorter duration",
         field,
         value,
+        uninterruptible=eigen_seconds,  # the modes: one LAPACK call
     )
 
 

@@ -66,6 +66,12 @@ def check_deadline() -> None:
         )
 
 
+def deadline_left() -> tuple[float, float] | None:
+    """(seconds left, the limit given) of an enclosing :func:`deadline`; None without one."""
+    limit = _DEADLINE.get()
+    return None if limit is None else (limit[0] - time.monotonic(), limit[1])
+
+
 @contextlib.contextmanager
 def deadline(seconds: float | None) -> Iterator[None]:
     """Computations inside the block stop with DeadlineError after ``seconds`` [s] of wall
