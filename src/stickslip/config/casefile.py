@@ -21,6 +21,8 @@ string with a unit, e.g. ``"160 kN"``, ``"100 rpm"``, ``"8.5 in"``)::
 
     [bit]
     radius = "108 mm"                 # or diameter = "8.5 in"
+    inertia = "0.172 kg*m^2"          # optional: the bit's own inertia (replaces the bit-body
+                                      # estimate pi rho R_B^5, physics.bit)
 
     [friction]
     mu_static = 0.8
@@ -49,7 +51,7 @@ Higher-fidelity models (every table optional)::
     elements = 50                     # lumped: element count (or element_length)
     element_length = "10 m"           # lumped element / distributed cell length
     bha = "discretised"               # or "rigid": BHA sections lumped on the bit
-    bit_inertia = "0 kg*m^2"          # extra inertia at the bit
+    bit_inertia = "0 kg*m^2"          # extra inertia at the bit (on top of the bit body)
     start = "release"                 # release (bit at break-away) | rest (start-up)
 
     [chain]                           # a lumped chain given directly, top to bit
@@ -86,6 +88,10 @@ The hole (optional; default vertical, in air, no wall friction)::
     [well]
     mud_density = "1460 kg/m^3"       # buoyancy
     contact_friction = 0.25           # string-wall friction factor mu_c (torque and drag)
+    contact_static_friction = 0.3     # optional: wall break-away mu_c,s >= mu_c (default mu_c)
+    contact_stribeck_speed = "0.5 rad/s"  # optional: Stribeck wall law (distributed); else Coulomb
+    mud_viscosity = "30 cP"           # optional: Couette mud drag on sections without viscous_damping
+    hole_diameter = "8.5 in"          # optional: hole for that drag (default the bit diameter)
 
     [well.survey]                     # stations: MD and angles in degrees
     md = [0, 500, 1000]               # m (or strings with units)
@@ -115,7 +121,7 @@ from .parts import FLAT_FIELDS, part_defaults
 _TABLES = {
     "sections": None,
     "pendulum": {"inertia": "inertia", "stiffness": "stiffness"},
-    "bit": {"radius": "length", "diameter": "length"},
+    "bit": {"radius": "length", "diameter": "length", "inertia": "inertia"},
     "friction": {
         "mu_static": None,
         "mu_kinetic": None,
@@ -167,7 +173,15 @@ _TABLES = {
         "torque_limit": "torque",
         "tracking_time": "time",
     },
-    "well": {"mud_density": "density", "contact_friction": None, "survey": "survey"},
+    "well": {
+        "mud_density": "density",
+        "contact_friction": None,
+        "contact_static_friction": None,
+        "contact_stribeck_speed": "bit_speed",
+        "mud_viscosity": "viscosity",
+        "hole_diameter": "length",
+        "survey": "survey",
+    },
 }
 #: Keys of a ``[well.survey]`` table: station depths and angles (degrees unless
 #: ``angle_unit = "rad"``, which the writer uses so that a case round-trips exactly).
@@ -177,6 +191,7 @@ SURVEY_KEYS = {"md": ("list", "length"), "inclination": ("list", None), "azimuth
 FLAT_KEYS = {
     ("pendulum", "inertia"): "inertia",
     ("pendulum", "stiffness"): "stiffness",
+    ("bit", "inertia"): "bit_body_inertia",
     ("friction", "mu_static"): "mu_static",
     ("friction", "mu_kinetic"): "mu_kinetic",
     ("friction", "law"): "friction_law",
@@ -203,6 +218,10 @@ FLAT_KEYS = {
     ("model", "start"): "start",
     ("well", "mud_density"): "mud_density",
     ("well", "contact_friction"): "contact_friction",
+    ("well", "contact_static_friction"): "contact_static_friction",
+    ("well", "contact_stribeck_speed"): "contact_stribeck_speed",
+    ("well", "mud_viscosity"): "mud_viscosity",
+    ("well", "hole_diameter"): "hole_diameter",
     ("well", "survey"): "survey",
 }
 #: Keys every case file gives, in the order they are checked.
@@ -457,6 +476,7 @@ def case_from_dict(data: dict, default_name: str = "case") -> Case:
         )
     top = TopDrive(**top_table) if top_table else TopDrive()
     tables = {
+        "bit": bit,
         "pendulum": pendulum,
         "friction": friction,
         "operation": operation,

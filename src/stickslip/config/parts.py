@@ -8,7 +8,7 @@ part               case-file tables                  holds
 =================  ================================  ===========================================
 :class:`Structure` ``[[sections]]``, ``[pendulum]``, the string and BHA: sections, or J and K given
                    ``[chain]``, ``model.bit_inertia`` directly, or a chain; extra bit inertia
-:class:`Bit`       ``[bit]``, ``[friction]``         bit radius and the bit friction law
+:class:`Bit`       ``[bit]``, ``[friction]``         bit radius, inertia and friction law
 :class:`~stickslip.physics.topdrive.TopDrive`
                    ``[top]``                         the top boundary (prescribed speed, motor, PI)
 :class:`Operation` ``[operation]``                   WOB and rotary speed
@@ -113,6 +113,10 @@ class Bit:
     custom : FrictionLaw, optional
         A law object used as it is (e.g. a user
         :class:`~stickslip.physics.friction.CallableFriction`); ``law`` is then its name.
+    body_inertia : float, optional
+        The bit's own inertia [kg m^2], >= 0 (``[bit] inertia``); None: the bit-body
+        estimate pi rho R_B^5 where the models need one
+        (:func:`~stickslip.physics.bit.bit_end_inertia`).
     """
 
     radius: float
@@ -124,9 +128,12 @@ class Bit:
     regularisation: float = 0.0
     parameters: tuple = ()
     custom: FrictionLaw | None = None
+    body_inertia: float | None = None
 
     def __post_init__(self) -> None:
         setf = object.__setattr__
+        if self.body_inertia is not None:
+            setf(self, "body_inertia", require_nonnegative("bit_body_inertia", self.body_inertia))
         if isinstance(self.parameters, dict):
             setf(self, "parameters", tuple(sorted(self.parameters.items())))
         setf(self, "parameters", tuple((str(k), float(v)) for k, v in self.parameters))
@@ -338,18 +345,47 @@ class Well:
         Mud density rho_mud [kg/m^3], >= 0 (0: in air, no buoyancy).
     contact_friction : float
         String-wall friction factor mu_c [-], >= 0 (soft-string torque and drag,
-        :mod:`stickslip.physics.torque_drag`); 0: no wall friction.
+        :mod:`stickslip.physics.torque_drag`; the kinetic wall friction of the dynamic
+        models); 0: no wall friction.
+    contact_static_friction : float, optional
+        Static wall friction mu_c,s [-] >= mu_c: the break-away limit of a string node
+        stuck at the wall (default: = mu_c, Coulomb with one coefficient).
+    contact_stribeck_speed : float, optional
+        Stribeck speed v_s [rad/s] > 0 of the wall law mu(w) = mu_c + (mu_c,s - mu_c)
+        exp(-|w| / v_s) (distributed model); None: Coulomb (static mu_c,s, kinetic mu_c).
+    mud_viscosity : float
+        Mud viscosity mu_m [Pa s], >= 0 (Newtonian, laminar): with it every section that
+        gives no ``viscous_damping`` gets the Couette drag of the pipe turning in the hole,
+        :func:`~stickslip.physics.damping.couette_drag_per_length`; 0: none.
+    hole_diameter : float, optional
+        Hole (or casing inner) diameter for that drag [m] (default: the bit diameter).
     """
 
     survey: Survey | None = None
     mud_density: float = 0.0
     contact_friction: float = 0.0
+    contact_static_friction: float | None = None
+    contact_stribeck_speed: float | None = None
+    mud_viscosity: float = 0.0
+    hole_diameter: float | None = None
 
     def __post_init__(self) -> None:
         if self.survey is not None and not isinstance(self.survey, Survey):
             raise InputError("survey", self.survey, "a Survey (md, inclination, azimuth) or None")
         object.__setattr__(self, "mud_density", require_nonnegative("mud_density", self.mud_density))
         object.__setattr__(self, "contact_friction", require_nonnegative("contact_friction", self.contact_friction))
+        if self.contact_static_friction is not None:
+            static = require_nonnegative("contact_static_friction", self.contact_static_friction)
+            if static < self.contact_friction:
+                raise InputError("contact_static_friction", static, f">= contact_friction = {self.contact_friction}")
+            object.__setattr__(self, "contact_static_friction", static)
+        if self.contact_stribeck_speed is not None:
+            object.__setattr__(
+                self, "contact_stribeck_speed", require_positive("contact_stribeck_speed", self.contact_stribeck_speed)
+            )
+        object.__setattr__(self, "mud_viscosity", require_nonnegative("mud_viscosity", self.mud_viscosity))
+        if self.hole_diameter is not None:
+            object.__setattr__(self, "hole_diameter", require_positive("hole_diameter", self.hole_diameter))
 
 
 #: Flat names of the case (``Case.wob``, ``case.replace(wob=...)``, CLI flags, sweep
@@ -369,6 +405,7 @@ FLAT_FIELDS: dict[str, tuple[str, str]] = {
     "friction_regularisation": ("bit", "regularisation"),
     "friction_parameters": ("bit", "parameters"),
     "custom_friction": ("bit", "custom"),
+    "bit_body_inertia": ("bit", "body_inertia"),
     "wob": ("operation", "wob"),
     "rotary_speed": ("operation", "rotary_speed"),
     "rotary_speed_series": ("operation", "rotary_speed_series"),
@@ -390,6 +427,10 @@ FLAT_FIELDS: dict[str, tuple[str, str]] = {
     "survey": ("well", "survey"),
     "mud_density": ("well", "mud_density"),
     "contact_friction": ("well", "contact_friction"),
+    "contact_static_friction": ("well", "contact_static_friction"),
+    "contact_stribeck_speed": ("well", "contact_stribeck_speed"),
+    "mud_viscosity": ("well", "mud_viscosity"),
+    "hole_diameter": ("well", "hole_diameter"),
 }
 
 PART_TYPES = {
