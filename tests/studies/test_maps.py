@@ -320,3 +320,66 @@ def test_lossless_lumped_map_has_no_critical_wob(tang):
     assert np.all(ds.stick_slip.values == 0)
     assert "transient" in [REGIMES[int(r)] for r in ds.regime.values]
     assert np.all(np.isnan(ds.critical_wob.values))
+
+
+def test_lumped_map_finds_a_bistable_band_and_draws_the_transitions_critical_reports():
+    """A small tang2017 lumped map with a Stribeck bit (v_f = 2 rad/s; 4 elements, the
+    damper along the string: 0.5 s a point). Each cell is probed from both starts (the run
+    from release, the linearised steady rotation: stickslip.models.regimes.probe): above
+    the cycle's onset the steady rotation is still stable at 80 rpm (bistable), at 60 rpm
+    the Stribeck slope destabilises it above a Hopf WOB (stick-slip the only attractor).
+    Every drawn boundary is a transition of stickslip.models.regimes.wob_transitions (the
+    function `critical` reports them with) between two cells of different regimes, and
+    the bistable -> stick-slip one brackets the WOB where the linearised steady rotation
+    loses stability (an independent computation: eigenvalues, no simulation)."""
+    import json
+
+    from stickslip.models.regimes import wob_transitions
+    from stickslip.plotting.maps import map_figures, transition_curves
+
+    case = ss.load_case("tang2017").replace(model="lumped", elements=4, damping_placement="string")
+    case = case.replace(friction_law="stribeck", friction_reference_speed=2.0)
+    rtol = 0.02
+    ds = sweep(case, "wob=50kN,100kN,200kN,300kN", "rpm=60,80", critical=True, critical_rtol=rtol, workers=1)
+    regimes = [[REGIMES[int(r)] for r in ds.regime.values[:, j]] for j in range(2)]
+    assert "bistable" in regimes[0] and "bistable" in regimes[1]
+    assert "stick-slip" in regimes[0]  # 60 rpm: above the Hopf WOB
+    rows = json.loads(ds.attrs["transitions"])
+    assert {(r["below"], r["above"]) for r in rows} >= {("bistable", "stick-slip")}
+    wobs = ds.wob.values
+    for j, rpm in enumerate(ds.rpm.values):
+        line = [r for r in rows if r["rpm"] == float(rpm)]
+        assert line, rpm
+        for r in line:
+            assert r["low_N"] < r["wob_N"] <= r["low_N"] * (1 + rtol) / (1 - rtol) + 1e-9
+            below_cells = wobs[wobs <= r["low_N"]]
+            above_cells = wobs[wobs >= r["wob_N"]]
+            if below_cells.size:  # between two cells painted differently
+                lo, hi = np.flatnonzero(wobs == below_cells.max())[0], np.flatnonzero(wobs == above_cells.min())[0]
+                assert regimes[j][lo] != regimes[j][hi]
+        # the map's critical WOB is the line's onset transition
+        cycle = ("stick-slip", "bistable")
+        onset = [r for r in line if r["above"] in cycle and r["below"] not in cycle]
+        assert float(ds.critical_wob.values[0, j]) == onset[0]["wob_N"]
+    # `critical`'s own function, probing the 60 rpm cells afresh, finds the same transitions
+    sixty = case.replace(rotary_speed=60 * RPM)
+    own = wob_transitions(sixty, rtol=rtol, wobs=[25e3, *wobs])
+    assert [(t.below, t.above, t.wob) for t in own.transitions] == [
+        (r["below"], r["above"], r["wob_N"]) for r in rows if r["rpm"] == 60 * RPM
+    ]
+    # the Hopf WOB of the linearised steady rotation at 60 rpm, by bisection on its stability
+    lo, hi = 100e3, 200e3
+    stable = lambda w: build_model(sixty.replace(wob=w)).steady_rotation().stable  # noqa: E731
+    assert stable(lo) and not stable(hi)
+    while hi - lo > 1.0:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if stable(mid) else (lo, mid)
+    hopf = [r for r in rows if r["rpm"] == 60 * RPM and (r["below"], r["above"]) == ("bistable", "stick-slip")]
+    assert len(hopf) == 1 and hopf[0]["low_N"] - 1.0 <= lo and hi <= hopf[0]["wob_N"] + 1.0
+    # the figure colours the bistable cells and draws each kind of transition once in its legend
+    curves = transition_curves(ds, ("wob", "rpm"))
+    assert {(b, a) for b, a, _, _ in curves} == {(r["below"], r["above"]) for r in rows}
+    figure = map_figures(ds)["map_stick_slip"]
+    labels = [text.get_text() for legend in figure.legends for text in legend.get_texts()]
+    assert any(label.startswith("bistable") for label in labels)
+    assert any(label.startswith("bistable → stick-slip") for label in labels)

@@ -80,6 +80,14 @@ def map_(
             "the closed-form pendulum always has it exactly).",
         ),
     ] = False,
+    critical_rtol: Annotated[
+        Optional[float],
+        typer.Option(
+            "--critical-rtol",
+            help="Relative tolerance of the --critical bisections on a simulated map (default 2e-3, that of "
+            "`critical`): every regime transition of each line is bisected to it between the map's cells.",
+        ),
+    ] = None,
     quiet: QuietOpt = False,
     fresh: FreshOpt = False,
     json: JsonOpt = False,
@@ -120,6 +128,7 @@ def map_(
                 progress=bar,
                 critical=critical_wob,
                 stats=stats,
+                **({} if critical_rtol is None else {"critical_rtol": critical_rtol}),
             )
         written = [write_netcdf(ds, out / "map.nc")]
         if csv:

@@ -178,14 +178,19 @@ def wob_transitions(
     max_wob: float = MAX_CRITICAL_WOB,
     progress: Progress | None = None,
     first_only: bool = False,
+    known: dict[float, str] | None = None,
 ) -> Transitions:
     """Every regime transition with WOB (module doc); ``first_only``: stop the scan at the
-    first WOB with a stick-slip cycle and bisect only the onset (the critical WOB)."""
+    first WOB with a stick-slip cycle and bisect only the onset (the critical WOB).
+
+    ``known``: regimes already probed (WOB [N] -> regime, by :func:`probe` with the same
+    ``model`` and ``duration``), e.g. a map's own cells: they are not probed again, so the
+    transitions bracket between exactly the regimes the caller shows."""
     if case.wob_series is not None:
         raise InputError("operation.wob_series", "a series", "a constant WOB (the critical WOB is a constant WOB)")
     grid = sorted(float(w) for w in (scan_wobs(case, points) if wobs is None else wobs))
     bisections = math.ceil(math.log2(1.0 / rtol)) + 1
-    cache: dict[float, str] = {}
+    cache: dict[float, str] = {float(w): r for w, r in (known or {}).items()}
     with Steps(progress, len(grid) + 3 * bisections) as steps:
 
         def regime(w: float) -> str:

@@ -1,12 +1,16 @@
 """Figures of operating maps, sweeps and Monte Carlo risk (from their xarray datasets).
 
-Two-parameter maps: the stick-slip region with the critical boundary, and severity and
-period contours. The boundary is the exact onset where the dataset has one (closed-form
-pendulum: ``boundary`` = (values of the other axis, critical WOB) from
-:func:`stickslip.studies.sweeps.critical_boundary`, or the zero contour of the continuous margin
-WOB / W_c - 1 when neither axis is WOB); otherwise the 0.5 contour of the grid's
-stick-slip field, labelled as such. One-parameter sweeps give line plots. Every figure
-is in display units (kN, rpm, ...).
+Two-parameter maps: every cell in the colour of its regime (:data:`REGIME_COLOURS`: steady,
+bistable, stick-slip, stuck, transient, ...; stickslip.analysis.outcome), with the
+boundaries, and severity and period contours. The boundary is the exact onset where the
+dataset has one (closed-form pendulum: ``boundary`` = (values of the other axis, critical
+WOB) from :func:`stickslip.studies.sweeps.critical_boundary`, or the zero contour of the
+continuous margin WOB / W_c - 1 when neither axis is WOB); on a simulated WOB map swept
+with ``critical``, every regime transition its lines were bisected to (dataset attribute
+``transitions``: the transitions `critical` reports, between the map's own cells,
+:func:`transition_curves`); otherwise the 0.5 contour of the grid's stick-slip field,
+labelled as such. One-parameter sweeps give line plots. Every figure is in display units
+(kN, rpm, ...).
 """
 
 from __future__ import annotations
@@ -48,13 +52,10 @@ def _boundary(axes, ds, dims, boundary, reference=None):
         _wob_curve(
             axes, ds, dims, reference, color="0.3", lw=1.2, ls=":", label="equivalent pendulum: exact critical WOB"
         )
-    label = "critical WOB (exact onset)"
-    if boundary is None and "bisection per value" in ds.attrs.get("method", "") and "wob" in dims:
-        other = dims[1] if dims[0] == "wob" else dims[0]
-        boundary = (ds[other].values, ds.critical_wob.isel(wob=0).values)
-        label = "critical WOB (bisection, ±0.2 %)"
     if boundary is not None:
-        _wob_curve(axes, ds, dims, boundary, color="k", lw=1.6, label=label)
+        _wob_curve(axes, ds, dims, boundary, color="k", lw=1.6, label="critical WOB (exact onset)")
+        return
+    if _transitions(axes, ds, dims):
         return
     if "wob" not in dims and np.isfinite(ds.critical_wob.values).any():
         wob = json.loads(ds.attrs["case_json"])["wob"]
@@ -71,18 +72,102 @@ def _boundary(axes, ds, dims, boundary, reference=None):
         axes.plot([], [], color="k", lw=1.4, ls="--", label="stick-slip boundary (grid)")
 
 
-def _bistable(axes, ds, xv, yv) -> None:
-    """Hatch the cells whose stick-slip cycle coexists with a stable steady rotation
-    (regime ``bistable``, stickslip.analysis.outcome)."""
+#: line styles of the drawn transitions, in order of appearance (the onset of a cycle first)
+_TRANSITION_STYLES = (
+    {"color": "k", "lw": 1.6, "ls": "-"},
+    {"color": "#7a3b00", "lw": 1.4, "ls": "--"},
+    {"color": "#1f4e9c", "lw": 1.4, "ls": "-."},
+    {"color": "#5a5a5a", "lw": 1.2, "ls": ":"},
+    {"color": "#8b1a8b", "lw": 1.2, "ls": (0, (5, 1, 1, 1))},
+)
+
+
+def transition_curves(ds, dims) -> list[tuple[str, str, np.ndarray, np.ndarray]]:
+    """The regime transitions of a simulated WOB map (dataset attribute ``transitions``,
+    :func:`stickslip.studies.sweeps.sweep` with ``critical``), grouped by kind:
+    [(below, above, values of the other axis [SI], WOB [N])], the onset of a cycle first.
+    A kind that occurs k times on one line (at increasing WOB) gives k curves, the k-th
+    through its k-th occurrences. Empty when the dataset has none."""
+    from ..analysis.outcome import STICK_SLIP_REGIMES
+
+    text = ds.attrs.get("transitions")
+    if not text or "wob" not in dims or len(dims) != 2:
+        return []
+    other = dims[1] if dims[0] == "wob" else dims[0]
+    groups: dict[tuple[str, str, int], list[tuple[float, float]]] = {}
+    seen: dict[tuple[str, str, float], int] = {}
+    for row in sorted(json.loads(text), key=lambda r: (r[other], r["wob_N"])):
+        rank = seen.get((row["below"], row["above"], row[other]), 0)
+        seen[(row["below"], row["above"], row[other])] = rank + 1
+        groups.setdefault((row["below"], row["above"], rank), []).append((float(row[other]), float(row["wob_N"])))
+
+    def onset_first(item):
+        (below, above, rank), _ = item
+        onset = above in STICK_SLIP_REGIMES and below not in STICK_SLIP_REGIMES
+        return (rank, not onset, below, above)
+
+    out = []
+    for (below, above, _), points in sorted(groups.items(), key=onset_first):
+        pts = np.array(points)
+        out.append((below, above, pts[:, 0], pts[:, 1]))
+    return out
+
+
+def _transitions(axes, ds, dims) -> bool:
+    """Draw every regime transition the map's lines were bisected to; False when the
+    dataset has none."""
+    curves = transition_curves(ds, dims)
+    if not curves:
+        return False
+    rtol = float(ds.attrs.get("critical_rtol", 0.0))
+    styles: dict[tuple[str, str], dict] = {}
+    for below, above, along, wob in curves:
+        first = (below, above) not in styles
+        if first:
+            styles[(below, above)] = _TRANSITION_STYLES[min(len(styles), len(_TRANSITION_STYLES) - 1)]
+        label = f"{below} → {above} (bisected, ±{rtol:.1%})" if first else None
+        _wob_curve(axes, ds, dims, (along, wob), marker="o", ms=3.5, label=label, **styles[(below, above)])
+    return True
+
+
+#: cell colours of the regimes (stickslip.analysis.outcome.REGIMES)
+REGIME_COLOURS = {
+    "steady": "#cfe8cf",
+    "oscillating": "#e8f2b5",
+    "stick-slip": "#f4a6a6",
+    "stuck": "#7d7d7d",
+    "undetermined": "#ffffff",
+    "bistable": "#f9c96b",
+    "transient": "#c8bfe7",
+}
+
+#: what each regime's cells mean, for the legend
+REGIME_LABELS = {
+    "steady": "steady rotation",
+    "oscillating": "oscillating, no sticking",
+    "stick-slip": "stick-slip (the only attractor)",
+    "stuck": "bit stuck",
+    "undetermined": "undetermined (run too short)",
+    "bistable": "bistable: stick-slip cycle and stable steady rotation",
+    "transient": "stick-slip transient (no cycle)",
+}
+
+
+def _regimes(axes, ds, xv, yv) -> None:
+    """Paint each cell in its regime's colour (failed points blank), one legend entry per
+    regime present."""
+    from matplotlib.colors import ListedColormap
+
     from ..analysis.outcome import REGIMES
 
-    if "regime" not in ds:
-        return
-    cells = (ds.regime.values == REGIMES.index("bistable")) & (ds.status.values == 0)
-    if not cells.any() or min(np.size(xv), np.size(yv)) < 2:
-        return
-    axes.contourf(xv, yv, cells.T.astype(float), levels=[0.5, 1.5], colors="none", hatches=["//"])
-    axes.fill([], [], facecolor="#f4a6a6", hatch="//", edgecolor="k", label="bistable (steady rotation also stable)")
+    codes = np.where(ds.status.values != 0, -1, ds.regime.values).astype(float)
+    codes[codes < 0] = np.nan
+    cmap = ListedColormap([REGIME_COLOURS[r] for r in REGIMES])
+    axes.pcolormesh(xv, yv, codes.T, cmap=cmap, vmin=-0.5, vmax=len(REGIMES) - 0.5, shading="nearest")
+    present = {int(c) for c in codes[np.isfinite(codes)].ravel()}
+    for code, name in enumerate(REGIMES):
+        if code in present:
+            axes.plot([], [], "s", color=REGIME_COLOURS[name], mec="0.4", label=REGIME_LABELS[name])
 
 
 def _paper_points(axes, ds, dims):
@@ -174,13 +259,7 @@ def map_figures(ds, boundary=None, reference=None) -> dict:
     yv, _, ylabel = _axis(ds, dims[1])
     figures = {}
     fig, ax = new_figure(7.2, 5.0)
-    field = np.where(ds.status.values != 0, np.nan, ds.stick_slip.values.astype(float))
-    from matplotlib.colors import ListedColormap
-
-    ax.pcolormesh(xv, yv, field.T, cmap=ListedColormap(["#cfe8cf", "#f4a6a6"]), vmin=0, vmax=1, shading="nearest")
-    ax.plot([], [], "s", color="#f4a6a6", label="stick-slip")
-    ax.plot([], [], "s", color="#cfe8cf", label="no stick-slip")
-    _bistable(ax, ds, xv, yv)
+    _regimes(ax, ds, xv, yv)
     _boundary(ax, ds, dims, boundary, reference)
     _paper_points(ax, ds, dims)
     _operating_point(ax, ds, dims)

@@ -606,6 +606,7 @@ def sweep(
     critical: bool = False,
     chunk_size: int | None = None,
     stats: dict | None = None,
+    critical_rtol: float = CRITICAL_RTOL,
 ):
     """Operating map of ``case`` over one or two parameters -> :class:`xarray.Dataset`.
 
@@ -633,7 +634,13 @@ def sweep(
         sweeps that run over a second.
     critical : bool
         Also find each point's critical WOB by bisection (always exact, and cheap, for
-        the closed-form pendulum).
+        the closed-form pendulum). On a simulated map with a WOB axis: the critical WOB and
+        every regime transition of each line of the other axis, bisected between the map's
+        own cells by the function `critical` uses (:func:`_critical_lines`); the
+        transitions are the attribute ``transitions`` (JSON), drawn by
+        :func:`stickslip.plotting.maps.map_figures`.
+    critical_rtol : float
+        Relative tolerance of those bisections (0 < rtol < 1; default that of `critical`).
     chunk_size : int, optional
         Points per chunk (default 65536 closed form, 4 simulated); part of the store's identity.
     stats : dict, optional
@@ -649,6 +656,8 @@ def sweep(
     from .._version import __version__
 
     check_backend(workers, scheduler, dask_local)
+    if not (isinstance(critical_rtol, int | float) and 0.0 < critical_rtol < 1.0):
+        raise InputError("critical_rtol", critical_rtol, "a relative tolerance 0 < rtol < 1")
     case = resolve_case(case, sets, model)
     if x is None:
         raise InputError("x", None, "an axis such as wob=50kN:250kN:201")
@@ -695,8 +704,9 @@ def sweep(
             progress=progress,
             label=f"map {case.name} ({case.model})",
         )
+        transitions = None
         if per_line:
-            flat["critical_wob"] = _critical_lines(case, axes, assignments, flat["regime"])
+            flat["critical_wob"], transitions = _critical_lines(case, axes, assignments, flat["regime"], critical_rtol)
     if stats is not None:
         stats.update(counts)
     shape = tuple(ax.values.size for ax in axes)
@@ -709,8 +719,12 @@ def sweep(
         else "one simulation per point (stickslip.models)"
         + (
             (
-                "; critical WOB by bisection"
-                + (" per value of the other axis between the map's cells" if per_line else " per point")
+                (
+                    "; critical WOB and every regime transition by bisection per value of the other axis"
+                    f" between the map's cells (relative tolerance {critical_rtol:g})"
+                )
+                if per_line
+                else "; critical WOB by bisection per point"
             )
             if critical
             else ""
@@ -726,6 +740,7 @@ def sweep(
         method=method,
         window="second half of each run (stickslip.analysis.outcome)",
         duration_s=case.duration,
+        **({} if transitions is None else {"transitions": json.dumps(transitions), "critical_rtol": critical_rtol}),
         fingerprint=fingerprint({k: v for k, v in description.items() if k != "chunk_size"}),
     )
     return xr.Dataset(data, coords=coords, attrs=attrs)
@@ -750,55 +765,64 @@ def dataset_attrs(case: Case, what: str, status: np.ndarray, failures: list[str]
     }
 
 
-def _critical_lines(case, axes, assignments, regimes, rtol: float = CRITICAL_RTOL) -> np.ndarray:
-    """Critical WOB per value of the non-WOB axis, broadcast over the WOB axis, from the
-    map's own cells: the first WOB cell with a stick-slip cycle (``stick-slip`` or
-    ``bistable``) and the cell below it bracket the onset, which is bisected to ``rtol``
-    with the same probe the cells were classified by (:func:`stickslip.models.regimes.probe`:
-    same rule, start states and run lengths), so the boundary always lies between cells
-    the map paints differently. NaN on a line whose sticking is only transient, inf on a
-    line without any."""
+def _critical_lines(case, axes, assignments, regimes, rtol: float = CRITICAL_RTOL) -> tuple[np.ndarray, list[dict]]:
+    """Critical WOB per value of the non-WOB axis (broadcast over the WOB axis) and every
+    regime transition of each line, from the map's own cells.
+
+    Each line of constant other-axis value is handed to
+    :func:`stickslip.models.regimes.wob_transitions` -- the function `critical` reports its
+    transitions with -- with the line's cells as the scan and their regimes as already
+    probed (``known``): every change between neighbouring cells (steady -> bistable ->
+    stick-slip -> stuck, ...) is bisected to ``rtol`` with the same probe the cells were
+    classified by (same rule, start states and run lengths), so each drawn boundary lies
+    between two cells the map paints differently and is the transition `critical` finds
+    there. A line whose lowest cell already has a cycle is looked at below it (halving
+    the WOB, up to 6 times; 0 if still a cycle). The critical WOB is the transitions'
+    (:attr:`stickslip.models.regimes.Transitions.critical_wob`): NaN on a line whose
+    sticking is only transient, inf on a line without any.
+
+    Returns (critical WOB per point [N], transitions: one dict per transition with the
+    other axis's value under its name, ``wob_N``, ``low_N``, ``error_N``, ``below``,
+    ``above``).
+    """
     from threadpoolctl import threadpool_limits
 
     wob = assignments["wob"]
     others = [a for a in axes if a.name != "wob"]
     key = assignments[others[0].name] if others else np.zeros(wob.size)
     out = np.full(wob.size, np.nan)
+    rows: list[dict] = []
     with quiet_physics(), threadpool_limits(limits=1):
         for value in np.unique(key):
             idx = np.flatnonzero(key == value)
             order = idx[np.argsort(wob[idx], kind="stable")]
             line = apply_values(case, {others[0].name: float(value)}) if others else case
-            out[idx] = _line_onset(line, wob[order], regimes[order], rtol)
-    return out
+            onset, found = _line_transitions(line, wob[order], regimes[order], rtol)
+            out[idx] = onset
+            for tr in found:
+                row = {others[0].name: float(value)} if others else {}
+                rows.append({**row, **tr.to_dict(), "low_N": tr.low})
+    return out, rows
 
 
-def _line_onset(case: Case, wobs: np.ndarray, codes: np.ndarray, rtol: float) -> float:
-    from ..models.regimes import probe
+def _line_transitions(case: Case, wobs: np.ndarray, codes: np.ndarray, rtol: float):
+    """(critical WOB [N], transitions) of one map line (:func:`_critical_lines`)."""
+    from ..models.regimes import probe, wob_transitions
 
-    cycle = np.isin(codes, [REGIMES.index(r) for r in STICK_SLIP_REGIMES])
-    first = np.flatnonzero(cycle)
-    if first.size == 0:
-        return math.nan if (codes == REGIMES.index("transient")).any() else math.inf
-    j = int(first[0])
-    high = float(wobs[j])
-    if j == 0:  # a cycle in the lowest cell already: look below it
-        low = high
+    known = {float(w): REGIMES[int(c)] for w, c in zip(wobs, codes) if c >= 0}
+    if not known:
+        return math.nan, ()
+    low = min(known)
+    if known[low] in STICK_SLIP_REGIMES:  # a cycle in the lowest cell already: look below it
         for _ in range(6):
             low *= 0.5
-            if not probe(case.replace(wob=low)).stick_slip:
+            known[low] = probe(case.replace(wob=low)).regime
+            if known[low] not in STICK_SLIP_REGIMES:
                 break
         else:
-            return 0.0
-    else:
-        low = float(wobs[j - 1])
-    while high - low > rtol * high:
-        mid = 0.5 * (low + high)
-        if probe(case.replace(wob=mid)).stick_slip:
-            high = mid
-        else:
-            low = mid
-    return high
+            return 0.0, ()
+    found = wob_transitions(case, rtol=rtol, wobs=sorted(known), known=known)
+    return found.critical_wob, found.transitions
 
 
 def _combinations(corners):
