@@ -8,8 +8,11 @@ own solver -- exact event solution for the pendulum and the lumped chain (closed
 phases, root-found stops and break-aways), the characteristics solver for the
 distributed string -- so the map is exact up to that solver's error. The fixed point is
 found by **iterating the map** (integrating on) until the cycle repeats to the recurrence
-tolerance; its stability is the dominant **Floquet multiplier** lambda of P, estimated
-from the geometric decay of the distances between successive returns,
+tolerance (:func:`cycle_from_run`), and for a chain by **shooting** (:func:`shoot_cycle`:
+Broyden's secant method on P(y) - y = 0 over the section's free coordinates, every
+evaluation of P one exact event-solver run, to a residual of ``SHOOT_TOL`` of the state's
+scale -- it converges onto unstable cycles too); its stability is the dominant **Floquet
+multiplier** lambda of P, estimated from the geometric decay of the distances between successive returns,
 
     e_k = |y_{k+p} - y_k| ~ C |lambda|^k,    |lambda| ~ (e_last / e_first)^(1 / (K - 1)),
 
@@ -68,7 +71,10 @@ class LimitCycle:
     ``peak_speed`` [rad/s] in the table's direction, ``multiplier`` |lambda| (dominant
     Floquet multiplier estimate, 0 when the returns repeat exactly), ``recurrence`` p
     (releases per cycle), ``returns`` the number of returns the estimate used,
-    ``converged`` whether the last returns agree to the recurrence tolerance.
+    ``converged`` whether the last returns agree to the recurrence tolerance (``method``
+    ``returns``) or the shooting's residual |P(y) - y| fell below its tolerance
+    (``method`` ``shooting``: :func:`shoot_cycle`; ``residual`` relative to the state's
+    scale, after ``iterations`` Broyden steps).
     """
 
     period: float
@@ -80,6 +86,9 @@ class LimitCycle:
     recurrence: int
     returns: int
     converged: bool
+    method: str = "returns"
+    residual: float = math.nan
+    iterations: int = 0
 
     @property
     def stable(self) -> bool:
@@ -237,3 +246,203 @@ def _multiplier(points, p: int) -> tuple[float, int]:
         return 0.0, len(e)
     slope = np.polyfit(k.astype(float), np.log(e[k]), 1)[0]  # log e_k ~ k log|lambda| / p
     return float(min(np.exp(slope * p), 1e6)), int(k.size)
+
+
+# -- shooting on the return map ------------------------------------------------------------
+#: Relative tolerance of the shooting: |P(y) - y| <= SHOOT_TOL x the section state's scale.
+SHOOT_TOL = 1e-8
+#: Broyden iterations of the shooting at most.
+SHOOT_ITERATIONS = 40
+#: Returns followed from a perturbed fixed point to measure its multiplier.
+MULTIPLIER_RETURNS = 6
+
+
+class _Section:
+    """Coordinates on the break-away section of a chain (:func:`shoot_cycle`).
+
+    At a break-away the bit is at rest (w_bit = 0) and the string's reaction on it is at
+    the static limit, row . y + const = ``level`` (:meth:`Chain.reaction`); a drive with a
+    table degree of freedom is invariant to a common rotation of all nodes, so its bit
+    angle is pinned at 0. The free coordinates q are the remaining entries of y; ``lift``
+    rebuilds y with the one angle the reaction constraint fixes (the angle with the largest
+    weight in it).
+    """
+
+    def __init__(self, chain, level: float):
+        m = chain.size
+        self.chain, self.level = chain, float(level)
+        self.row, self.const = chain.reaction()
+        self.rotates = chain.top.is_dof
+        pinned = {m + chain.bit} | ({chain.bit} if self.rotates else set())
+        weights = np.abs(self.row[:m]).copy()
+        weights[list(i for i in pinned if i < m)] = -1.0
+        self.solved = int(np.argmax(weights))
+        self.free = np.array([i for i in range(chain.state_size) if i not in pinned and i != self.solved], dtype=int)
+
+    def reduce(self, y) -> np.ndarray:
+        y = np.array(y, dtype=float)
+        if self.rotates:
+            m = self.chain.size
+            y[:m] -= y[self.chain.bit]
+        return y[self.free]
+
+    def lift(self, q) -> np.ndarray:
+        m = self.chain.size
+        y = np.zeros(self.chain.state_size)
+        y[self.free] = q
+        rest = float(self.row @ y) + self.const
+        y[self.solved] = (self.level - rest) / self.row[self.solved]
+        y[m + self.chain.bit] = 0.0
+        return y
+
+
+def releases(run) -> list[tuple[float, np.ndarray]]:
+    """(time, state) at every break-away of a chain run after its start: the start state
+    of the phase after each stick phase that ends in a break-away."""
+    phases = run.phases
+    out = []
+    for k, ph in enumerate(phases[:-1]):
+        if ph.kind == "stick" and ph.outcome == "break-away" and ph.end > 1e-9 * max(run.duration, 1.0):
+            out.append((float(ph.end), np.asarray(phases[k + 1].state, dtype=float)))
+    return out
+
+
+def _follow(chain, friction, y, returns: int, guess: float, simulate):
+    """Run from ``y`` until ``returns`` break-aways have happened (horizon from the period
+    ``guess`` [s], doubled up to 3 times): (run, releases) or None if they do not happen."""
+    horizon = max(guess, 1e-9) * (1.0 + 0.25 / max(returns, 1)) + 1e-9
+    for _ in range(4):
+        run = simulate(chain, friction, horizon, y)
+        found = releases(run)
+        if len(found) >= returns:
+            return run, found
+        if run.phases and run.phases[-1].outcome in ("stuck", "settles"):
+            return None
+        horizon *= 2.0
+    return None
+
+
+def shoot_cycle(
+    chain,
+    friction,
+    state,
+    recurrence: int = 1,
+    period: float | None = None,
+    tol: float = SHOOT_TOL,
+    iterations: int = SHOOT_ITERATIONS,
+    simulate=None,
+) -> LimitCycle | None:
+    """The stick-slip limit cycle through the break-away section, by shooting (module doc).
+
+    The cycle is a fixed point y* = P(y*) of the return map P: from a state y at a
+    break-away, run the chain with the exact event solver
+    (:func:`stickslip.solvers.events.simulate_chain`) to its ``recurrence``-th break-away
+    after the start. On the section's coordinates q (:class:`_Section`: the bit at rest,
+    its reaction at the break-away level of ``state``) G(q) = P(q) - q = 0 is solved by
+    Broyden's (secant) method from the Jacobian guess -I (the first step is one iteration
+    of the map; the secant updates accelerate it, and converge onto an unstable cycle as
+    well), until |G| <= ``tol`` x the state's scale. Its stability is the dominant
+    Floquet multiplier |lambda|, measured from the geometric decay of the distances
+    between successive returns (:func:`_multiplier`) of a run started from the fixed point
+    perturbed by 1e-6 of its scale in a fixed pseudo-random direction
+    (``MULTIPLIER_RETURNS`` cycles); 0 when the section has no free coordinate (a Coulomb
+    pendulum under a prescribed speed: every break-away is the same state, eq. 9 of Tang
+    et al. 2017) or the perturbation dies to round-off.
+
+    Parameters
+    ----------
+    chain, friction : the chain and its bit friction (:mod:`stickslip.solvers.events`).
+    state : array
+        A state at (or near) a break-away: the start state of a slip phase after one.
+    recurrence : int
+        Break-aways per cycle p (sub-sticks inside the cycle).
+    period : float, optional
+        Guess of the cycle's period [s] (sets the run horizons; default 4 T_1).
+
+    Returns
+    -------
+    LimitCycle or None
+        ``method`` ``shooting``; None when a return does not happen (the bit stays stuck or
+        the string settles into steady rotation). ``converged`` False: the residual did
+        not reach ``tol`` within ``iterations`` steps (no fixed point near the guess).
+    """
+    if simulate is None:
+        from ..solvers.events import simulate_chain
+
+        def simulate(c, f, duration, y0):
+            return simulate_chain(c, f, duration, y0)
+
+    p = max(int(recurrence), 1)
+    y0 = chain.full_state(np.asarray(state, dtype=float))
+    row, const = chain.reaction()
+    section = _Section(chain, float(row @ y0) + const)
+    first = 2.0 * math.pi / float(chain.natural_frequencies(1)[0][0])
+    guess = float(period) if period else 4.0 * first
+
+    def P(q):
+        found = _follow(chain, friction, section.lift(q), p, guess, simulate)
+        if found is None:
+            return None
+        run, releases = found
+        return section.reduce(releases[p - 1][1]), run, releases
+
+    q = section.reduce(y0)
+    scale = max(float(np.max(np.abs(q))) if q.size else 0.0, abs(float(chain.rotary_speed)), 1.0)
+    step = P(q)
+    if step is None:
+        return None
+    image, run, releases = step
+    G = image - q
+    B = -np.eye(q.size)
+    residual = float(np.linalg.norm(G)) / scale if q.size else 0.0
+    done = 0
+    while residual > tol and done < iterations:
+        dq = -np.linalg.solve(B, G)
+        step = P(q + dq)
+        if step is None:
+            return None
+        image, run, releases = step
+        G_new = image - (q + dq)
+        B += np.outer(G_new - G - B @ dq, dq) / float(dq @ dq)
+        q, G = q + dq, G_new
+        residual = float(np.linalg.norm(G)) / scale
+        guess = releases[p - 1][0]
+        done += 1
+    # the cycle through the last evaluated point (its run starts on it)
+    period_found = releases[p - 1][0]
+    stick = sum(max(0.0, min(ph.end, period_found) - ph.start) for ph in run.phases if ph.kind == "stick")
+    forward = float(chain.rotary_speed) >= 0.0
+    t = np.linspace(0.0, period_found, max(401, int(math.ceil(400.0 * period_found / first)) + 1))
+    u = np.asarray(run.sample(t)["bit_speed"], dtype=float)
+    peak = float(u.max() if forward else -u.min())
+    multiplier, used = (
+        (0.0, 0)
+        if q.size == 0
+        else _perturbed_multiplier(chain, friction, section, q, p, period_found, scale, simulate)
+    )
+    return LimitCycle(
+        period=float(period_found),
+        slip=float(period_found - stick),
+        stick=float(stick),
+        stick_fraction=float(stick / period_found),
+        peak_speed=peak,
+        multiplier=multiplier,
+        recurrence=p,
+        returns=used,
+        converged=bool(residual <= tol),
+        method="shooting",
+        residual=residual,
+        iterations=done,
+    )
+
+
+def _perturbed_multiplier(chain, friction, section, q, p, period, scale, simulate) -> tuple[float, int]:
+    """|lambda| from MULTIPLIER_RETURNS cycles started at the fixed point ``q`` perturbed
+    by 1e-6 ``scale`` in a fixed pseudo-random direction (:func:`shoot_cycle`)."""
+    direction = np.random.default_rng(20261215).standard_normal(q.size)
+    start = q + 1e-6 * scale * direction / np.linalg.norm(direction)
+    found = _follow(chain, friction, section.lift(start), p * MULTIPLIER_RETURNS, period * MULTIPLIER_RETURNS, simulate)
+    if found is None:
+        return math.nan, 0
+    points = np.array([start] + [section.reduce(y) for _, y in found[1]])
+    return _multiplier(points, p)

@@ -10,7 +10,13 @@ length (rules: :mod:`stickslip.analysis.outcome`, cycle and steady rotation:
    aperiodic ``transient`` -- i.e. the return map is iterated until it reaches its fixed
    point, dies out, or the cap is reached (then it is a transient still running, lifetime
    > duration). A stick-slip outcome is the fixed point of the return map with its
-   multiplier (:func:`stickslip.analysis.cycle.cycle_from_run`).
+   multiplier (:func:`stickslip.analysis.cycle.cycle_from_run`); for a chain run (lumped
+   model, pendulum run by the chain solver) it is **confirmed by shooting** on the return
+   map from the run's last break-away (:func:`stickslip.analysis.cycle.shoot_cycle`:
+   Broyden on P(y) - y = 0 with the exact event solver, the multiplier from a perturbed
+   fixed point), so the reported cycle is the converged fixed point, not the end of a
+   finite run; a shot cycle that is unstable (|lambda| >= 1) means the run only lingered
+   near it: ``transient``.
 2. **from steady rotation**: the linear stability of the steady rotation at the
    operating speed (:func:`stickslip.analysis.cycle.steady_rotation`).
 
@@ -30,12 +36,13 @@ and ``inf`` where no WOB up to the scan's end gives any.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..analysis.cycle import LimitCycle, SteadyRotation, cycle_from_run
+from ..analysis.cycle import LimitCycle, SteadyRotation, cycle_from_run, releases, shoot_cycle
 from ..analysis.outcome import STICK_SLIP_REGIMES, RunSummary
 from ..config.case import Case
 from ..errors import InputError, quiet_physics
@@ -88,9 +95,36 @@ def probe(case: Case, model: str | None = None, duration: float | None = None, m
     cycle = None
     if regime == "stick-slip":
         cycle = cycle_from_run(run, summary)
-        if steady is not None and steady.stable:
+        shot = confirm_cycle(case, run, cycle)
+        if shot is not None:
+            cycle = shot
+            if shot.converged and not shot.stable:
+                regime = "transient"  # the run only lingered near an unstable cycle
+        if regime == "stick-slip" and steady is not None and steady.stable:
             regime = "bistable"
     return Probe(case.wob, regime, summary, run_time, cycle, steady)
+
+
+def confirm_cycle(case: Case, run, cycle: LimitCycle | None) -> LimitCycle | None:
+    """The cycle a chain run settled on, confirmed by shooting on the return map
+    (:func:`stickslip.analysis.cycle.shoot_cycle`, from the run's last break-away with its
+    recurrence and period), or None where shooting does not apply: a run without states at
+    its phases (closed-form pendulum, distributed string), time-varying inputs (the return
+    map is not autonomous), or a return that does not happen. A result with ``converged``
+    False is kept as the run's cycle with that flag: no fixed point was found near it."""
+    from ..solvers.events import ChainSolution
+
+    if cycle is None or not isinstance(run, ChainSolution) or case.inputs is not None:
+        return None
+    found = releases(run)
+    if not found:
+        return None
+    shot = shoot_cycle(run.chain, run.friction, found[-1][1], cycle.recurrence, cycle.period)
+    if shot is None:
+        return None
+    if not shot.converged:
+        return dataclasses.replace(cycle, converged=False, method="shooting", residual=shot.residual)
+    return shot
 
 
 @dataclass(frozen=True)
