@@ -21,11 +21,13 @@ and :func:`refine` halves it for a convergence study.
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 
 import numpy as np
 
 from ..config.case import Case
+from ..config.well import drag_sections
 from ..errors import InputError, PhysicsWarning, require_positive
 from ..physics.bit import bit_end_inertia
 from ..solvers.characteristics import WaveString, weakening_slope
@@ -54,7 +56,7 @@ class DistributedModel(BaseModel):
             raise InputError("damping.placement", "string", "'bit' for the distributed model (lossless sections)")
         flags = c.string.bha_flags
         rigid = c.bha == "rigid"
-        sections = [s for s, f in zip(c.string.sections, flags) if not (rigid and f)]
+        sections = [s for s, f in zip(drag_sections(c), flags) if not (rigid and f)]
         if not sections:
             raise InputError("bha", "rigid", "at least one section above the BHA")
         lumped = sum(s.mass_moment_of_inertia for s, f in zip(c.string.sections, flags) if rigid and f)
@@ -65,9 +67,15 @@ class DistributedModel(BaseModel):
             cell = sum(s.length for s in sections) / c.elements
         else:
             cell = c.element_length or DEFAULT_CELL
-        return WaveString(
+        ws = WaveString(
             tuple(sections), bit_friction(c), c.rotary_speed, cell, top, c.damping, bit, c.inputs, string_beta(c)
         )
+        from .contact import wall_law, wave_wall  # string-wall friction ([well])
+
+        wall = wave_wall(self, ws)
+        if wall is None:
+            return ws
+        return dataclasses.replace(ws, wall=wall, wall_law=wall_law(c))
 
     @property
     def cell(self) -> float:
