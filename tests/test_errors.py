@@ -175,6 +175,9 @@ def _cli(*args):
         (["critical", "--wob", "-1"], "--wob"),
         (["show", "--bit-radius", "1 kg"], "--bit-radius"),
         (["reproduce", "smith1999"], "PAPER"),
+        (["run", "--wob", "160,5 kN"], "--wob"),  # ran at 1 605 kN, exit 0 (issue #15 item 3)
+        (["run", "--wob", "(1/0) kN"], "--wob"),  # ZeroDivisionError in pint (item 7)
+        (["run", "--wob", "__import__('os').system('id')"], "--wob"),  # AssertionError in pint
     ],
 )
 def test_cli_bad_input_one_line_exit_2(args, field):

@@ -62,3 +62,26 @@ def test_elements_of_any_type_is_an_input_error(value):
 
     with pytest.raises(InputError, match="elements"):
         ss.load_case("tang2017").replace(elements=value)
+
+
+@pytest.mark.parametrize(
+    "line, match",
+    [
+        ('wob = "160 ' + "k" * 100_000 + 'N"', "at most"),  # hung the unit parser (issue #15 item 4)
+        ("wob = " + "1" * 400, "float range"),  # OverflowError (item 7)
+        ('wob = "160,5 kN"', "decimal point"),
+    ],
+)
+def test_hostile_values_in_a_case_file(tmp_path, line, match):
+    from pathlib import Path
+
+    from stickslip.config.casefile import load_case
+
+    builtin = Path(__file__).resolve().parents[1] / "src" / "stickslip" / "config" / "data" / "tang2017.toml"
+    text = builtin.read_text(encoding="utf-8").replace('wob = "160 kN"', line, 1)
+    assert line in text
+    (tmp_path / "case.toml").write_text(text, encoding="utf-8")
+    start = time.process_time()
+    with pytest.raises(InputError, match=match):
+        load_case(str(tmp_path / "case.toml"))
+    assert time.process_time() - start < 10.0  # CPU seconds, not wall clock: a hang fails
