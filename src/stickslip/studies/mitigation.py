@@ -45,6 +45,7 @@ from ..config.case import Case
 from ..errors import InputError, SolverError, quiet_physics
 from ..models import build_model
 from ..models.base import bisect_critical_wob, top_drive, top_impedance
+from ..physics.bit import bit_end_inertia
 from ..physics.control import ImpedanceMatching, SoftSpeed, StiffSpeed
 from ..physics.control import tuning as closed_form
 from ..physics.control.stiff import STIFF_BANDWIDTH_RATIO
@@ -130,7 +131,7 @@ def string_quantities(case: Case, model: str | None = None, rotary_speed: float 
         rigid = case.bha == "rigid"
         sections = tuple(s for s, f in zip(case.string.sections, flags) if not (rigid and f))
         bit_inertia = sum(s.mass_moment_of_inertia for s, f in zip(case.string.sections, flags) if rigid and f)
-        bit_inertia += case.bit_inertia
+        bit_inertia += bit_end_inertia(rigid, case.bit_radius, case.bit_inertia, case.bit_body_inertia)  # physics.bit
     elif case.chain is not None:
         Z = math.sqrt(case.chain.stiffnesses[0] * case.chain.inertias[0])
     else:
