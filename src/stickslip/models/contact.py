@@ -1,4 +1,8 @@
-"""String-wall contact friction for the lumped model: torque and drag -> node friction.
+"""String-wall contact friction for the lumped and distributed models: torque and drag -> node friction.
+
+The distributed model's wave string gets the same wall forces per cell (:func:`wave_wall`,
+solved by :mod:`stickslip.solvers.characteristics`, "Wall contact"); the rest of this doc
+is the lumped chain's.
 
 A lumped chain built from sections (:func:`~stickslip.systems.chain.chain_from_sections`)
 has its nodes at the element ends. Each element's wall contact force N_e [N] comes from the
@@ -9,8 +13,10 @@ lumped half on each end node, as its inertia is (with a rigid BHA, the BHA's con
 the bit node with its inertia). The half element on a prescribed-speed table acts on the
 table only (the drive supplies it: it adds to the surface torque, not to the dynamics) and
 is left out of the chain; on a top-drive degree of freedom it is left out too (the table
-is not a contact node). The node's law is Coulomb with one coefficient (static = kinetic
-= mu_c), so a node sticks truly when its reaction is within mu_c N r.
+is not a contact node). The node's law is Coulomb: kinetic mu_c, static mu_c,s
+(``contact_static_friction``, default mu_c), so a node sticks truly when its reaction is
+within mu_c,s N r. A Stribeck wall law (``contact_stribeck_speed``) is refused here (the
+exact solver's phases are affine flows) and carried by the distributed model.
 
 The contact torque lumped on the bit node is added to the bit's Coulomb friction (the
 sum of two Coulomb laws at one node is a Coulomb law): ``friction_torque`` of a run then
@@ -76,13 +82,81 @@ def wall_contact(model) -> ContactFriction | None:
     string_nodes, bit_node = node_contact_torques(model)
     if not np.any(string_nodes > 0.0) and bit_node == 0.0:
         return None
+    if c.contact_stribeck_speed is not None:
+        from ..errors import InputError
+
+        raise InputError(
+            "contact_stribeck_speed",
+            c.contact_stribeck_speed,
+            "none for the lumped model (its exact solver's phases are affine flows; a speed-dependent wall "
+            "law is not): use model = distributed, or a Coulomb wall (contact_static_friction >= contact_friction)",
+        )
     shift = 1 if c.top.kind != "speed" else 0  # a top-drive degree of freedom is free node 0
     keep = np.flatnonzero(string_nodes > 0.0)
+    ratio = wall_static(c) / c.contact_friction  # static / kinetic, the same at every node
     return ContactFriction(
         tuple(int(i) + shift for i in keep),
         tuple(string_nodes[keep].tolist()),
+        tuple((string_nodes[keep] * ratio).tolist()),
         bit_kinetic=bit_node,
+        bit_static=bit_node * ratio,
     )
+
+
+def wall_static(case) -> float:
+    """The wall's static coefficient mu_c,s [-] (``contact_static_friction``, default mu_c)."""
+    return case.contact_friction if case.contact_static_friction is None else case.contact_static_friction
+
+
+def wall_law(case):
+    """The string-wall friction law of a case: Coulomb (static mu_c,s, kinetic mu_c) or,
+    with ``contact_stribeck_speed`` v_s, Stribeck mu_c + (mu_c,s - mu_c) exp(-|w| / v_s)."""
+    from ..physics.friction.coulomb import CoulombLaw
+    from ..physics.friction.stribeck import StribeckLaw
+
+    if case.contact_stribeck_speed is not None:
+        return StribeckLaw(wall_static(case), case.contact_friction, 1.0, case.contact_stribeck_speed)
+    return CoulombLaw(wall_static(case), case.contact_friction)
+
+
+def wave_wall(model, ws) -> tuple | None:
+    """The wall normal torque N r [N m] on each lattice node of the distributed model's wave
+    string ``ws`` (module doc of :mod:`stickslip.solvers.characteristics`, "Wall contact"),
+    or None when there is no contact (mu_c = 0, a vertical hole, no sections).
+
+    Each section's real length is cut into its cells (the lattice rounds the modelled
+    length, not where the wall force acts); each cell's wall force N (soft-string torque
+    and drag in steady rotation on bottom, :func:`stickslip.config.well.rotating_normal_force`)
+    times its outer radius goes half to each end node; the table's half is the drive's
+    (left out, as in the lumped chain); a rigid BHA's contact goes whole to the bit node."""
+    from ..config.well import rotating_normal_force
+
+    c = model.case
+    if c.contact_friction == 0.0 or c.string is None or c.chain is not None or c.survey is None:
+        return None
+    flags = c.string.bha_flags
+    rigid = c.bha == "rigid"
+    sections = [s for s, f in zip(c.string.sections, flags) if not (rigid and f)]
+    bounds = [0.0]
+    radius = []
+    for s, n in zip(sections, ws.cells):
+        top = bounds[-1]
+        bounds.extend(top + s.length * np.arange(1, n + 1) / n)
+        radius.extend([s.outer_diameter / 2.0] * n)
+    cells = len(radius)
+    if rigid:  # the BHA's sections below the lattice, each at its own radius
+        for s, f in zip(c.string.sections, flags):
+            if f:
+                bounds.append(bounds[-1] + s.length)
+                radius.append(s.outer_diameter / 2.0)
+    torque = rotating_normal_force(c, np.array(bounds)) * np.array(radius)
+    wall = np.zeros(cells + 1)
+    wall[1:] += 0.5 * torque[:cells]
+    wall[1:-1] += 0.5 * torque[1:cells]
+    wall[-1] += float(np.sum(torque[cells:]))  # a rigid BHA: whole on the bit node
+    if not np.any(wall > 0.0):
+        return None
+    return tuple(wall.tolist())
 
 
 def contact_release_state(chain, friction: BitFriction, contact: ContactFriction) -> np.ndarray:
@@ -125,6 +199,7 @@ def simulate_with_contact(model, chain, contact: ContactFriction, duration: floa
 
 __all__ = [
     "contact_release_state",
+    "wave_wall",
     "element_boundaries",
     "node_contact_torques",
     "simulate_with_contact",
