@@ -383,3 +383,10 @@ def test_lumped_map_finds_a_bistable_band_and_draws_the_transitions_critical_rep
     labels = [text.get_text() for legend in figure.legends for text in legend.get_texts()]
     assert any(label.startswith("bistable") for label in labels)
     assert any(label.startswith("bistable → stick-slip") for label in labels)
+
+
+@pytest.mark.parametrize("rtol", [0.0, -0.1, 1.0, math.nan])
+def test_a_bad_critical_tolerance_is_refused_before_work(tang, rtol):
+    with pytest.raises(ss.InputError) as info:
+        sweep(tang.replace(model="lumped"), "wob=100kN,200kN", critical=True, critical_rtol=rtol)
+    assert info.value.field == "critical_rtol"
