@@ -158,6 +158,10 @@ def map_(
             "method": ds.attrs["method"],
             "files": [str(p) for p in written],
         }
+        if "transitions" in ds.attrs:
+            from json import loads as _loads
+
+            record["transitions"] = _loads(ds.attrs["transitions"])
         if json:
             typer.echo(json_text(record))
             return
@@ -167,6 +171,16 @@ def map_(
             f"{stats['resumed']} resumed from {out / 'store'}"
         )
         console().print(f"method: {ds.attrs['method']}")
+        for row in record.get("transitions", []):
+            where = ", ".join(
+                f"{k} = {v / float(ds[k].attrs.get('display_scale', 1.0)):.6g} {ds[k].attrs.get('display_unit', '')}"
+                for k, v in row.items()
+                if k not in _TRANSITION_KEYS
+            ).strip()
+            console().print(
+                f"transition {row['below']} -> {row['above']} at {row['wob_N'] / 1e3:.5g} kN "
+                f"(+- {row['error_N'] / 1e3:.2g} kN){'; ' + where if where else ''}"
+            )
         if failed:
             from json import loads
 
@@ -174,6 +188,10 @@ def map_(
             console().print(f"first failure: {first[0] if first else '?'}")
         for path in written:
             console().print(f"wrote {path}")
+
+
+#: keys of a map transition that are not the other axis's value
+_TRANSITION_KEYS = ("wob_N", "error_N", "low_N", "below", "above")
 
 
 def _closed_form_pendulum(case) -> bool:

@@ -269,7 +269,7 @@ def map_figures(ds, boundary=None, reference=None) -> dict:
     for name, label in (("severity", "severity (ω_max − ω_min) / 2|φ|"), ("period", "stick-slip period [s]")):
         fig, ax = new_figure(7.2, 5.0)
         values = ds[name].values.astype(float)
-        if np.isfinite(values).any():
+        if np.isfinite(values).any() and min(values.shape) >= 2:  # contours need a 2 x 2 grid
             filled = ax.contourf(xv, yv, values.T, levels=nice_levels(values), cmap="viridis")
             fig.colorbar(filled, ax=ax, label=label)
         _boundary(ax, ds, dims, boundary, reference)
