@@ -378,11 +378,12 @@ def test_lumped_map_finds_a_bistable_band_and_draws_the_transitions_critical_rep
     assert len(hopf) == 1 and hopf[0]["low_N"] - 1.0 <= lo and hi <= hopf[0]["wob_N"] + 1.0
     # the figure colours the bistable cells and draws each kind of transition once in its legend
     curves = transition_curves(ds, ("wob", "rpm"))
-    assert {(b, a) for b, a, _, _ in curves} == {(r["below"], r["above"]) for r in rows}
+    assert {(c[0], c[1]) for c in curves} == {(r["below"], r["above"]) for r in rows}
     figure = map_figures(ds)["map_stick_slip"]
     labels = [text.get_text() for legend in figure.legends for text in legend.get_texts()]
     assert any(label.startswith("bistable") for label in labels)
     assert any(label.startswith("bistable → stick-slip") for label in labels)
+    assert any(label.startswith("critical WOB") for label in labels)
 
 
 @pytest.mark.parametrize("rtol", [0.0, -0.1, 1.0, math.nan])

@@ -72,61 +72,85 @@ def _boundary(axes, ds, dims, boundary, reference=None):
         axes.plot([], [], color="k", lw=1.4, ls="--", label="stick-slip boundary (grid)")
 
 
-#: line styles of the drawn transitions, in order of appearance (the onset of a cycle first)
+#: marker styles of the drawn transitions, one per kind in order of appearance
 _TRANSITION_STYLES = (
-    {"color": "k", "lw": 1.6, "ls": "-"},
-    {"color": "#7a3b00", "lw": 1.4, "ls": "--"},
-    {"color": "#1f4e9c", "lw": 1.4, "ls": "-."},
-    {"color": "#5a5a5a", "lw": 1.2, "ls": ":"},
-    {"color": "#8b1a8b", "lw": 1.2, "ls": (0, (5, 1, 1, 1))},
+    {"color": "#7a3b00", "marker": "o"},
+    {"color": "#1f4e9c", "marker": "s"},
+    {"color": "#5a5a5a", "marker": "^"},
+    {"color": "#8b1a8b", "marker": "v"},
+    {"color": "#0b6e4f", "marker": "D"},
+    {"color": "#b8860b", "marker": "P"},
+    {"color": "#333333", "marker": "X"},
 )
 
 
-def transition_curves(ds, dims) -> list[tuple[str, str, np.ndarray, np.ndarray]]:
+def transition_curves(ds, dims) -> list[tuple[str, str, np.ndarray, np.ndarray, np.ndarray]]:
     """The regime transitions of a simulated WOB map (dataset attribute ``transitions``,
     :func:`stickslip.studies.sweeps.sweep` with ``critical``), grouped by kind:
-    [(below, above, values of the other axis [SI], WOB [N])], the onset of a cycle first.
-    A kind that occurs k times on one line (at increasing WOB) gives k curves, the k-th
-    through its k-th occurrences. Empty when the dataset has none."""
+    [(below, above, values of the other axis [SI], WOB [N], bracket width [N])], the
+    onsets of a cycle first. Empty when the dataset has none."""
     from ..analysis.outcome import STICK_SLIP_REGIMES
 
     text = ds.attrs.get("transitions")
     if not text or "wob" not in dims or len(dims) != 2:
         return []
     other = dims[1] if dims[0] == "wob" else dims[0]
-    groups: dict[tuple[str, str, int], list[tuple[float, float]]] = {}
-    seen: dict[tuple[str, str, float], int] = {}
+    groups: dict[tuple[str, str], list[tuple[float, float, float]]] = {}
     for row in sorted(json.loads(text), key=lambda r: (r[other], r["wob_N"])):
-        rank = seen.get((row["below"], row["above"], row[other]), 0)
-        seen[(row["below"], row["above"], row[other])] = rank + 1
-        groups.setdefault((row["below"], row["above"], rank), []).append((float(row[other]), float(row["wob_N"])))
+        groups.setdefault((row["below"], row["above"]), []).append(
+            (float(row[other]), float(row["wob_N"]), float(row["error_N"]))
+        )
 
-    def onset_first(item):
-        (below, above, rank), _ = item
-        onset = above in STICK_SLIP_REGIMES and below not in STICK_SLIP_REGIMES
-        return (rank, not onset, below, above)
+    def onset_first(kind):
+        below, above = kind
+        return (not (above in STICK_SLIP_REGIMES and below not in STICK_SLIP_REGIMES), below, above)
 
     out = []
-    for (below, above, _), points in sorted(groups.items(), key=onset_first):
-        pts = np.array(points)
-        out.append((below, above, pts[:, 0], pts[:, 1]))
+    for kind in sorted(groups, key=onset_first):
+        pts = np.array(groups[kind])
+        out.append((kind[0], kind[1], pts[:, 0], pts[:, 1], pts[:, 2]))
     return out
 
 
 def _transitions(axes, ds, dims) -> bool:
-    """Draw every regime transition the map's lines were bisected to; False when the
-    dataset has none."""
+    """Draw the critical WOB of each line (the onset of a cycle, ``critical_wob``) as a
+    line and every regime transition the lines were bisected to as a marker with its
+    bracket; False when the dataset has none."""
     curves = transition_curves(ds, dims)
     if not curves:
         return False
     rtol = float(ds.attrs.get("critical_rtol", 0.0))
-    styles: dict[tuple[str, str], dict] = {}
-    for below, above, along, wob in curves:
-        first = (below, above) not in styles
-        if first:
-            styles[(below, above)] = _TRANSITION_STYLES[min(len(styles), len(_TRANSITION_STYLES) - 1)]
-        label = f"{below} → {above} (bisected, ±{rtol:.1%})" if first else None
-        _wob_curve(axes, ds, dims, (along, wob), marker="o", ms=3.5, label=label, **styles[(below, above)])
+    other = dims[1] if dims[0] == "wob" else dims[0]
+    onset = ds.critical_wob.isel(wob=0).values
+    along = ds[other].values
+    finite = np.isfinite(onset)
+    if finite.any():
+        _wob_curve(
+            axes, ds, dims, (along[finite], onset[finite]), color="k", lw=1.6, label="critical WOB (onset of a cycle)"
+        )
+    xs = float(ds[dims[0]].attrs["display_scale"])
+    ys = float(ds[dims[1]].attrs["display_scale"])
+    for k, (below, above, where, wob, error) in enumerate(curves):
+        style = _TRANSITION_STYLES[min(k, len(_TRANSITION_STYLES) - 1)]
+        if dims[0] == "wob":
+            x, y, xerr, yerr = (wob - 0.5 * error) / xs, where / ys, 0.5 * error / xs, None
+        else:
+            x, y, xerr, yerr = where / xs, (wob - 0.5 * error) / ys, None, 0.5 * error / ys
+        axes.errorbar(
+            x,
+            y,
+            xerr=xerr,
+            yerr=yerr,
+            ls="none",
+            ms=5,
+            mec="k",
+            mew=0.6,
+            capsize=2,
+            elinewidth=1.0,
+            label=f"{below} → {above} (bisected, ±{rtol:.1%})",
+            zorder=4,
+            **style,
+        )
     return True
 
 
