@@ -109,12 +109,14 @@ def confirm_cycle(case: Case, run, cycle: LimitCycle | None) -> LimitCycle | Non
     """The cycle a chain run settled on, confirmed by shooting on the return map
     (:func:`stickslip.analysis.cycle.shoot_cycle`, from the run's last break-away with its
     recurrence and period), or None where shooting does not apply: a run without states at
-    its phases (closed-form pendulum, distributed string), time-varying inputs (the return
-    map is not autonomous), or a return that does not happen. A result with ``converged``
+    its phases (closed-form pendulum, distributed string), wall contact along the string
+    (its own solver), time-varying inputs (the return map is not autonomous), or a return
+    that does not happen. A result with ``converged``
     False is kept as the run's cycle with that flag: no fixed point was found near it."""
     from ..solvers.events import ChainSolution
 
-    if cycle is None or not isinstance(run, ChainSolution) or case.inputs is not None:
+    # exactly a chain run: a wall-contact or time-varying run (subclasses) has other physics
+    if cycle is None or type(run) is not ChainSolution or case.inputs is not None:
         return None
     found = releases(run)
     if not found:
