@@ -176,3 +176,37 @@ def test_compiled_wall_loop_equals_the_interpreted_source():
     assert len(compiled.phases) == len(interpreted.phases)
     assert np.max(np.abs(compiled.bit_speed - interpreted.bit_speed)) < 1e-9
     assert np.max(np.abs(compiled.wall_stuck - interpreted.wall_stuck)) < 1e-12
+
+
+def _stick_episodes(phases) -> np.ndarray:
+    """(start, end) of each stick interval of the bit [s], consecutive stick phases merged
+    (the lumped many-contact solver splits the bit's phases at every wall event)."""
+    out: list[list[float]] = []
+    for p in phases:
+        if p.kind != "stick":
+            continue
+        if out and abs(out[-1][1] - p.start) < 1e-9:
+            out[-1][1] = p.end
+        else:
+            out.append([p.start, p.end])
+    episodes = np.array(out)
+    return episodes[episodes[:, 1] > episodes[:, 0]]
+
+
+def test_distributed_wall_contact_agrees_with_the_lumped_exact_solver():
+    """Volve 15/9-F-5 in its hole, rigid BHA, 200 kN, 100 rpm: the distributed model at 2.5 m
+    cells and the lumped exact many-contact solver at 40 elements (independent methods: the
+    wave lattice with junction friction against exact affine phases with node events) find
+    the same stick-slip with the lower string sticking at the wall. Measured: stick starts
+    within 0.032 s and stick durations within 0.025 s over 36 s (the test runs 25 s); the lumped chain's own
+    discretisation error there (40 -> 80 elements) is up to 0.043 s, and at 80 elements it
+    is within 0.011 s of the 2.5 m distributed run, so the tolerance is 0.06 s (about
+    1 % of the 5.3 s cycle)."""
+    base = ss.load_case("volve-f5-survey").replace(duration=25.0, wob=2e5, bha="rigid")
+    wave = build_model(base.replace(model="distributed", element_length=2.5)).simulate()
+    chain = build_model(base.replace(model="lumped", elements=40)).simulate()
+    a, b = _stick_episodes(wave.phases), _stick_episodes(chain.phases)
+    assert len(a) == len(b) >= 5
+    assert np.max(np.abs(a[:, 0] - b[:, 0])) < 0.06
+    assert np.max(np.abs((a[:-1, 1] - a[:-1, 0]) - (b[:-1, 1] - b[:-1, 0]))) < 0.06
+    assert 0.2 < np.max(wave.wall_stuck) < 1.0  # part of the string sticks at the wall
