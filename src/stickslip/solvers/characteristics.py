@@ -83,10 +83,15 @@ a piecewise-linear phi between knots). The lattice solution stays exact for the 
 prescribed speed. Knot series and functions of time are treated alike.
 
 Numerical properties: for a prescribed top speed and a massless bit on the lossless
-string the scheme is exact at the grid times for the rounded section lengths; the
-discretisation errors are the rounding of each section to whole cells (|dL| <= cell / 2,
-reported by :attr:`WaveString.length_errors`), the trapezoidal table and bit, and the
-damping split. The step loop is compiled (:mod:`stickslip.solvers.wave_steps`, numba,
+string the scheme is exact at the grid times for the lattice string. A section of length
+L_i becomes n_i whole cells of travel time dt; its cells take the impedance
+Z'_i = Z_i L_i / (n_i c_i dt) (:attr:`WaveString.lattice_impedances`), so each section keeps
+its real inertia rho I_p L_i = Z'_i n_i dt, and only its compliance n_i dt / Z'_i is off, by
+the factor (n_i c_i dt / L_i)^2 (the travel time by n_i c_i dt / L_i; |dL| <= cell / 2,
+reported by :attr:`WaveString.length_errors`). Keeping the mass matters for a BHA of short
+heavy components (a 0.67 m stabiliser made one 10 m cell carried 15 times its inertia when
+its length was rounded instead). The discretisation errors are that rounding, the
+trapezoidal table and bit, and the damping split. The step loop is compiled (:mod:`stickslip.solvers.wave_steps`, numba,
 cached): cost O(cells) per step (O(sections) and a copy without damping), about 400 times
 real time for tang2017 at 10 m cells with a Stribeck bit and damping; memory O(cells) plus
 the recorded series (one sample per ``record_step``), independent of the fine grid.
@@ -181,7 +186,7 @@ class WaveString:
         dt = self.time_step
         out = np.zeros(sum(self.cells) + 1)
         g = 0
-        for ni, zi in zip(self.cells, self.impedances):
+        for ni, zi in zip(self.cells, self.lattice_impedances):
             out[g : g + ni] += 0.5 * zi * dt
             out[g + 1 : g + ni + 1] += 0.5 * zi * dt
             g += ni
@@ -207,6 +212,15 @@ class WaveString:
         return [s.impedance for s in self.sections]
 
     @property
+    def lattice_impedances(self) -> list[float]:
+        """Impedance of each section's cells in the lattice [N m s/rad]: Z_i L_i / (n_i c_i dt),
+        so that the n_i cells of travel time dt carry the section's real inertia
+        rho I_p L_i = Z'_i n_i dt exactly whatever the rounding of L_i to whole cells (module
+        doc, "Numerical properties"); Z_i where the section is a whole number of cells."""
+        dt = self.time_step
+        return [z * s.length / (n * c * dt) for z, s, n, c in zip(self.impedances, self.sections, self.cells, self.wave_speeds)]
+
+    @property
     def time_step(self) -> float:
         """dt = cell / c_1 [s]."""
         return self.cell / self.wave_speeds[0]
@@ -230,9 +244,10 @@ class WaveString:
 
     def damping_layout(self) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
         """(node masses [kg m^2], cell conductances [N m s/rad], node drags [N m s/rad]) of the
-        along-string damping step, or None for lossless sections: a cell of length h = c dt
-        has inertia rho I_p h = Z dt (half on each end node), dashpot beta G I_p / h =
-        beta Z / dt and drag c_v h (half on each end node). The table and bit inertias are
+        along-string damping step, or None for lossless sections: a cell of section i (L_i /
+        n_i of string) has inertia Z'_i dt (half on each end node; Z' the lattice impedance,
+        so the section's inertia is exact), the dashpot beta times its stiffness,
+        beta Z'_i / dt, and drag c_v L_i / n_i (half on each end node). The table and bit inertias are
         added by the run."""
         beta = self.string_damping
         drag = self.viscous_damping
@@ -245,12 +260,12 @@ class WaveString:
         visc = np.zeros(N + 1)
         cond = np.zeros(N)
         g = 0
-        for ni, Zi, ci, cv in zip(n, self.impedances, self.wave_speeds, drag):
+        for ni, Zi, s, cv in zip(n, self.lattice_impedances, self.sections, drag):
             for _ in range(ni):
                 mass[g] += 0.5 * Zi * dt
                 mass[g + 1] += 0.5 * Zi * dt
-                visc[g] += 0.5 * cv * ci * dt
-                visc[g + 1] += 0.5 * cv * ci * dt
+                visc[g] += 0.5 * cv * s.length / ni
+                visc[g + 1] += 0.5 * cv * s.length / ni
                 cond[g] = beta * Zi / dt
                 g += 1
         return mass, cond, visc
@@ -286,10 +301,7 @@ class WaveString:
     def release_profile(self) -> tuple[float, list]:
         """(torque, speed at the top of each section) of the steady-winding release state."""
         dt = self.time_step  # once: the property is O(sections) (quadratic in a comprehension)
-        compliance = [
-            n * c * dt / (s.shear_modulus * s.polar_moment_of_area)
-            for n, s, c in zip(self.cells, self.sections, self.wave_speeds)
-        ]
+        compliance = [n * dt / z for n, z in zip(self.cells, self.lattice_impedances)]  # as the lattice has it
         total = sum(compliance)
         speeds, left = [], 1.0
         phi, friction = _inputs_at(self, 0.0)
@@ -609,14 +621,15 @@ def bit_resolution(model: WaveString, normal: float, dashpot: float = 0.0, wall:
     instantaneous: ill-posed, refused; more than :data:`MAX_BIT_SUBSTEPS` sub-steps:
     refused. Raises InputError with the reason and what to change.
     """
-    load = model.impedances[-1] + model.bit_damping
+    impedance = float(model.lattice_impedances[-1])
+    load = impedance + model.bit_damping
     slope = normal * weakening_slope(model.friction.law)
     if wall > 0.0:
         slope = slope + wall * weakening_slope(model.wall_law)
     excess = slope - load
     J_b = model.bit_inertia
     growing = bool(np.any(excess > 0.0))
-    check_bit_end(J_b, float(np.max(slope)), float(model.impedances[-1]), float(model.bit_damping))
+    check_bit_end(J_b, float(np.max(slope)), impedance, float(model.bit_damping))
     if J_b == 0.0:
         return -1.0, 1, 1
     dt = model.time_step
@@ -655,7 +668,7 @@ def _run(model: WaveString, steps: int, every: int, release: bool, progress: Pro
         model = dataclasses.replace(model, friction=constant_friction, rotary_speed=phi, inputs=None)
     elif speed_varies:
         phi = _inputs_at(model, 0.0)[0]  # the start (release state, table speed at t = 0)
-    Z = model.impedances
+    Z = model.lattice_impedances
     n = model.cells
     S = len(n)
     N = sum(n)
