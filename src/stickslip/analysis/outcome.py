@@ -63,10 +63,13 @@ sweep, Monte Carlo point and ``critical`` uses these rules (SI units):
 from __future__ import annotations
 
 import bisect
+import contextlib
 import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
+
+from ..solvers.events import streaming
 
 #: The regimes, one vocabulary for every summary, map and record (codes = positions, the
 #: CF flag_values of map datasets; new names are appended so old codes keep their
@@ -176,17 +179,29 @@ def stick_episodes(run, threshold: float, forward: bool, step: float) -> tuple[l
 CHUNK = 8192
 
 
+def _chunk(start: float, stop: float, n: int, i0: int) -> np.ndarray:
+    """Points i0 ... i0 + CHUNK - 1 (at most; up to n - 1) of ``np.linspace(start, stop, n)``."""
+    if n == 1:
+        return np.array([float(start)])
+    delta = (stop - start) / (n - 1)
+    t = np.arange(i0, min(i0 + CHUNK, n)) * delta + start
+    if i0 + t.size == n:
+        t[-1] = stop
+    return t
+
+
 def _grid(start: float, stop: float, n: int):
     """``np.linspace(start, stop, n)`` in chunks of at most CHUNK points (the same values)."""
-    if n == 1:
-        yield np.array([float(start)])
-        return
-    delta = (stop - start) / (n - 1)
     for i0 in range(0, n, CHUNK):
-        t = np.arange(i0, min(i0 + CHUNK, n)) * delta + start
-        if i0 + t.size == n:
-            t[-1] = stop
-        yield t
+        yield _chunk(start, stop, n, i0)
+
+
+def _window_grid(duration: float, first_period: float, window_fraction: float) -> tuple[float, float, int]:
+    """(window start t_w [s], sampling step [s], points of the window's grid) of a summary."""
+    t_w = duration * (1.0 - window_fraction)
+    window = duration - t_w
+    step = min(first_period / 400.0, window / 2000.0)
+    return t_w, step, int(math.ceil(window / step)) + 1
 
 
 def _bit_speeds(run, start: float, stop: float, n: int):
@@ -287,13 +302,12 @@ def summarise(
         speed if that is 0.
     """
     duration = run.duration
-    t_w = duration * (1.0 - window_fraction)
+    t_w, step, n = _window_grid(duration, first_period, window_fraction)
     window = duration - t_w
-    step = min(first_period / 400.0, window / 2000.0)
-    high, low, total, count = -math.inf, math.inf, 0.0, 0
-    for _t, speed in _bit_speeds(run, t_w, duration, int(math.ceil(window / step)) + 1):  # bounded memory
-        high, low = max(high, float(speed.max())), min(low, float(speed.min()))
-        total, count = total + float(np.sum(speed)), count + speed.size
+    stream = getattr(run, "stream", None)
+    if not (isinstance(stream, SummaryStream) and stream.grid == (t_w, step, n)):
+        stream = SummaryStream(run, first_period, window_fraction)  # sampled here, a chunk at a time
+    high, low, total, count = stream.window_stats(run)
     signed = reference_speed if reference_speed else rotary_speed
     phi, forward = abs(signed), signed >= 0.0
     if phi == 0.0:  # no reference speed: scale by the mean bit speed
@@ -317,7 +331,7 @@ def summarise(
     if held_end and (proved_stuck or not releases or episodes[-1].start <= t_w + 1e-12 * duration):
         regime = "stuck"
     elif in_window:
-        peaks = [_peak(run, a, b, forward) for a, b in zip(window_releases[:-1], window_releases[1:])]
+        peaks = [stream.peak(run, a, b, forward) for a, b in zip(window_releases[:-1], window_releases[1:])]
         rec = recurrence(intervals, peaks, 2.0 * step)
         gaps = np.diff(releases)
         longest = float(gaps.max()) if gaps.size else first_period
@@ -368,3 +382,101 @@ def _peak(run, a: float, b: float, forward: bool, points: int = 400) -> float:
     """Highest bit speed in the table's direction over [a, b] [rad/s] (sampled)."""
     u = np.asarray(run.sample(np.linspace(a, b, points))["bit_speed"], dtype=float)
     return float(u.max() if forward else -u.min())
+
+
+class SummaryStream:
+    """What :func:`summarise` samples from a run, gathered while the run is solved, so that
+    a run solved for its summary only (:func:`streamed`) can release its step data as it
+    goes: memory bounded independently of the duration.
+
+    :func:`summarise` samples the bit speed on the window's grid (chunks of CHUNK points)
+    and on 400 points between each two successive releases in the window (``_peak``).
+    After each phase of the run, :meth:`consume` samples the chunks of the grid that lie
+    before the end of the phases solved so far (later phases cannot change them:
+    ``phase_index`` gives a time to the last phase starting at or before it), follows the
+    stick episodes as :func:`stick_episodes` merges them (stick phases of nonzero length
+    less than ``step`` apart) and, when a release is confirmed (the next stick phase starts
+    more than ``step`` after it) and it and the release before are in the window, samples
+    that interval's peak. It returns the earliest time still needed: the next unsampled
+    chunk's start, or the last release in the window (its interval to the next release is
+    sampled later). The same calls on the same phases give the same numbers, so the
+    summary equals the full record's (tests/analysis/test_outcome_stream.py).
+    """
+
+    def __init__(self, run, first_period: float, window_fraction: float = WINDOW_FRACTION):
+        self.duration = float(run.duration)
+        self.grid = _window_grid(self.duration, first_period, window_fraction)
+        self.high, self.low, self.total, self.count = -math.inf, math.inf, 0.0, 0
+        self._next = 0  # first point of the window grid not yet sampled
+        self._seen = 0  # phases followed so far
+        self._group = None  # the stick episode in progress: [start, end, release]
+        self._last = None  # the last confirmed release [s]
+        self.peaks: dict[tuple[float, float], tuple[float, float]] = {}
+
+    def _sample_chunks(self, run, before: float) -> None:
+        t_w, _step, n = self.grid
+        while self._next < n:
+            t = _chunk(t_w, self.duration, n, self._next)
+            if t[-1] >= before:
+                return
+            speed = np.asarray(run.sample(t)["bit_speed"], dtype=float)
+            self.high, self.low = max(self.high, float(speed.max())), min(self.low, float(speed.min()))
+            self.total, self.count = self.total + float(np.sum(speed)), self.count + speed.size
+            self._next += t.size
+
+    def _confirm(self, run) -> None:
+        start, _end, release = self._group
+        if start > 0.0 and release is not None:  # a release after a stop (summarise's rule)
+            t_w = self.grid[0]
+            if self._last is not None and self._last >= t_w and release >= t_w:
+                u = np.asarray(run.sample(np.linspace(self._last, release, 400))["bit_speed"], dtype=float)
+                self.peaks[(self._last, release)] = (float(u.max()), float(u.min()))
+            self._last = release
+
+    def consume(self, run) -> float:
+        """Sample what the phases solved so far settle; return the earliest time [s] whose
+        samples are still needed (class doc)."""
+        phases = run.phases
+        self._sample_chunks(run, phases[-1].end)
+        step = self.grid[1]
+        for ph in phases[self._seen :]:
+            if ph.kind != "stick" or not ph.end > ph.start:
+                continue
+            release = ph.end if ph.outcome == "break-away" else None
+            if self._group is not None and ph.start <= self._group[1] + step:
+                self._group[1], self._group[2] = ph.end, release
+            else:
+                if self._group is not None:
+                    self._confirm(run)
+                self._group = [ph.start, ph.end, release]
+        self._seen = len(phases)
+        t_w, _step, n = self.grid
+        needed = [_chunk(t_w, self.duration, n, self._next)[0]] if self._next < n else []
+        if self._last is not None and self._last >= t_w:
+            needed.append(self._last)
+        elif self._group is not None and self._group[2] is not None and self._group[2] >= t_w:
+            needed.append(self._group[2])
+        return min(needed, default=math.inf)
+
+    def window_stats(self, run) -> tuple[float, float, float, int]:
+        """(max, min, sum, count) of the bit speed on the window's grid (the rest sampled now)."""
+        self._sample_chunks(run, math.inf)
+        return self.high, self.low, self.total, self.count
+
+    def peak(self, run, a: float, b: float, forward: bool) -> float:
+        """``_peak(run, a, b, forward)``, from the stream where it sampled it."""
+        hit = self.peaks.get((a, b))
+        if hit is None:
+            return _peak(run, a, b, forward)
+        return hit[0] if forward else -hit[1]
+
+
+@contextlib.contextmanager
+def streamed(first_period: float, window_fraction: float = WINDOW_FRACTION):
+    """Solve the chain runs inside the block for their summary only (``summarise`` with
+    this ``first_period`` and ``window_fraction``): each run gets a :class:`SummaryStream`
+    and releases its step data as it goes (:func:`stickslip.solvers.events.streaming`);
+    its summary equals the full record's, but sampling a released phase is refused. For
+    studies that need only summaries (maps, critical probes, risk) and long runs."""
+    with streaming(lambda run: SummaryStream(run, first_period, window_fraction)):
+        yield

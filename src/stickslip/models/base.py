@@ -29,7 +29,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from ..analysis.cycle import SteadyRotation, operating_speed, steady_rotation
-from ..analysis.outcome import WINDOW_FRACTION, RunSummary, summarise
+from ..analysis.outcome import WINDOW_FRACTION, RunSummary, streamed, summarise
 from ..config.case import Case
 from ..errors import InputError, require_positive
 from ..physics.topdrive import TopDrive
@@ -107,6 +107,17 @@ class BaseModel:
             start = run.duration * (1.0 - WINDOW_FRACTION)
             speed = float(np.mean(run.sample(np.linspace(start, run.duration, 2001))["table_speed"]))
         return summarise(run, speed, self.first_period, reference_speed=self.operating_speed)
+
+    def summary_only(self, duration: float | None = None) -> RunSummary:
+        """``summary(simulate(duration))``, the run solved for its summary only where the
+        model can (:func:`~stickslip.analysis.outcome.streamed`: a chain run releases its
+        slip phases' step data as it goes, so memory stays bounded however long the run);
+        the same summary. For studies that need no samples of the run."""
+        if self.case.rotary_speed_series is not None:  # its summary samples the table speed
+            return self.summary(self.simulate(duration))
+        with streamed(self.first_period):
+            run = self.simulate(duration)
+        return self.summary(run)
 
     def steady_chain(self) -> Chain | None:
         """The chain whose linearisation decides the steady rotation's stability (the

@@ -25,6 +25,8 @@ with no sticking. The solver asks the law only through the protocol
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import dataclasses
 import math
 from dataclasses import dataclass, field
@@ -90,6 +92,9 @@ class ChainSolution(SampledRun):
     duration: float
     phases: list = field(default_factory=list)
     flows: dict = field(default_factory=dict)
+    #: the summary stream of a run solved for its summary only (:func:`streaming`), else None
+    stream: object = None
+    released: int = 0  # phases before this index have had their step data released
 
     def states(self, t) -> np.ndarray:
         """Chain state rows [x, w] (2 m entries) for the times t [s] (1-D array)."""
@@ -197,6 +202,58 @@ SAMPLE_CHUNK = 8192
 #: ... and at most this many (time, mode) pairs at once: an exact phase's samples pass
 #: through a (times x modes) complex array (4 MB at this size, a few of them while it is formed).
 SAMPLE_MODES = 2**18
+
+
+class ReleasedSamples:
+    """Stands in for the step data of an integrated phase released by a run solved for its
+    summary only (:func:`streaming`): sampling that phase is refused with the reason."""
+
+    keep = None
+
+    def __init__(self, start: float, end: float):
+        self.start, self.end = start, end
+
+    def __call__(self, t):
+        raise SolverError(
+            f"the step data of the slip phase [{self.start:.6g}, {self.end:.6g}] s was released: the run was "
+            "solved for its summary only (stickslip.analysis.outcome.streamed); run it without that to sample it"
+        )
+
+    columns = __call__
+
+
+_STREAM: contextvars.ContextVar = contextvars.ContextVar("stickslip_summary_stream", default=None)
+
+
+@contextlib.contextmanager
+def streaming(factory):
+    """Solve the chain runs inside the block for their summary only: each run of
+    :func:`simulate_chain` gets ``stream = factory(solution)``, whose ``consume(solution)``
+    is called after each phase and returns the time [s] before which the run's samples are
+    no longer needed; the step data of the integrated phases that end before it are
+    released (:class:`ReleasedSamples`), so the run's memory is bounded independently of its
+    duration (the phases themselves, a few numbers and one state each, are kept). The
+    stream is left on the solution (``solution.stream``) for the summary to finish.
+    ``factory`` None: full records (the default)."""
+    token = _STREAM.set(factory)
+    try:
+        yield
+    finally:
+        _STREAM.reset(token)
+
+
+def _release(solution: ChainSolution, stream) -> None:
+    """Release the step data the stream no longer needs (:func:`streaming`); never the
+    last phase's."""
+    before = stream.consume(solution)
+    phases = solution.phases
+    k = solution.released
+    while k < len(phases) - 1 and phases[k].end < before:
+        ph = phases[k]
+        if ph.dense is not None:
+            ph.dense = ReleasedSamples(ph.start, ph.end)
+        k += 1
+    solution.released = k
 
 
 def sample_chunk(state_size: int) -> int:
@@ -322,7 +379,11 @@ def _simulate_chain(chain, friction, duration, initial_state, rtol, atol, method
     limit = friction.break_away_torque
     stuck = y[m + chain.bit] == 0.0
     pending = 0
+    factory = _STREAM.get()
+    stream = solution.stream = factory(solution) if factory is not None else None
     while t < duration:
+        if stream is not None and solution.phases:
+            _release(solution, stream)
         if len(solution.phases) >= max_phases:
             raise SolverError(f"more than max_phases = {max_phases} phases before t = {duration} s")
         if stuck:
