@@ -17,9 +17,10 @@ most 1e-6 s (Coulomb, where ours is exact).
 2. Coulomb, same chain, 60 s and 600 s: ratio.
 3. Growth: CPU time and peak memory (tracemalloc: every numpy and Python allocation) of a
    run and its summary, vs duration (60/600/6000 s at N = 50) and vs N (10/50/200/500 at
-   600 s), Stribeck.
+   600 s), Stribeck; with the full record and solved for the summary only
+   (:meth:`~stickslip.models.base.BaseModel.summary_only`: memory bounded in the duration).
 
-    python benchmarks/bench_nonlinear.py [--quick] [--repeat 3]
+    python benchmarks/bench_nonlinear.py [--quick] [--repeat 3] [--growth]
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ import tracemalloc
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from stickslip.analysis.outcome import streamed
 from stickslip.config.casefile import load_case
 from stickslip.models import bit_friction, build_model
 from stickslip.solvers.events import simulate_chain
@@ -107,10 +109,21 @@ def versus(label, overrides, n, duration, repeat, coulomb):
     )
 
 
+def _peak(call) -> float:
+    """Peak traced memory [MB] of ``call()``."""
+    tracemalloc.start()
+    try:
+        call()
+        return tracemalloc.get_traced_memory()[1] / 1e6
+    finally:
+        tracemalloc.stop()
+
+
 def growth(overrides, runs, repeat):
     print("\n## Growth (Stribeck, rigid BHA): CPU time and peak memory of run + summary")
-    print("| N | duration [s] | CPU [s] | per simulated s [ms] | peak memory [MB] | phases |")
-    print("|---|---|---|---|---|---|")
+    print("full record: every slip step kept; summary only: the run solved for its summary (BaseModel.summary_only)")
+    print("| N | duration [s] | CPU [s] | per simulated s [ms] | peak, full [MB] | peak, summary only [MB] | phases |")
+    print("|---|---|---|---|---|---|---|")
     for n, duration in runs:
         model, chain, friction, y0 = setup(overrides, n)
 
@@ -119,13 +132,15 @@ def growth(overrides, runs, repeat):
             model.summary(run)
             return run
 
+        def summary_only():
+            clear_decompositions()
+            with streamed(model.first_period):
+                model.summary(simulate_chain(chain, friction, duration, y0))
+
         seconds, run = cpu(run_and_summary, repeat)
-        tracemalloc.start()
-        run_and_summary()
-        peak = tracemalloc.get_traced_memory()[1]
-        tracemalloc.stop()
+        full, bounded = _peak(run_and_summary), _peak(summary_only)
         print(
-            f"| {n} | {duration:g} | {seconds:.3f} | {1e3 * seconds / duration:.2f} | {peak / 1e6:.1f} | "
+            f"| {n} | {duration:g} | {seconds:.3f} | {1e3 * seconds / duration:.2f} | {full:.1f} | {bounded:.1f} | "
             f"{len(run.phases)} |"
         )
 
@@ -134,9 +149,16 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--quick", action="store_true", help="shorter growth table (no 6000 s, no N = 500)")
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--growth", action="store_true", help="the growth table (section 3) only")
     args = parser.parse_args()
     rigid = [*STRIBECK, "model.bha=rigid"]
+    durations = (60.0, 600.0) if args.quick else (60.0, 600.0, 6000.0)
+    sizes = (10, 50, 200) if args.quick else (10, 50, 200, 500)
+    runs = [(50, d) for d in durations] + [(n, 600.0) for n in sizes if n != 50]
     with threadpool_limits(limits=1):
+        if args.growth:
+            growth(rigid, runs, 1)
+            return
         print("## Lumped chain vs solve_ivp LSODA with a stick/slip switch (CPU time, one core)")
         print(
             "| friction | N | duration [s] | ours [s] | real time | our event error [s] | LSODA rtol | "
@@ -146,9 +168,6 @@ def main() -> None:
         versus("Stribeck, rigid BHA", rigid, 75, 60.0, args.repeat, coulomb=False)
         versus("Coulomb, rigid BHA", ["model.bha=rigid"], 75, 60.0, args.repeat, coulomb=True)
         versus("Coulomb, rigid BHA", ["model.bha=rigid"], 75, 600.0, 1, coulomb=True)
-        durations = (60.0, 600.0) if args.quick else (60.0, 600.0, 6000.0)
-        sizes = (10, 50, 200) if args.quick else (10, 50, 200, 500)
-        runs = [(50, d) for d in durations] + [(n, 600.0) for n in sizes if n != 50]
         growth(rigid, runs, 1)
 
 
