@@ -281,9 +281,11 @@ def _estimates(history: list[dict], method: dict, tolerance: float) -> dict:
 
 def run_quantities(case: Case, duration: float | None = None) -> dict:
     """The run summary's period, stick fraction, peak bit speed and severity (
-    :data:`RUN_QUANTITIES`) of ``case`` under its model."""
+    :data:`RUN_QUANTITIES`) of ``case`` under its model, the run solved for its summary only
+    where the model offers it (``summary_only``: memory bounded in the duration)."""
     model = build_model(case)
-    summary = model.summary(model.simulate(duration))
+    only = getattr(model, "summary_only", None)
+    summary = only(duration) if only is not None else model.summary(model.simulate(duration))
     return {name: getattr(summary, name) for name in RUN_QUANTITIES} | {"stick_slip": float(summary.stick_slip)}
 
 
