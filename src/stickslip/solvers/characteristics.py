@@ -218,7 +218,8 @@ class WaveString:
         rho I_p L_i = Z'_i n_i dt exactly whatever the rounding of L_i to whole cells (module
         doc, "Numerical properties"); Z_i where the section is a whole number of cells."""
         dt = self.time_step
-        return [z * s.length / (n * c * dt) for z, s, n, c in zip(self.impedances, self.sections, self.cells, self.wave_speeds)]
+        parts = zip(self.impedances, self.sections, self.cells, self.wave_speeds)
+        return [z * s.length / (n * c * dt) for z, s, n, c in parts]
 
     @property
     def time_step(self) -> float:
