@@ -55,3 +55,13 @@ def test_case_import_with_survey_reproduces_the_builtin_case(tmp_path):
     assert mine.string == builtin.string and mine.well.mud_density == builtin.well.mud_density
     # degrees written by the importer, read back: to the last bit or one rounding
     assert max(abs(a - b) for a, b in zip(mine.survey.inclination, builtin.survey.inclination)) < 1e-15
+
+
+def test_the_pendulum_contact_note_follows_the_model_run():
+    """The note that the pendulum ignores the wall is printed for the pendulum only: a
+    --model lumped run of the survey case carries the contact and says nothing of it."""
+    note = "has no string-wall contact friction"
+    assert note in _cli("show", "volve-f5-survey").stderr  # the case file's own model
+    lumped = _cli("show", "volve-f5-survey", "--model", "lumped")
+    assert lumped.returncode == 0, lumped.stderr
+    assert note not in lumped.stderr

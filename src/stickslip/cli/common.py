@@ -154,8 +154,13 @@ def build_case(
     sets=None,
 ):
     from ..config.casefile import load_case
+    from ..errors import quiet_physics
 
-    base = load_case(case, sets)
+    flags = (wob, rpm, damping_ratio, damping_model, mu_static, mu_kinetic, bit_radius, inertia, stiffness)
+    changed = any(v is not None for v in (*flags, duration, model, elements, element_length))
+    # with flags the file's case is not the one run: its notes come from the replaced case
+    with quiet_physics() if changed else contextlib.nullcontext():
+        base = load_case(case, sets)
     changes = {}
     if model is not None:
         changes["model"] = model

@@ -166,10 +166,12 @@ def run_summary_record(summary) -> dict:
 def equivalents_record(case) -> list[dict]:
     """J, K, omega_n and the exact critical WOB of each equivalent-pendulum rule."""
     from ..config.case import EQUIVALENTS
+    from ..errors import quiet_physics
 
     rows = []
     for rule in EQUIVALENTS:
-        variant = case.replace(equivalent=rule, inertia=None, stiffness=None, model="pendulum")
+        with quiet_physics():  # a derived figure of the case: its model's notes are the case's
+            variant = case.replace(equivalent=rule, inertia=None, stiffness=None, model="pendulum")
         J, K = variant.equivalent_inertia, variant.equivalent_stiffness
         rows.append(
             {
