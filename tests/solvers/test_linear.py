@@ -59,3 +59,44 @@ def test_compiled_value_and_brent_match_numpy_and_scipy(seed, t):
         if g(a) * g(b) < 0:
             ours = root_steps.brent(par, amp, rates, a, b, 1e-13, 4 * np.finfo(float).eps, 100)
             assert abs(ours - brentq(g, a, b, xtol=1e-13, rtol=4 * np.finfo(float).eps)) <= 2e-13
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 10_000), st.floats(0.05, 1.5)), min_size=1, max_size=4), st.booleans())
+def test_compiled_first_event_matches_the_numpy_scans(sums, from_zero):
+    """root_steps.first_event (the compiled scan of many sums on one shared rate set, used by
+    the many-contact solver) finds the earliest first_root of the sums (first_root's numpy
+    scan, an independent evaluation of the same windows), which sum, and that root to 1e-12 s
+    (the grid values differ in the last bits: complex expm1 vs real arithmetic, so Brent
+    starts from the same brackets and ends within its 1e-13 s tolerance of the same root).
+    Zero amplitudes padded in (a mode another sum has) change nothing; with ``from_zero`` a
+    sum starts on its zero and its start is skipped."""
+    from stickslip.solvers import root_steps
+    from stickslip.solvers.linear import ROOT_XTOL
+
+    gs = [_sum(seed, level) for seed, level in sums]
+    if from_zero:
+        g = gs[0]
+        gs[0] = ExpSum(0.0, g.a1, g.amplitudes, g.rates)
+    rates = np.concatenate([g.rates for g in gs])
+    amp = np.zeros((len(gs), rates.size), dtype=complex)
+    for i, g in enumerate(gs):
+        amp[i, 6 * i : 6 * i + 6] = g.amplitudes
+    parts = [(g, g.derivative()) for g in gs]
+    parts = [(g.packed[0], s.packed[0], s.derivative().packed[0]) for g, s in parts]
+    g_par, s_par, c_par = (np.array([p[j] for p in parts]) for j in range(3))
+    s_amp = amp * rates
+    c_amp = s_amp * rates
+    noise = np.array([g.noise for g in gs])
+    skip = np.full(len(gs), True)
+    index, root = root_steps.first_event(
+        40.0, 0.3, skip, noise, ROOT_XTOL, g_par, amp, s_par, s_amp, np.abs(s_amp), c_par, c_amp, np.abs(c_amp), rates
+    )
+    separate = [first_root(g, 40.0, 0.3, True) for g in gs]
+    found = [(r, i) for i, r in enumerate(separate) if r is not None]
+    if not found:
+        assert index == -1 and root == 40.0
+    else:
+        best, which = min(found)
+        assert abs(root - best) <= 1e-12
+        assert index == which or abs(separate[index] - best) <= 1e-12  # a tie within the tolerance

@@ -13,7 +13,8 @@ phase is propagated exactly (:class:`~stickslip.solvers.linear.AffineFlow`, one
 eigen-decomposition per set of stuck nodes, shared by every direction pattern).
 
 The phase ends at the first of these events, each the first root of an exponential sum
-(:func:`~stickslip.solvers.linear.first_root`, rigorous bounds, no root skipped, ~1e-13 s):
+(:func:`~stickslip.solvers.linear.first_root`'s scan, rigorous bounds, no root skipped, ~1e-13 s;
+compiled and run over all nodes in one call, :func:`stickslip.solvers.root_steps.first_event`):
 
 * a slipping node's speed reaches zero (it stops);
 * a stuck node's reaction torque R_k = (springs and relative dampers on the node) reaches
@@ -44,7 +45,7 @@ import numpy as np
 from ..errors import InputError, SolverError, require_positive
 from ..systems.chain import Chain
 from .events import BitFriction, ChainPhase, ChainSolution
-from .linear import AffineFlow, first_root
+from .linear import ROOT_XTOL, AffineFlow
 from .phases import phase_index
 from .progress import Progress, current
 
@@ -213,6 +214,53 @@ def _bracket(flow, y, rows, consts, levels, horizon: float, step: float) -> floa
     return horizon
 
 
+def _first_event(flow: AffineFlow, y, mode, rows, consts, levels, horizon: float, step: float):
+    """(friction node, time) of the phase's first event, or (None, horizon) if none by
+    ``horizon``: the earliest first root (:func:`~stickslip.solvers.linear.first_root`'s
+    rigorous scan, compiled and run over all nodes in one call,
+    :func:`stickslip.solvers.root_steps.first_event`) of each node's event functions, in
+    node order, each searched only up to the earliest root found before it: a slipping
+    node's speed (its start zero skipped), a stuck node's reaction minus its limit and
+    minus the reaction minus its limit (``levels``). The functions are those of
+    :meth:`~stickslip.solvers.linear.AffineFlow.functional` with
+    :meth:`~stickslip.solvers.linear.ExpSum.shifted`, built for all nodes at once on the
+    flow's full set of rates (a zero amplitude is skipped by the compiled search)."""
+    from . import root_steps
+
+    owner, sign, index = [], [], []
+    for k, s in enumerate(mode):
+        for direction in (1.0, -1.0) if s == 0 else (1.0,):
+            owner.append(k)
+            sign.append(direction)
+            index.append(k)
+    sign = np.array(sign)
+    stuck = np.array([mode[k] == 0 for k in owner])
+    level = np.where(stuck, levels[index], 0.0)
+    R = rows[index]
+    _constant, linear, moving = flow.modal(y)
+    weights = R @ flow.vectors
+    g0 = sign * (consts[index] + R @ y) - level
+    a1 = sign * (weights @ linear).real
+    a2 = np.zeros_like(g0) if flow.drift is None else sign * (weights @ flow.quadratic).real
+    rates = np.ascontiguousarray(flow.rates, dtype=np.complex128)
+    amp = np.ascontiguousarray(sign[:, None] * (weights * moving), dtype=np.complex128)
+    scale = np.abs(g0) + np.abs(a1) + np.abs(a2) + np.abs(amp).sum(1)
+    noise = 64 * np.finfo(float).eps * max(1.0, flow.condition) * scale  # ExpSum.noise
+    s_amp = amp * rates
+    s_g0 = a1 + s_amp.sum(1).real
+    c_amp = s_amp * rates
+    c_g0 = 2.0 * a2 + c_amp.sum(1).real
+    zero = np.zeros_like(g0)
+    g_par = np.column_stack((g0, a1, a2, g0 - amp.sum(1).real))
+    s_par = np.column_stack((s_g0, 2.0 * a2, zero, s_g0 - s_amp.sum(1).real))
+    c_par = np.column_stack((c_g0, zero, zero, c_g0 - c_amp.sum(1).real))
+    found, tau = root_steps.first_event(
+        float(horizon), float(step), ~stuck, noise, ROOT_XTOL, g_par, amp, s_par, s_amp, np.abs(s_amp),
+        c_par, c_amp, np.abs(c_amp), rates,
+    )  # fmt: skip
+    return (owner[found], float(tau)) if found >= 0 else (None, float(horizon))
+
+
 def simulate_contact_chain(
     chain: Chain,
     friction: BitFriction,
@@ -316,26 +364,13 @@ def simulate_contact_chain(
         key = tuple(mode)
         flow = modes.flow(key)
         horizon = duration - t
-        searches = []  # (friction node, functions whose first root is its event)
-        for k in range(len(nodes)):
-            if mode[k] == 0:
-                g = flow.functional(y, reaction_rows[k], reaction_consts[k])
-                level = limits[k] * (1 + LIMIT_RTOL) + 1e-300
-                searches.append((k, [g.shifted(level, 1.0), g.shifted(level, -1.0)], False))
-            else:
-                searches.append((k, [flow.functional(y, speed_rows[k])], True))
         level_list = [
             -1.0 if mode[k] else limits[k] * (1 + LIMIT_RTOL) + 1e-300 for k in range(len(nodes))
         ]  # -1 marks a speed (its zero); else the threshold of |reaction|
         rows = np.array([speed_rows[k] if mode[k] else reaction_rows[k] for k in range(len(nodes))])
         consts = np.array([0.0 if mode[k] else reaction_consts[k] for k in range(len(nodes))])
         horizon = _bracket(flow, y, rows, consts, np.array(level_list), horizon, step)
-        event = None
-        for k, functions, skip in searches:
-            for g in functions:
-                tau = first_root(g, horizon, step, skip_start=skip)
-                if tau is not None and tau <= horizon:
-                    horizon, event = tau, k
+        event, horizon = _first_event(flow, y, mode, rows, consts, np.array(level_list), horizon, step)
         bit_mode = mode[-1]
         kind = "stick" if bit_mode == 0 else "slip"
         start_state = y.copy()

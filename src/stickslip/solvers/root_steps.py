@@ -12,7 +12,9 @@ made ~100 numpy calls per interval: the cost of ``critical`` on a real BHA, issu
 An exponential sum enters as (g0, a1, a2, limit, amplitudes, |amplitudes|) with the common
 ``rates``; e^z - 1 of a complex z = x + iy is computed as
 expm1(x) cos y - 2 sin^2(y/2) + i e^x sin y (cos y and sin y from sin and cos of y/2),
-accurate near z = 0 where exp(z) - 1 is not.
+accurate near z = 0 where exp(z) - 1 is not. Modes with a zero amplitude are skipped (as
+:meth:`~stickslip.solvers.linear.AffineFlow.functional` drops them), so many functions of
+one flow can share its full ``rates`` (:func:`first_event`).
 """
 
 from __future__ import annotations
@@ -30,6 +32,8 @@ def value(g0, a1, a2, amp, rates, t):
     """g(t) (module doc)."""
     s = 0.0
     for j in range(rates.size):
+        if amp[j] == 0:
+            continue
         x = rates[j].real * t
         half = 0.5 * rates[j].imag * t
         em1 = math.expm1(x)
@@ -46,6 +50,8 @@ def bound(limit, a1, a2, absamp, rates, a, b):
     """Upper bound of |g| on [a, b] (linear.ExpSum.bound)."""
     total = abs(limit) + abs(a1) * max(abs(a), abs(b))
     for j in range(rates.size):
+        if absamp[j] == 0:
+            continue
         growth = rates[j].real
         total += math.exp(growth * (b if growth > 0 else a)) * absamp[j]
     if a2 != 0.0:
@@ -166,3 +172,64 @@ def search_from_zero(a, b, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par
     g_start = value(g_par[0], g_par[1], g_par[2], g_amp, rates, start)
     g_b = value(g_par[0], g_par[1], g_par[2], g_amp, rates, b)
     return search(start, b, g_start, g_b, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates)
+
+
+@njit(cache=True)
+def scan(horizon, step, skip_start, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates):
+    """(found, root): the first root of g in (0, horizon] (linear.first_root_of for one function,
+    compiled): windows of 8, 16, ... 512 scan intervals of ``step``, each cleared by
+    :func:`cleared` or searched by :func:`search` (:func:`search_from_zero` for the first
+    interval of a function that starts on its zero, with ``skip_start``)."""
+    if horizon <= 0.0:
+        return False, 0.0
+    step = min(step, horizon)
+    t0 = 0.0
+    window = 8
+    while t0 < horizon:
+        count = min(window, int(math.ceil((horizon - t0) / step)))
+        window = min(2 * window, 512)
+        from_zero = t0 == 0.0 and skip_start and g_par[0] == 0.0
+        a = min(t0, horizon)
+        ga = value(g_par[0], g_par[1], g_par[2], g_amp, rates, a)
+        da = value(s_par[0], s_par[1], s_par[2], s_amp, rates, a)
+        for i in range(count):
+            b = min(t0 + step * (i + 1), horizon)
+            gb = value(g_par[0], g_par[1], g_par[2], g_amp, rates, b)
+            db = value(s_par[0], s_par[1], s_par[2], s_amp, rates, b)
+            if i == 0 and from_zero:
+                found, root = search_from_zero(
+                    a, b, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates
+                )
+                if found:
+                    return True, root
+            else:
+                quiet = max(abs(ga), abs(gb)) <= noise
+                crossing = ga * gb < 0 or (gb == 0 and ga != 0)
+                if crossing or not (
+                    quiet or cleared(a, b, ga, gb, da, db, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates)
+                ):
+                    found, root = search(
+                        a, b, ga, gb, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates
+                    )
+                    if found:
+                        return True, root
+            a, ga, da = b, gb, db
+        t0 = min(t0 + step * count, horizon)
+    return False, 0.0
+
+
+@njit(cache=True)
+def first_event(horizon, step, skip, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates):
+    """(index, time): of functions i = 0, 1, ... (row i of each ``*_par`` / ``*_amp`` array,
+    all on the common ``rates``), the one whose first root in (0, horizon] comes first and
+    that root; (-1, horizon) if none. Each is scanned (:func:`scan`) up to the earliest root
+    found so far, so a later function wins only with a root at or before it."""
+    event = -1
+    for i in range(g_par.shape[0]):
+        found, tau = scan(
+            horizon, step, skip[i], noise[i], xtol, g_par[i], g_amp[i], s_par[i], s_amp[i], s_abs[i],
+            c_par[i], c_amp[i], c_abs[i], rates,
+        )  # fmt: skip
+        if found and tau <= horizon:
+            horizon, event = tau, i
+    return event, horizon
