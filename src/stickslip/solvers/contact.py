@@ -45,7 +45,7 @@ import numpy as np
 from ..errors import InputError, SolverError, require_positive
 from ..systems.chain import Chain
 from .events import BitFriction, ChainPhase, ChainSolution
-from .linear import ROOT_XTOL, AffineFlow
+from .linear import ROOT_XTOL, AffineFlow, _exp_outer
 from .phases import phase_index
 from .progress import Progress, current
 
@@ -200,10 +200,15 @@ def _bracket(flow, y, rows, consts, levels, horizon: float, step: float) -> floa
     start_sign = np.sign(np.abs(start) - levels) if levels is not None else None
     speed = levels < 0  # marked: a slipping node (sign of its speed), else a threshold
     ref = np.where(speed, np.sign(start), start_sign)
+    constant, linear, moving = flow.modal(y)
+    project = (rows @ flow.vectors).T  # modal coordinates -> the event quantities, (n, nodes)
     t0 = 0.0
     while t0 < horizon:
         grid = np.minimum(t0 + fine * np.arange(1, 257), horizon)
-        values = flow.state(y, grid) @ rows.T + consts
+        w = constant + np.multiply.outer(grid, linear) + _exp_outer(grid, flow.rates) * moving
+        if flow.drift is not None:
+            w = w + np.multiply.outer(grid * grid, flow.quadratic)
+        values = (w @ project).real + consts  # = flow.state(y, grid) @ rows.T, nodes x n cheaper
         test = np.where(speed, np.sign(values), np.sign(np.abs(values) - np.abs(levels)))
         # a zero start (a node that has just stopped or broken away) takes its next sign
         ref = np.where(ref == 0, test[0], ref)
