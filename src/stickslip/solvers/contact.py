@@ -38,6 +38,7 @@ combinations are refused with the reason. Cross-checked against ``solve_ivp`` wi
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -148,8 +149,16 @@ class ContactSolution(ChainSolution):
         return modes[phase_index(self.phases, t)] == 0
 
 
+#: Most stuck sets (and modes) whose eigen-decompositions a run keeps: each holds O(n^2)
+#: numbers (0.4 MB at Volve's 49 contact nodes) and a long stick-slip run meets hundreds of
+#: sets, so the least recently used are dropped (and recomputed, to the same numbers, if met
+#: again): the memory is bounded whatever the duration.
+KEPT_STUCK_SETS = 64
+
+
 class _Modes:
-    """Phase matrices and flows per mode, one eigen-decomposition per stuck set."""
+    """Phase matrices and flows per mode, one eigen-decomposition per stuck set (the
+    :data:`KEPT_STUCK_SETS` most recently used kept)."""
 
     def __init__(self, chain: Chain, nodes: tuple, kinetic: np.ndarray):
         self.chain = chain
@@ -157,8 +166,8 @@ class _Modes:
         self.kinetic = kinetic
         self.A0, self.b0 = chain.matrices("slip", 0, 0.0)
         self.J = chain.node_inertias()
-        self.by_stuck: dict = {}
-        self.flows: dict = {}
+        self.by_stuck: OrderedDict = OrderedDict()
+        self.flows: OrderedDict = OrderedDict()
 
     def matrices(self, mode):
         m = self.chain.size
@@ -182,9 +191,19 @@ class _Modes:
             stuck = tuple(s == 0 for s in mode)
             base = self.by_stuck.get(stuck)
             found = AffineFlow(A, b) if base is None else base.forced(b)
-            self.by_stuck.setdefault(stuck, found)
-            self.flows[mode] = found
+            _keep(self.by_stuck, stuck, base if base is not None else found, KEPT_STUCK_SETS)
+            _keep(self.flows, mode, found, 2 * KEPT_STUCK_SETS)
+        else:
+            self.flows.move_to_end(mode)
         return found
+
+
+def _keep(cache: OrderedDict, key, value, most: int) -> None:
+    """Put ``key`` last (most recent) in ``cache``, dropping the oldest beyond ``most``."""
+    cache[key] = value
+    cache.move_to_end(key)
+    while len(cache) > most:
+        cache.popitem(last=False)
 
 
 def _bracket(flow, y, rows, consts, levels, horizon: float, step: float) -> float:
