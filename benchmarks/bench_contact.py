@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import time
 import warnings
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
@@ -33,15 +32,7 @@ from stickslip.models import bit_friction, build_model  # noqa: E402
 from stickslip.models.contact import contact_release_state, wall_contact  # noqa: E402
 from stickslip.solvers.contact import simulate_contact_chain  # noqa: E402
 from stickslip.testing.contacts import integrate_contacts  # noqa: E402
-
-
-def cpu(run, repeat):
-    best, result = float("inf"), None
-    for _ in range(repeat):
-        start = time.process_time()
-        result = run()
-        best = min(best, time.process_time() - start)
-    return best, result
+from timing import best_cpu as cpu  # noqa: E402
 
 
 def main() -> None:

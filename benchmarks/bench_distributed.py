@@ -23,22 +23,17 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
 import dataclasses  # noqa: E402
-import time  # noqa: E402
 import tracemalloc  # noqa: E402
 
 from stickslip.config.casefile import load_case  # noqa: E402
 from stickslip.models import build_model  # noqa: E402
 from stickslip.solvers import wave_steps  # noqa: E402
+from timing import best_cpu  # noqa: E402
 
 
 def cpu(run, repeat: int) -> float:
     """Shortest CPU time of ``repeat`` calls of ``run()`` [s]."""
-    best = float("inf")
-    for _ in range(repeat):
-        start = time.process_time()
-        run()
-        best = min(best, time.process_time() - start)
-    return best
+    return best_cpu(run, repeat)[0]
 
 
 def interpreted(ws, duration: float) -> None:

@@ -26,7 +26,6 @@ most 1e-6 s (Coulomb, where ours is exact).
 from __future__ import annotations
 
 import argparse
-import time
 import tracemalloc
 
 import numpy as np
@@ -39,6 +38,7 @@ from stickslip.solvers.events import simulate_chain
 from stickslip.solvers.linear import clear_decompositions
 from stickslip.systems.chain import release_state
 from stickslip.testing.reference import integrate_chain
+from timing import best_cpu as cpu
 
 STRIBECK = ["friction.law=stribeck", "friction.reference_speed=2"]
 
@@ -49,16 +49,6 @@ def setup(overrides, n):
     chain = model.chain()
     friction = bit_friction(case)
     return model, chain, friction, release_state(chain, friction.break_away_torque)
-
-
-def cpu(run, repeat):
-    """(best CPU time [s], last result) of ``repeat`` calls."""
-    best, result = float("inf"), None
-    for _ in range(repeat):
-        start = time.process_time()
-        result = run()
-        best = min(best, time.process_time() - start)
-    return best, result
 
 
 def ours(chain, friction, duration, y0):

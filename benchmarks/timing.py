@@ -13,3 +13,14 @@ def best_of(run, repeat: int = 1):
         result = run()
         times.append(time.perf_counter() - start)
     return min(times), result
+
+
+def best_cpu(run, repeat: int = 1):
+    """(shortest CPU time of ``repeat`` calls of ``run()`` [s] (``time.process_time``: this
+    process only, so a busy shared machine does not inflate it), the last call's result)."""
+    best, result = float("inf"), None
+    for _ in range(repeat):
+        start = time.process_time()
+        result = run()
+        best = min(best, time.process_time() - start)
+    return best, result
