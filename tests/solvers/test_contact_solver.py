@@ -155,3 +155,23 @@ def test_case_wall_law_reaches_the_contact_nodes():
         build_model(stribeck).simulate(1.0)
     ws = build_model(stribeck.replace(model="distributed", elements=None)).wave_string()
     assert ws.wall_law.name == "stribeck" and ws.wall_law.mu_static == 0.3
+
+
+def test_a_run_samples_every_phase_after_its_flows_were_dropped(monkeypatch):
+    """The solver keeps only the most recently used stuck sets' decompositions
+    (KEPT_STUCK_SETS); sampling a run afterwards recomputes a dropped phase's flow. Reference:
+    the same run keeping every set (the samples must be identical: the flows are rebuilt from
+    the same matrices). Before the fix, sampling an early phase raised KeyError (main, the
+    lumped critical on volve-f5-survey)."""
+    import stickslip.solvers.contact as contact_module
+
+    case = ss.load_case("volve-f5-survey").replace(model="lumped", elements=10, bha="rigid", duration=40.0, wob=3e5)
+    model = build_model(case)
+    t = np.linspace(0.0, 40.0, 4001)
+    kept = model.simulate().sample(t)
+    monkeypatch.setattr(contact_module, "KEPT_STUCK_SETS", 1)
+    run = model.simulate()
+    assert len({ph.mode for ph in run.phases}) > 2 * contact_module.KEPT_STUCK_SETS  # some were dropped
+    dropped = run.sample(t)
+    for key in ("bit_speed", "top_torque", "friction_torque"):
+        assert np.array_equal(kept[key], dropped[key])

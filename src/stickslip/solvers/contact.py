@@ -116,7 +116,8 @@ class ContactSolution(ChainSolution):
     """Phases of a many-contact run (module doc), with exact evaluation at any time."""
 
     contact: ContactFriction = None
-    flows: dict = field(default_factory=dict)
+    flows: dict = field(default_factory=dict)  # the most recently used modes' flows
+    modes: object = None  # the run's _Modes: any phase's flow, recomputed if no longer kept
 
     def _states(self, t: np.ndarray, index: np.ndarray) -> np.ndarray:
         out = np.empty((t.size, self.chain.state_size))
@@ -125,7 +126,8 @@ class ContactSolution(ChainSolution):
         for k in np.unique(index):
             ph = self.phases[k]
             mask = index == k
-            out[mask] = self.flows[ph.mode].state(ph.state, t[mask] - ph.start)
+            flow = self.flows[ph.mode] if self.modes is None else self.modes.flow(ph.mode)
+            out[mask] = flow.state(ph.state, t[mask] - ph.start)
             for node, s in zip(nodes, ph.mode):
                 if s == 0:
                     out[mask, m + node] = 0.0
@@ -348,6 +350,7 @@ def simulate_contact_chain(
         raise InputError("initial_state", list(y), f"{chain.state_size} values")
     solution = ContactSolution(chain, friction, duration, contact=contact)
     solution.flows = modes.flows
+    solution.modes = modes
     omega = chain.natural_frequencies(1)[0][0]
     step = 2.0 * math.pi / omega / 16.0
 
