@@ -49,6 +49,7 @@ from .events import BitFriction, ChainPhase, ChainSolution
 from .linear import ROOT_XTOL, AffineFlow, _exp_outer
 from .phases import phase_index
 from .progress import Progress, current
+from .stuck_sets import decompose_held, matrix_key
 
 #: Relative band about a break-away limit in which the rate rule decides (module doc).
 LIMIT_RTOL = 1e-12
@@ -167,6 +168,7 @@ class _Modes:
         self.nodes = nodes
         self.kinetic = kinetic
         self.A0, self.b0 = chain.matrices("slip", 0, 0.0)
+        self.key = matrix_key(self.A0)
         self.J = chain.node_inertias()
         self.by_stuck: OrderedDict = OrderedDict()
         self.flows: OrderedDict = OrderedDict()
@@ -185,6 +187,15 @@ class _Modes:
                 b[m + node] -= s * tk / self.J[node]
         return A, b
 
+    def _decomposed(self, A, b, mode) -> AffineFlow:
+        """The flow of a new stuck set: its decomposition from the free stretches of the chain
+        (:mod:`stickslip.solvers.stuck_sets`, kept across runs), or of the whole A where that
+        does not apply."""
+        m = self.chain.size
+        held = [n for n, s in zip(self.nodes, mode) if s == 0]
+        parts = decompose_held(self.A0, self.key, held, [m + n for n in held])
+        return AffineFlow(A, b) if parts is None else AffineFlow.from_modes(A, b, *parts)
+
     def flow(self, mode) -> AffineFlow:
         mode = tuple(mode)
         found = self.flows.get(mode)
@@ -192,7 +203,7 @@ class _Modes:
             A, b = self.matrices(mode)
             stuck = tuple(s == 0 for s in mode)
             base = self.by_stuck.get(stuck)
-            found = AffineFlow(A, b) if base is None else base.forced(b)
+            found = self._decomposed(A, b, mode) if base is None else base.forced(b)
             _keep(self.by_stuck, stuck, base if base is not None else found, KEPT_STUCK_SETS)
             _keep(self.flows, mode, found, 2 * KEPT_STUCK_SETS)
         else:

@@ -362,6 +362,22 @@ class AffineFlow:
             self.quadratic = np.where(self.zero, 0.5 * beta1, 0.0)
 
     @classmethod
+    def from_modes(cls, matrix, offset, rates, vectors, inverse, condition: float) -> AffineFlow:
+        """The flow of y' = A y + b from an eigen-decomposition of A computed elsewhere
+        (``rates``, ``vectors``, their ``inverse`` and its 1-norm ``condition`` number;
+        :mod:`stickslip.solvers.stuck_sets` builds it from the free blocks of a chain)."""
+        flow = object.__new__(cls)
+        flow.matrix = np.asarray(matrix, dtype=float)
+        flow.rates = rates
+        flow.vectors = vectors
+        flow.inverse = inverse
+        flow.condition = float(condition)
+        scale = max(1.0, float(np.max(np.abs(rates)))) if rates.size else 1.0
+        flow.zero = np.abs(rates) < 1e-12 * scale
+        flow._force(offset, None)
+        return flow
+
+    @classmethod
     def cached(cls, matrix, offset) -> AffineFlow:
         """The flow of y' = A y + b, its eigen-decomposition (the O(n^3) part) reused when the
         same A was decomposed recently (:data:`DECOMPOSITIONS`): runs of one chain at other
