@@ -100,3 +100,60 @@ def test_compiled_first_event_matches_the_numpy_scans(sums, from_zero):
         best, which = min(found)
         assert abs(root - best) <= 1e-12
         assert index == which or abs(separate[index] - best) <= 1e-12  # a tie within the tolerance
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.integers(0, 10_000),
+    st.floats(0.0, 5.0),
+    st.floats(1e-4, 3.0),
+    st.floats(-2.0, 2.0),
+    st.floats(-0.5, 0.5),
+    st.booleans(),
+)
+def test_variation_bounds_the_change_of_a_sum_over_an_interval(seed, a, h, a1, a2, stiff):
+    """root_steps.variation (the bound that clears the many-contact solver's intervals)
+    bounds |g(t) - g(a)| and |g(t) - g(b)| on [a, b]: checked against g itself (ExpSum, an
+    independent evaluation) on 2001 points of the interval, over random sums with slow and,
+    with ``stiff``, fast strongly damped modes (rates to -3e4, where the bound is two
+    amplitudes rather than |a lambda| h) and a slowly growing one. Tolerance: round-off
+    (1e-12 of the sum's scale)."""
+    from stickslip.solvers import root_steps
+
+    rng = np.random.default_rng(seed)
+    k = 4
+    rates = -rng.uniform(0.0, 3.0, k) + 1j * rng.uniform(0.0, 8.0, k)
+    if stiff:
+        rates[:2] = -rng.uniform(1e3, 3e4, 2) + 1j * rng.uniform(0.0, 100.0, 2)
+    rates[-1] = rng.uniform(0.0, 0.2) + 1j * rng.uniform(0.0, 3.0)
+    rates = np.concatenate([rates, rates.conj()])
+    amp = rng.normal(size=k) + 1j * rng.normal(size=k)
+    amp = np.concatenate([amp, amp.conj()]) / 2
+    g = ExpSum(rng.normal(), a1, amp, rates, 1.0, a2)
+    b = a + h
+    t = np.linspace(a, b, 2001)
+    values = g(t)
+    bound = root_steps.variation(
+        a, b, a1, a2, np.abs(amp), np.abs(amp * rates), rates, np.exp(rates.real * a), np.exp(rates.real * b)
+    )
+    scale = 1e-12 * (1.0 + np.abs(values).max() + np.abs(amp).sum())
+    assert np.abs(values - values[0]).max() <= bound + scale
+    assert np.abs(values - values[-1]).max() <= bound + scale
+
+
+def test_variation_of_one_fast_damped_mode_is_its_amplitude():
+    """g = A (e^{lambda t} - 1), lambda = -1e4 (+ a 50 rad/s oscillation): over [0, 1] it
+    moves by |A| (1 + e^{-1e4 t} ...) ~ |A|, up to about 1.0 |A| (it decays within 1e-3 s);
+    the bound is 2 |A| (where |g'| h would be 1e4 |A|), and it is not below the change."""
+    from stickslip.solvers import root_steps
+
+    rates = np.array([-1e4 + 50j, -1e4 - 50j])
+    amp = np.array([0.5 + 0.2j, 0.5 - 0.2j])
+    g = ExpSum(1.0, 0.0, amp, rates)
+    t = np.linspace(0.0, 1.0, 200_001)
+    change = np.abs(g(t) - 1.0).max()
+    bound = root_steps.variation(
+        0.0, 1.0, 0.0, 0.0, np.abs(amp), np.abs(amp * rates), rates, np.ones(2), np.exp(rates.real)
+    )
+    assert change <= bound <= 2.0 * np.abs(amp).sum() * (1 + 1e-15)
+    assert change > 0.45 * bound  # the bound is within ~2x of the true change (not the 1e4 of |g'| h)

@@ -10,11 +10,13 @@ For a given mode (s_k for every friction node, 0 = stuck) the chain is affine,
 y' = A_mode y + b_mode (the friction-free chain with the rows of the stuck nodes' angle and
 speed replaced by x' = -phi, w' = 0 and the slipping nodes' constant friction in b), so each
 phase is propagated exactly (:class:`~stickslip.solvers.linear.AffineFlow`, one
-eigen-decomposition per set of stuck nodes, shared by every direction pattern).
+eigen-decomposition per set of stuck nodes, shared by every direction pattern, built from
+the free stretches of the chain between stuck nodes, each decomposed once per process:
+:mod:`stickslip.solvers.stuck_sets`).
 
 The phase ends at the first of these events, each the first root of an exponential sum
-(:func:`~stickslip.solvers.linear.first_root`'s scan, rigorous bounds, no root skipped, ~1e-13 s;
-compiled and run over all nodes in one call, :func:`stickslip.solvers.root_steps.first_event`):
+(rigorous bounds, no root skipped, ~1e-13 s; every node's functions scanned in lock step on
+one grid, compiled: :func:`stickslip.solvers.root_steps.first_event`):
 
 * a slipping node's speed reaches zero (it stops);
 * a stuck node's reaction torque R_k = (springs and relative dampers on the node) reaches
@@ -46,7 +48,7 @@ import numpy as np
 from ..errors import InputError, SolverError, require_positive
 from ..systems.chain import Chain
 from .events import BitFriction, ChainPhase, ChainSolution
-from .linear import ROOT_XTOL, AffineFlow, _exp_outer
+from .linear import ROOT_XTOL, AffineFlow
 from .phases import phase_index
 from .progress import Progress, current
 from .stuck_sets import decompose_held, matrix_key
@@ -219,44 +221,23 @@ def _keep(cache: OrderedDict, key, value, most: int) -> None:
         cache.popitem(last=False)
 
 
-def _bracket(flow, y, rows, consts, levels, horizon: float, step: float) -> float:
-    """An upper bound of the next event: the first grid time (spacing step/4) by which some
-    event function has changed sign, else ``horizon`` (module doc). The state is evaluated
-    once per grid point for all friction nodes (``rows`` . y + ``consts`` against
-    ``levels``: a node's speed against 0, a stuck node's |reaction| against its limit);
-    every event function is then searched rigorously
-    (:func:`~stickslip.solvers.linear.first_root`) only up to this bound, so functions that
-    graze their levels far beyond the next event cost nothing."""
-    fine = step / 4.0
-    start = rows @ y + consts
-    start_sign = np.sign(np.abs(start) - levels) if levels is not None else None
-    speed = levels < 0  # marked: a slipping node (sign of its speed), else a threshold
-    ref = np.where(speed, np.sign(start), start_sign)
-    constant, linear, moving = flow.modal(y)
-    project = (rows @ flow.vectors).T  # modal coordinates -> the event quantities, (n, nodes)
-    t0 = 0.0
-    while t0 < horizon:
-        grid = np.minimum(t0 + fine * np.arange(1, 257), horizon)
-        w = constant + np.multiply.outer(grid, linear) + _exp_outer(grid, flow.rates) * moving
-        if flow.drift is not None:
-            w = w + np.multiply.outer(grid * grid, flow.quadratic)
-        values = (w @ project).real + consts  # = flow.state(y, grid) @ rows.T, nodes x n cheaper
-        test = np.where(speed, np.sign(values), np.sign(np.abs(values) - np.abs(levels)))
-        # a zero start (a node that has just stopped or broken away) takes its next sign
-        ref = np.where(ref == 0, test[0], ref)
-        changed = np.flatnonzero(np.any(test != ref, axis=1))
-        if changed.size:
-            return min(horizon, float(grid[changed[0]]))
-        t0 = float(grid[-1])
-    return horizon
+def _sparse_rows(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(columns, values), each (rows, k): the non-zero entries of every row, padded with
+    zeros to the longest (rows[i] . y = values[i] . y[columns[i]])."""
+    width = max(1, max(np.count_nonzero(r) for r in rows))
+    columns = np.zeros((len(rows), width), dtype=int)
+    values = np.zeros((len(rows), width))
+    for i, r in enumerate(rows):
+        nz = np.flatnonzero(r)
+        columns[i, : nz.size], values[i, : nz.size] = nz, r[nz]
+    return columns, values
 
 
 def _first_event(flow: AffineFlow, y, mode, rows, consts, levels, horizon: float, step: float):
     """(friction node, time) of the phase's first event, or (None, horizon) if none by
-    ``horizon``: the earliest first root (:func:`~stickslip.solvers.linear.first_root`'s
-    rigorous scan, compiled and run over all nodes in one call,
-    :func:`stickslip.solvers.root_steps.first_event`) of each node's event functions, in
-    node order, each searched only up to the earliest root found before it: a slipping
+    ``horizon``: the earliest first root (the rigorous scan of
+    :func:`stickslip.solvers.root_steps.first_event`, all nodes in lock step, compiled) of
+    each node's event functions (ties: the later node): a slipping
     node's speed (its start zero skipped), a stuck node's reaction minus its limit and
     minus the reaction minus its limit (``levels``). The functions are those of
     :meth:`~stickslip.solvers.linear.AffineFlow.functional` with
@@ -273,10 +254,10 @@ def _first_event(flow: AffineFlow, y, mode, rows, consts, levels, horizon: float
     sign = np.array(sign)
     stuck = np.array([mode[k] == 0 for k in owner])
     level = np.where(stuck, levels[index], 0.0)
-    R = rows[index]
+    columns, values = rows[0][index], rows[1][index]  # a node's speed, or the few springs on it
     _constant, linear, moving = flow.modal(y)
-    weights = R @ flow.vectors
-    g0 = sign * (consts[index] + R @ y) - level
+    weights = np.einsum("fk,fkn->fn", values, flow.vectors[columns])
+    g0 = sign * (consts[index] + (values * y[columns]).sum(1)) - level
     a1 = sign * (weights @ linear).real
     a2 = np.zeros_like(g0) if flow.drift is None else sign * (weights @ flow.quadratic).real
     rates = np.ascontiguousarray(flow.rates, dtype=np.complex128)
@@ -356,6 +337,7 @@ def simulate_contact_chain(
     reaction_rows = [np.where(np.arange(chain.state_size) == m + n, 0.0, row) for row, n in zip(reaction_rows, nodes)]
     reaction_consts = [float(J[n] * modes.b0[m + n]) for n in nodes]
     speed_rows = [np.eye(chain.state_size)[m + n] for n in nodes]
+    event_rows = _sparse_rows(np.array(speed_rows + reaction_rows))  # each node's speed, then its reaction
     y = np.zeros(chain.state_size) if initial_state is None else chain.full_state(initial_state)
     if y.shape != (chain.state_size,):
         raise InputError("initial_state", list(y), f"{chain.state_size} values")
@@ -405,9 +387,9 @@ def simulate_contact_chain(
         level_list = [
             -1.0 if mode[k] else limits[k] * (1 + LIMIT_RTOL) + 1e-300 for k in range(len(nodes))
         ]  # -1 marks a speed (its zero); else the threshold of |reaction|
-        rows = np.array([speed_rows[k] if mode[k] else reaction_rows[k] for k in range(len(nodes))])
+        pick = [k if mode[k] else len(nodes) + k for k in range(len(nodes))]
+        rows = (event_rows[0][pick], event_rows[1][pick])
         consts = np.array([0.0 if mode[k] else reaction_consts[k] for k in range(len(nodes))])
-        horizon = _bracket(flow, y, rows, consts, np.array(level_list), horizon, step)
         event, horizon = _first_event(flow, y, mode, rows, consts, np.array(level_list), horizon, step)
         bit_mode = mode[-1]
         kind = "stick" if bit_mode == 0 else "slip"

@@ -225,10 +225,10 @@ def _search(g: ExpSum, a: float, b: float, ga: float, gb: float, slope: ExpSum, 
     """
     from . import root_steps
 
-    par, amp, _abs, rates = g.packed
+    par, amp, absolute, rates = g.packed
     found, root = root_steps.search(
         float(a), float(b), float(ga), float(gb), float(g.noise), ROOT_XTOL, par, amp, *slope.packed[:3],
-        *curvature.packed[:3], rates,
+        *curvature.packed[:3], rates, absolute, False,
     )  # fmt: skip
     return float(root) if found else None
 
@@ -238,10 +238,11 @@ def _search_from_zero(g: ExpSum, a: float, b: float, slope: ExpSum, curvature: E
     move away from the starting zero until g is clear of round-off, then search normally."""
     from . import root_steps
 
-    par, amp, _abs, rates = g.packed
+    par, amp, absolute, rates = g.packed
     found, root = root_steps.search_from_zero(
-        float(a), float(b), float(g.noise), ROOT_XTOL, par, amp, *slope.packed[:3], *curvature.packed[:3], rates
-    )
+        float(a), float(b), float(g.noise), ROOT_XTOL, par, amp, *slope.packed[:3], *curvature.packed[:3], rates,
+        absolute, False,
+    )  # fmt: skip
     return float(root) if found else None
 
 

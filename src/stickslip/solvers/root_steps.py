@@ -25,6 +25,8 @@ import numpy as np
 from numba import njit
 
 EPS = float(np.finfo(float).eps)
+#: first_event's grid starts at step / 2^GEOMETRIC and doubles up to step.
+GEOMETRIC = 10
 
 
 @njit(cache=True)
@@ -57,6 +59,36 @@ def bound(limit, a1, a2, absamp, rates, a, b):
     if a2 != 0.0:
         total += abs(a2) * max(a * a, b * b)
     return total
+
+
+@njit(cache=True)
+def variation(a, b, a1, a2, g_abs, s_abs, rates, ex_a, ex_b):
+    """Upper bound of |g(t) - g(a)| and of |g(t) - g(b)| for t in [a, b] (0 <= a <= b), from
+    each mode's |e^{lambda t} - e^{lambda e}| = e^{Re lambda t'} |e^{lambda s} - 1| <=
+    e^{Re lambda t'} min(|lambda| s max(1, e^{Re lambda s}), 1 + e^{Re lambda s}), s <= h = b - a,
+    t' the end where the mode is largest: |a_j| e^{Re lambda_j a} min(|a_j lambda_j| h, 2 |a_j|)
+    for a decaying mode. Unlike the slope bound (|g'| h) a fast, strongly damped mode adds at
+    most twice its amplitude however long the interval. ``ex_a``, ``ex_b``: e^{Re lambda} at
+    a and b; ``g_abs``, ``s_abs``: |a_j| and |a_j lambda_j|."""
+    h = b - a
+    total = abs(a1) * h + abs(a2) * h * 2.0 * b  # |t^2 - e^2| <= h (t + e) <= 2 b h
+    for j in range(rates.size):
+        if g_abs[j] == 0:
+            continue
+        if rates[j].real <= 0.0:
+            total += ex_a[j] * min(s_abs[j] * h, 2.0 * g_abs[j])
+        else:
+            grow = ex_b[j] / ex_a[j]
+            total += ex_b[j] * min(s_abs[j] * h * grow, (1.0 + grow) * g_abs[j])
+    return total
+
+
+@njit(cache=True)
+def _ends(rates, a, b, ex_a, ex_b):
+    """e^{Re lambda_j a}, e^{Re lambda_j b} into ``ex_a``, ``ex_b``."""
+    for j in range(rates.size):
+        ex_a[j] = math.exp(rates[j].real * a)
+        ex_b[j] = math.exp(rates[j].real * b)
 
 
 @njit(cache=True)
@@ -117,9 +149,21 @@ def brent(g_par, g_amp, rates, xa, xb, xtol, rtol, maxiter):
 
 
 @njit(cache=True)
-def search(a, b, ga, gb, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates):
+def _varies_less(a, b, ga, gb, g_par, g_abs, s_abs, rates, ex_a, ex_b):
+    """True if g cannot reach zero on [a, b]: max(|g(a)|, |g(b)|) > :func:`variation`."""
+    _ends(rates, a, b, ex_a, ex_b)
+    return max(abs(ga), abs(gb)) > variation(a, b, g_par[1], g_par[2], g_abs, s_abs, rates, ex_a, ex_b)
+
+
+@njit(cache=True)
+def search(a, b, ga, gb, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates, g_abs, tight):
     """(found, root): the first root of g in (a, b] given g(a) = ga, g(b) = gb (linear._search).
-    ``*_par`` = (g0, a1, a2, limit) of g, its slope and its curvature."""
+    ``*_par`` = (g0, a1, a2, limit) of g, its slope and its curvature; with ``tight`` an
+    interval is also cleared by :func:`variation` (``g_abs`` = |amplitudes|): the
+    many-contact solver's search (the bit-only solvers keep the bounds of linear._cleared
+    alone, and so their bisection path)."""
+    n = rates.size
+    ex_a, ex_b = np.empty(n), np.empty(n)
     cap = 256
     stack = np.empty((cap, 4))
     stack[0, 0], stack[0, 1], stack[0, 2], stack[0, 3] = a, b, ga, gb
@@ -140,6 +184,8 @@ def search(a, b, ga, gb, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, 
                 if gb == 0.0:
                     return True, b
                 return True, brent(g_par, g_amp, rates, a, b, xtol, 4 * EPS, 100)
+        elif tight and _varies_less(a, b, ga, gb, g_par, g_abs, s_abs, rates, ex_a, ex_b):
+            continue
         elif cleared(a, b, ga, gb, da, db, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates):
             continue
         else:
@@ -160,7 +206,7 @@ def search(a, b, ga, gb, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, 
 
 
 @njit(cache=True)
-def search_from_zero(a, b, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates):
+def search_from_zero(a, b, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates, g_abs, tight):
     """linear._search_from_zero: step away from g(a) = 0 until g clears 16 x noise, then search."""
     level = 16.0 * noise
     h = b - a
@@ -171,65 +217,147 @@ def search_from_zero(a, b, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par
     start = a + h
     g_start = value(g_par[0], g_par[1], g_par[2], g_amp, rates, start)
     g_b = value(g_par[0], g_par[1], g_par[2], g_amp, rates, b)
-    return search(start, b, g_start, g_b, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates)
+    return search(
+        start, b, g_start, g_b, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates, g_abs, tight
+    )
 
 
 @njit(cache=True)
-def scan(horizon, step, skip_start, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates):
-    """(found, root): the first root of g in (0, horizon] (linear.first_root_of for one function,
-    compiled): windows of 8, 16, ... 512 scan intervals of ``step``, each cleared by
-    :func:`cleared` or searched by :func:`search` (:func:`search_from_zero` for the first
-    interval of a function that starts on its zero, with ``skip_start``)."""
-    if horizon <= 0.0:
-        return False, 0.0
-    step = min(step, horizon)
-    t0 = 0.0
-    window = 8
-    while t0 < horizon:
-        count = min(window, int(math.ceil((horizon - t0) / step)))
-        window = min(2 * window, 512)
-        from_zero = t0 == 0.0 and skip_start and g_par[0] == 0.0
-        a = min(t0, horizon)
-        ga = value(g_par[0], g_par[1], g_par[2], g_amp, rates, a)
-        da = value(s_par[0], s_par[1], s_par[2], s_amp, rates, a)
-        for i in range(count):
-            b = min(t0 + step * (i + 1), horizon)
-            gb = value(g_par[0], g_par[1], g_par[2], g_amp, rates, b)
-            db = value(s_par[0], s_par[1], s_par[2], s_amp, rates, b)
-            if i == 0 and from_zero:
-                found, root = search_from_zero(
-                    a, b, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates
-                )
-                if found:
-                    return True, root
-            else:
-                quiet = max(abs(ga), abs(gb)) <= noise
-                crossing = ga * gb < 0 or (gb == 0 and ga != 0)
-                if crossing or not (
-                    quiet or cleared(a, b, ga, gb, da, db, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates)
-                ):
-                    found, root = search(
-                        a, b, ga, gb, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates
-                    )
-                    if found:
-                        return True, root
-            a, ga, da = b, gb, db
-        t0 = min(t0 + step * count, horizon)
-    return False, 0.0
+def _at(rates, t, er, ei, ex):
+    """e^{lambda_j t} - 1 = er_j + i ei_j (as :func:`value` computes it) and e^{Re lambda_j t}
+    = ex_j for every mode, once for all the functions that share ``rates``."""
+    for j in range(rates.size):
+        x = rates[j].real * t
+        half = 0.5 * rates[j].imag * t
+        em1 = math.expm1(x)
+        sh, ch = math.sin(half), math.cos(half)
+        s2 = 2.0 * sh * sh
+        er[j] = em1 * (1.0 - s2) - s2
+        ei[j] = (em1 + 1.0) * (2.0 * sh * ch)
+        ex[j] = em1 + 1.0
+
+
+@njit(cache=True)
+def _value_at(g0, a1, a2, amp, er, ei, t):
+    """g(t) (:func:`value`) from the modes' e^{lambda t} - 1 at t (:func:`_at`), the same sum."""
+    s = 0.0
+    for j in range(amp.size):
+        if amp[j] == 0:
+            continue
+        s += amp[j].real * er[j] - amp[j].imag * ei[j]
+    return g0 + a1 * t + a2 * t * t + s
+
+
+@njit(cache=True)
+def _bound_on(limit, a1, a2, absamp, rates, ex_a, ex_b, a, b):
+    """:func:`bound` on [a, b] from the modes' e^{Re lambda t} at its ends (:func:`_at`)."""
+    total = abs(limit) + abs(a1) * max(abs(a), abs(b))
+    for j in range(rates.size):
+        if absamp[j] == 0:
+            continue
+        total += (ex_b[j] if rates[j].real > 0 else ex_a[j]) * absamp[j]
+    if a2 != 0.0:
+        total += abs(a2) * max(a * a, b * b)
+    return total
+
+
+@njit(cache=True)
+def _cleared_on(a, b, ga, gb, da, db, s_par, s_abs, c_par, c_abs, rates, ex_a, ex_b):
+    """:func:`cleared` with the bounds from the tabulated exponentials (:func:`_bound_on`)."""
+    h = b - a
+    if abs(ga) + abs(gb) > _bound_on(s_par[3], s_par[1], s_par[2], s_abs, rates, ex_a, ex_b, a, b) * h:
+        return True
+    bend = 0.5 * _bound_on(c_par[3], c_par[1], c_par[2], c_abs, rates, ex_a, ex_b, a, b) * h * h
+    away_a = abs(ga) + (1.0 if da * ga > 0 else -1.0) * abs(da) * h
+    away_b = abs(gb) + (1.0 if db * gb < 0 else -1.0) * abs(db) * h
+    return (ga != 0 and away_a > bend) or (gb != 0 and away_b > bend)
 
 
 @njit(cache=True)
 def first_event(horizon, step, skip, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates):
     """(index, time): of functions i = 0, 1, ... (row i of each ``*_par`` / ``*_amp`` array,
     all on the common ``rates``), the one whose first root in (0, horizon] comes first and
-    that root; (-1, horizon) if none. Each is scanned (:func:`scan`) up to the earliest root
-    found so far, so a later function wins only with a root at or before it."""
-    event = -1
-    for i in range(g_par.shape[0]):
-        found, tau = scan(
-            horizon, step, skip[i], noise[i], xtol, g_par[i], g_amp[i], s_par[i], s_amp[i], s_abs[i],
-            c_par[i], c_amp[i], c_abs[i], rates,
-        )  # fmt: skip
-        if found and tau <= horizon:
-            horizon, event = tau, i
-    return event, horizon
+    that root; (-1, horizon) if none (ties: the later function).
+
+    Every function is scanned in lock step, interval by interval, in time order: each
+    interval is cleared for each function by :func:`variation` or :func:`cleared`'s bounds,
+    or searched (:func:`search`, :func:`search_from_zero` for a function that starts on its
+    zero with ``skip``); so the scan stops at the interval of the first event whatever the
+    horizon, and the exponentials of the modes at each grid point (:func:`_at`) are computed
+    once for all the functions. The grid starts fine and doubles, 0, h0, 2 h0, 4 h0, ...,
+    ``step`` (h0 = step / 2^GEOMETRIC), then goes on in steps of ``step``: a phase's event
+    is typically a small fraction of the first period (many contact nodes), where one
+    ``step`` interval would be bisected for every function. In the interval of a root, the
+    functions after it are searched only up to that root (a later function wins only with a
+    root at or before it). No root is missed whatever the grid (the bounds decide)."""
+    count_f = g_par.shape[0]
+    if horizon <= 0.0 or count_f == 0:
+        return -1, horizon
+    n = rates.size
+    step = min(step, horizon)
+    er_a, ei_a, ex_a = np.empty(n), np.empty(n), np.empty(n)
+    er_b, ei_b, ex_b = np.empty(n), np.empty(n), np.empty(n)
+    ex_c, ex_d = np.empty(n), np.empty(n)
+    g_abs = np.abs(g_amp)
+    ga = np.empty(count_f)
+    da = np.empty(count_f)
+    _at(rates, 0.0, er_a, ei_a, ex_a)
+    for f in range(count_f):
+        ga[f] = _value_at(g_par[f, 0], g_par[f, 1], g_par[f, 2], g_amp[f], er_a, ei_a, 0.0)
+        da[f] = _value_at(s_par[f, 0], s_par[f, 1], s_par[f, 2], s_amp[f], er_a, ei_a, 0.0)
+    a = 0.0
+    k = 0
+    while a < horizon:
+        k += 1
+        if k <= GEOMETRIC + 1:
+            b = min(step * 0.5 ** (GEOMETRIC + 1 - k), horizon)
+        else:
+            b = min(step * (k - GEOMETRIC), horizon)
+        _at(rates, b, er_b, ei_b, ex_b)
+        event = -1
+        best = b
+        for f in range(count_f):
+            gp, sp, cp = g_par[f], s_par[f], c_par[f]
+            if event < 0:
+                end = b
+                gb = _value_at(gp[0], gp[1], gp[2], g_amp[f], er_b, ei_b, b)
+                db = _value_at(sp[0], sp[1], sp[2], s_amp[f], er_b, ei_b, b)
+            else:  # only up to the root found in this interval
+                end = best
+                gb = value(gp[0], gp[1], gp[2], g_amp[f], rates, end)
+                db = value(sp[0], sp[1], sp[2], s_amp[f], rates, end)
+            found = False
+            root = 0.0
+            if a == 0.0 and skip[f] and gp[0] == 0.0:
+                found, root = search_from_zero(
+                    a, end, noise[f], xtol, gp, g_amp[f], sp, s_amp[f], s_abs[f], cp, c_amp[f], c_abs[f], rates,
+                    g_abs[f], True,
+                )  # fmt: skip
+            else:
+                quiet = max(abs(ga[f]), abs(gb)) <= noise[f]
+                crossing = ga[f] * gb < 0 or (gb == 0 and ga[f] != 0)
+                if crossing or quiet:
+                    clear = quiet
+                elif event < 0:
+                    clear = max(abs(ga[f]), abs(gb)) > variation(
+                        a, end, gp[1], gp[2], g_abs[f], s_abs[f], rates, ex_a, ex_b
+                    ) or _cleared_on(a, end, ga[f], gb, da[f], db, sp, s_abs[f], cp, c_abs[f], rates, ex_a, ex_b)
+                else:
+                    clear = _varies_less(a, end, ga[f], gb, gp, g_abs[f], s_abs[f], rates, ex_c, ex_d) or cleared(
+                        a, end, ga[f], gb, da[f], db, sp, s_amp[f], s_abs[f], cp, c_amp[f], c_abs[f], rates
+                    )
+                if crossing or not clear:
+                    found, root = search(
+                        a, end, ga[f], gb, noise[f], xtol, gp, g_amp[f], sp, s_amp[f], s_abs[f], cp, c_amp[f],
+                        c_abs[f], rates, g_abs[f], True,
+                    )  # fmt: skip
+            if found and root <= best:
+                best, event = root, f
+            ga[f], da[f] = gb, db
+        if event >= 0:
+            return event, best
+        a = b
+        er_a, er_b = er_b, er_a
+        ei_a, ei_b = ei_b, ei_a
+        ex_a, ex_b = ex_b, ex_a
+    return -1, horizon

@@ -88,17 +88,41 @@ def _block(A0: np.ndarray, key: bytes, index: np.ndarray):
     return found
 
 
-def components(A0: np.ndarray, free: np.ndarray) -> list[np.ndarray]:
-    """The connected components (sorted state indices) of the coupling graph of
-    A0[free, free] (entries i, j coupled where A0[i, j] or A0[j, i] is non-zero)."""
-    from scipy.sparse import csr_matrix
-    from scipy.sparse.csgraph import connected_components
+_NEIGHBOURS: OrderedDict = OrderedDict()
 
-    sub = A0[np.ix_(free, free)] != 0.0
-    count, labels = connected_components(csr_matrix(sub | sub.T), directed=False)
-    order = np.argsort(labels, kind="stable")
-    bounds = np.searchsorted(labels[order], np.arange(count + 1))
-    return [free[order[bounds[c] : bounds[c + 1]]] for c in range(count)]
+
+def _neighbours(A0: np.ndarray, key: bytes) -> list:
+    """Each state entry's couplings in A0 (i, j where A0[i, j] or A0[j, i] is non-zero), kept
+    for the last few matrices."""
+    found = _NEIGHBOURS.get(key)
+    if found is None:
+        pattern = (A0 != 0.0) | (A0 != 0.0).T
+        found = [np.flatnonzero(row).tolist() for row in pattern]
+        _NEIGHBOURS[key] = found
+        while len(_NEIGHBOURS) > 8:
+            _NEIGHBOURS.popitem(last=False)
+    return found
+
+
+def components(A0: np.ndarray, free: np.ndarray, key: bytes | None = None) -> list[np.ndarray]:
+    """The connected components (sorted state indices) of the coupling graph of
+    A0[free, free] (entries i, j coupled where A0[i, j] or A0[j, i] is non-zero), by
+    breadth-first search; ``key``: :func:`matrix_key` of A0."""
+    near = _neighbours(A0, matrix_key(A0) if key is None else key)
+    left = set(int(i) for i in free)
+    found = []
+    while left:
+        start = min(left)
+        left.discard(start)
+        part, todo = [start], [start]
+        while todo:
+            for j in near[todo.pop()]:
+                if j in left:
+                    left.discard(j)
+                    part.append(j)
+                    todo.append(j)
+        found.append(np.array(sorted(part), dtype=int))
+    return found
 
 
 def decompose_held(A0: np.ndarray, key: bytes, angles, speeds):
@@ -118,7 +142,7 @@ def decompose_held(A0: np.ndarray, key: bytes, angles, speeds):
     inverse = np.zeros((n, n), dtype=complex)
     vectors[angles, angles] = inverse[angles, angles] = 1.0
     vectors[speeds, speeds] = inverse[speeds, speeds] = 1.0
-    for index in components(A0, free) if free.size else []:
+    for index in components(A0, free, key) if free.size else []:
         found = _block(A0, key, index)
         if found is None:
             return None
