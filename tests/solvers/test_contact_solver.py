@@ -175,3 +175,25 @@ def test_a_run_samples_every_phase_after_its_flows_were_dropped(monkeypatch):
     dropped = run.sample(t)
     for key in ("bit_speed", "top_torque", "friction_torque"):
         assert np.array_equal(kept[key], dropped[key])
+
+
+def test_a_longer_run_of_the_same_chain_goes_on_from_the_shorter_one():
+    """A run of 2D after the same run of D (a probe doubling its run length) reuses D's phases
+    and redoes the phase D's horizon cut. Reference: the 2D run solved from t = 0 with no
+    earlier run kept: the same phases (kinds, outcomes, stuck sets), event times to 1e-12 s
+    (the root tolerance; identical but for an event in the shorter run's last scan interval)."""
+    import stickslip.solvers.contact as contact_module
+
+    case = ss.load_case("volve-f5-survey").replace(model="lumped", elements=10, bha="rigid", wob=3e5)
+    model = build_model(case)
+    contact_module._LAST_RUN.clear()
+    fresh = model.simulate(40.0)
+    contact_module._LAST_RUN.clear()
+    short = model.simulate(20.0)
+    assert short.phases[-1].outcome == "horizon"
+    resumed = model.simulate(40.0)
+    assert resumed.phases[: len(short.phases) - 1] == short.phases[:-1]  # taken over, not recomputed
+    assert [(p.kind, p.outcome, p.mode) for p in resumed.phases] == [(p.kind, p.outcome, p.mode) for p in fresh.phases]
+    assert np.allclose([p.end for p in resumed.phases], [p.end for p in fresh.phases], rtol=0, atol=1e-12)
+    t = np.linspace(0.0, 40.0, 4001)
+    assert np.allclose(resumed.sample(t)["bit_speed"], fresh.sample(t)["bit_speed"], rtol=0, atol=1e-9)

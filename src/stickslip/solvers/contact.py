@@ -213,6 +213,15 @@ class _Modes:
         return found
 
 
+#: The last run solved (by everything that determines it: matrices, friction, start state): a
+#: longer run of the same (a probe doubling its run length, :func:`stickslip.models.regimes.probe`)
+#: takes its phases and goes on from the start of the phase its horizon cut, so it computes
+#: exactly what a run from t = 0 would (the phases before are the same computations; an
+#: event in the very last scan interval before the shorter horizon is the one exception, found
+#: there on an interval cut at the horizon: the same event to the root tolerance).
+_LAST_RUN: dict = {}
+
+
 def _keep(cache: OrderedDict, key, value, most: int) -> None:
     """Put ``key`` last (most recent) in ``cache``, dropping the oldest beyond ``most``."""
     cache[key] = value
@@ -260,21 +269,10 @@ def _first_event(flow: AffineFlow, y, mode, rows, consts, levels, horizon: float
     g0 = sign * (consts[index] + (values * y[columns]).sum(1)) - level
     a1 = sign * (weights @ linear).real
     a2 = np.zeros_like(g0) if flow.drift is None else sign * (weights @ flow.quadratic).real
-    rates = np.ascontiguousarray(flow.rates, dtype=np.complex128)
-    amp = np.ascontiguousarray(sign[:, None] * (weights * moving), dtype=np.complex128)
-    scale = np.abs(g0) + np.abs(a1) + np.abs(a2) + np.abs(amp).sum(1)
-    noise = 64 * np.finfo(float).eps * max(1.0, flow.condition) * scale  # ExpSum.noise
-    s_amp = amp * rates
-    s_g0 = a1 + s_amp.sum(1).real
-    c_amp = s_amp * rates
-    c_g0 = 2.0 * a2 + c_amp.sum(1).real
-    zero = np.zeros_like(g0)
-    g_par = np.column_stack((g0, a1, a2, g0 - amp.sum(1).real))
-    s_par = np.column_stack((s_g0, 2.0 * a2, zero, s_g0 - s_amp.sum(1).real))
-    c_par = np.column_stack((c_g0, zero, zero, c_g0 - c_amp.sum(1).real))
-    found, tau = root_steps.first_event(
-        float(horizon), float(step), ~stuck, noise, ROOT_XTOL, g_par, amp, s_par, s_amp, np.abs(s_amp),
-        c_par, c_amp, np.abs(c_amp), rates,
+    found, tau = root_steps.first_event_of(
+        float(horizon), float(step), ~stuck, float(flow.condition), ROOT_XTOL, g0, a1, a2,
+        np.ascontiguousarray(weights, dtype=np.complex128), np.ascontiguousarray(moving, dtype=np.complex128),
+        np.ascontiguousarray(flow.rates, dtype=np.complex128), sign,
     )  # fmt: skip
     return (owner[found], float(tau)) if found >= 0 else (None, float(horizon))
 
@@ -368,6 +366,13 @@ def simulate_contact_chain(
 
     mode = [0 if y[m + n] == 0.0 else (1 if y[m + n] > 0 else -1) for n in nodes]
     t = 0.0
+    signature = (modes.key, modes.b0.tobytes(), J.tobytes(), nodes, kinetic.tobytes(), limits.tobytes(), y.tobytes())
+    earlier = _LAST_RUN.get(signature)
+    if earlier is not None and earlier.duration < duration and earlier.phases[-1].outcome == "horizon":
+        # the same run, shorter: its phases are this run's; the one its horizon cut is redone
+        solution.phases = list(earlier.phases[:-1])
+        last = earlier.phases[-1]
+        t, y, mode = last.start, last.state.copy(), list(last.mode)
     while t < duration:
         if len(solution.phases) >= max_phases:
             raise SolverError(f"more than max_phases = {max_phases} phases before t = {duration} s")
@@ -414,4 +419,6 @@ def simulate_contact_chain(
             progress(min(t, duration), duration)
     if progress is not None:
         progress(duration, duration)
+    _LAST_RUN.clear()
+    _LAST_RUN[signature] = solution
     return solution

@@ -307,12 +307,13 @@ def first_event(horizon, step, skip, noise, xtol, g_par, g_amp, s_par, s_amp, s_
         da[f] = _value_at(s_par[f, 0], s_par[f, 1], s_par[f, 2], s_amp[f], er_a, ei_a, 0.0)
     a = 0.0
     k = 0
+    spacing = step
     while a < horizon:
         k += 1
         if k <= GEOMETRIC + 1:
-            b = min(step * 0.5 ** (GEOMETRIC + 1 - k), horizon)
+            b = min(spacing * 0.5 ** (GEOMETRIC + 1 - k), horizon)
         else:
-            b = min(step * (k - GEOMETRIC), horizon)
+            b = min(spacing * (k - GEOMETRIC), horizon)
         _at(rates, b, er_b, ei_b, ex_b)
         event = -1
         best = b
@@ -361,3 +362,45 @@ def first_event(horizon, step, skip, noise, xtol, g_par, g_amp, s_par, s_amp, s_
         ei_a, ei_b = ei_b, ei_a
         ex_a, ex_b = ex_b, ex_a
     return -1, horizon
+
+
+@njit(cache=True)
+def first_event_of(horizon, step, skip, condition, xtol, g0, a1, a2, weights, moving, rates, sign):
+    """:func:`first_event` of the functions g_i(t) = sign_i (weights_i . w(t)) - level_i of a
+    flow's modal solution w(t) (:meth:`~stickslip.solvers.linear.AffineFlow.functional` and
+    :meth:`~stickslip.solvers.linear.ExpSum.shifted` for many rows at once): ``g0``, ``a1``,
+    ``a2`` their start values and polynomial coefficients, the amplitudes sign_i weights_ij
+    moving_j on the modes' ``rates``; the noise level of each is ExpSum.noise
+    (64 eps max(1, ``condition``) (|g0| + |a1| + |a2| + sum |a_j|))."""
+    count_f, n = weights.shape
+    amp = np.empty((count_f, n), dtype=np.complex128)
+    s_amp = np.empty((count_f, n), dtype=np.complex128)
+    c_amp = np.empty((count_f, n), dtype=np.complex128)
+    s_abs = np.empty((count_f, n))
+    c_abs = np.empty((count_f, n))
+    g_par = np.empty((count_f, 4))
+    s_par = np.empty((count_f, 4))
+    c_par = np.empty((count_f, 4))
+    noise = np.empty(count_f)
+    level = 64 * EPS * max(1.0, condition)
+    for f in range(count_f):
+        total = s_total = c_total = 0.0
+        size = 0.0
+        for j in range(n):
+            z = sign[f] * (weights[f, j] * moving[j])
+            amp[f, j] = z
+            s_amp[f, j] = z * rates[j]
+            c_amp[f, j] = s_amp[f, j] * rates[j]
+            s_abs[f, j] = abs(s_amp[f, j])
+            c_abs[f, j] = abs(c_amp[f, j])
+            total += z.real
+            s_total += s_amp[f, j].real
+            c_total += c_amp[f, j].real
+            size += abs(z)
+        noise[f] = level * (abs(g0[f]) + abs(a1[f]) + abs(a2[f]) + size)
+        s_g0 = a1[f] + s_total
+        c_g0 = 2.0 * a2[f] + c_total
+        g_par[f, 0], g_par[f, 1], g_par[f, 2], g_par[f, 3] = g0[f], a1[f], a2[f], g0[f] - total
+        s_par[f, 0], s_par[f, 1], s_par[f, 2], s_par[f, 3] = s_g0, 2.0 * a2[f], 0.0, s_g0 - s_total
+        c_par[f, 0], c_par[f, 1], c_par[f, 2], c_par[f, 3] = c_g0, 0.0, 0.0, c_g0 - c_total
+    return first_event(horizon, step, skip, noise, xtol, g_par, amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates)

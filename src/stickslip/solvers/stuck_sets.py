@@ -17,7 +17,8 @@ own (``numpy.linalg.eig``, O(k^3) for a block of k entries instead of O(n^3) for
 state) and kept by (A0, block) in a cache shared by every run in the process
 (:data:`KEPT_BYTES`): the same stretch recurs in many stuck sets, and a stuck set's matrix
 does not depend on the WOB or the friction torques (only b does), so the runs of one
-critical-WOB bisection or sweep share them.
+critical-WOB bisection or sweep share them; the assembled decompositions of whole stuck
+sets are kept the same way (:data:`KEPT_SET_BYTES`).
 
 The result is the decomposition of the whole A (its eigenvalues, a basis of eigenvectors
 and its inverse), the same flow mathematically as ``numpy.linalg.eig`` of A gives (which
@@ -40,14 +41,22 @@ KEPT_BYTES = 64 * 2**20
 #: A block whose eigenvector basis has a larger 1-norm condition number is not used.
 MAX_CONDITION = 1e11
 
+#: Bytes of whole stuck-set decompositions kept in the process (the sets a run meets recur
+#: in the next runs of a bisection or sweep; least recently used dropped first).
+KEPT_SET_BYTES = 48 * 2**20
+
 _BLOCKS: OrderedDict = OrderedDict()
 _SIZE = [0]
+_SETS: OrderedDict = OrderedDict()
+_SET_SIZE = [0]
 
 
 def clear_blocks() -> None:
-    """Forget the kept block decompositions (benchmarks time the cold cost)."""
+    """Forget the kept block and stuck-set decompositions (benchmarks time the cold cost)."""
     _BLOCKS.clear()
     _SIZE[0] = 0
+    _SETS.clear()
+    _SET_SIZE[0] = 0
 
 
 def matrix_key(A0: np.ndarray) -> bytes:
@@ -130,9 +139,24 @@ def decompose_held(A0: np.ndarray, key: bytes, angles, speeds):
     ``angles`` and ``speeds`` (of the stuck nodes) held (module doc), or None where a block
     does not allow it (the caller then decomposes the whole matrix). ``key``:
     :func:`matrix_key` of A0."""
-    n = A0.shape[0]
     angles = np.asarray(angles, dtype=int)
     speeds = np.asarray(speeds, dtype=int)
+    set_key = (key, angles.tobytes(), speeds.tobytes())
+    if set_key in _SETS:
+        _SETS.move_to_end(set_key)
+        return _SETS[set_key]
+    found = _assemble(A0, key, angles, speeds)
+    _SETS[set_key] = found
+    _SET_SIZE[0] += 0 if found is None else found[1].nbytes + found[2].nbytes
+    while _SET_SIZE[0] > KEPT_SET_BYTES and len(_SETS) > 1:
+        old = _SETS.popitem(last=False)[1]
+        _SET_SIZE[0] -= 0 if old is None else old[1].nbytes + old[2].nbytes
+    return found
+
+
+def _assemble(A0: np.ndarray, key: bytes, angles: np.ndarray, speeds: np.ndarray):
+    """:func:`decompose_held`'s decomposition, computed (module doc)."""
+    n = A0.shape[0]
     held = np.zeros(n, dtype=bool)
     held[angles] = True
     held[speeds] = True
