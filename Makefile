@@ -5,7 +5,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test explore fuzz mutation bench bench-web lint docs schema ci clean chromium
+.PHONY: demo test acceptance explore fuzz mutation bench bench-web lint docs schema ci clean chromium
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -18,6 +18,11 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
+
+# the deep acceptance checks deselected from `make test` (marker `acceptance`, pyproject addopts):
+# the full critical-WOB model ladder on the real Volve string (advise volve-f5), a few minutes of CPU
+acceptance: $(STAMP)
+	$(BIN)/python -m pytest -q -m acceptance tests
 
 # hypothesis with fresh random draws (the test command's draws are fixed); SEED=N repeats a run
 explore: $(STAMP)
