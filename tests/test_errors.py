@@ -171,6 +171,8 @@ def _cli(*args):
         (["run", "--inertia", "-1"], "--inertia"),
         (["run", "--stiffness", "inf"], "--stiffness"),
         (["run", "--duration", "0 s"], "--duration"),
+        # both ways of refining the chain at once: refused, not one silently dropped
+        (["run", "--model", "lumped", "--elements", "10", "--element-length", "100 m"], "--elements"),
         (["run", "missing.toml"], "CASE"),
         (["critical", "--wob", "-1"], "--wob"),
         (["show", "--bit-radius", "1 kg"], "--bit-radius"),

@@ -58,7 +58,7 @@ def converge(
 
         if what not in WHATS:
             raise InputError("--what", what, "one of " + ", ".join(WHATS))
-        built = build_case(case, wob, rpm, duration=duration, model=model, elements=elements, sets=set_)
+        built = build_case(case, wob=wob, rpm=rpm, duration=duration, model=model, elements=elements, sets=set_)
         evaluate = run_quantities if what == "run" else critical_quantity
         with ProgressBar(f"converge {built.name}", not quiet) as bar:
             result = run_ladder(built, evaluate, tolerance=tolerance, max_levels=levels, progress=bar)
@@ -114,7 +114,7 @@ def advise(
         from ..io.files import json_text
         from ..studies.advice import advise as climb
 
-        built = build_case(case, wob, rpm, duration=duration, sets=set_)
+        built = build_case(case, wob=wob, rpm=rpm, duration=duration, sets=set_)
         chosen = None if models is None else tuple(m for m in models.split(",") if m.strip())
         with ProgressBar(f"advise {built.name}", not quiet) as bar:
             advice = climb(built, tolerance=tolerance, max_levels=levels, models=chosen, progress=bar)

@@ -119,85 +119,57 @@ _PATH_ERRNOS = frozenset(
     if hasattr(errno, name)
 )
 
-_FLAGS = {
-    "wob": "--wob",
-    "rotary_speed": "--rpm",
-    "damping_ratio": "--damping-ratio",
-    "damping_model": "--damping-model",
-    "mu_static": "--mu-static",
-    "mu_kinetic": "--mu-kinetic",
-    "bit_radius": "--bit-radius",
-    "inertia": "--inertia",
-    "stiffness": "--stiffness",
-    "duration": "--duration",
-    "model": "--model",
-    "elements": "--elements",
-    "element_length": "--element-length",
+#: Each case-changing flag: build_case's argument -> (the Case field it sets, the flag, the
+#: dimension its text is parsed in, or None for a plain number or name).
+_CASE_FLAGS = {
+    "wob": ("wob", "--wob", "force"),
+    "rpm": ("rotary_speed", "--rpm", "angular_speed"),
+    "damping_ratio": ("damping_ratio", "--damping-ratio", None),
+    "damping_model": ("damping_model", "--damping-model", None),
+    "mu_static": ("mu_static", "--mu-static", None),
+    "mu_kinetic": ("mu_kinetic", "--mu-kinetic", None),
+    "bit_radius": ("bit_radius", "--bit-radius", "length"),
+    "inertia": ("inertia", "--inertia", "inertia"),
+    "stiffness": ("stiffness", "--stiffness", "stiffness"),
+    "duration": ("duration", "--duration", "time"),
+    "model": ("model", "--model", None),
+    "elements": ("elements", "--elements", None),
+    "element_length": ("element_length", "--element-length", "length"),
 }
+#: Case field -> the flag that sets it (an InputError on that field names the flag).
+_FLAGS = {fld: flag for fld, flag, _ in _CASE_FLAGS.values()}
+#: Flags that replace one another: a number of elements or an element length.
+_EXCLUSIVE = {"elements": "element_length", "element_length": "elements"}
 
 
-def build_case(
-    case,
-    wob=None,
-    rpm=None,
-    damping_ratio=None,
-    damping_model=None,
-    mu_static=None,
-    mu_kinetic=None,
-    bit_radius=None,
-    inertia=None,
-    stiffness=None,
-    duration=None,
-    model=None,
-    elements=None,
-    element_length=None,
-    sets=None,
-):
+def build_case(case, sets=None, **flags):
+    """The case file or built-in ``case`` (with ``--set`` overrides ``sets``) changed by the
+    command's flags (keyword arguments named as in :data:`_CASE_FLAGS`; None: not given).
+    A flag's bad value is an InputError naming the flag."""
     from ..config.casefile import load_case
     from ..errors import quiet_physics
 
-    flags = (wob, rpm, damping_ratio, damping_model, mu_static, mu_kinetic, bit_radius, inertia, stiffness)
-    changed = any(v is not None for v in (*flags, duration, model, elements, element_length))
+    unknown = sorted(set(flags) - set(_CASE_FLAGS))
+    if unknown:
+        raise TypeError(f"build_case() got unknown flags {unknown}")
+    given = {name: value for name, value in flags.items() if value is not None}
     # with flags the file's case is not the one run: its notes come from the replaced case
-    with quiet_physics() if changed else contextlib.nullcontext():
+    with quiet_physics() if given else contextlib.nullcontext():
         base = load_case(case, sets)
+    if not given:
+        return base
     changes = {}
-    if model is not None:
-        changes["model"] = model
-    if elements is not None:
-        changes["elements"] = elements
-        changes["element_length"] = None
-    if element_length is not None:
-        changes["element_length"] = parse_quantity("--element-length", element_length, "length")
-        changes["elements"] = None
-    if wob is not None:
-        changes["wob"] = parse_quantity("--wob", wob, "force")
-    if rpm is not None:
-        changes["rotary_speed"] = parse_quantity("--rpm", rpm, "angular_speed")
-    if damping_ratio is not None:
-        changes["damping_ratio"] = damping_ratio
-    if damping_model is not None:
-        changes["damping_model"] = damping_model
-    if mu_static is not None:
-        changes["mu_static"] = mu_static
-    if mu_kinetic is not None:
-        changes["mu_kinetic"] = mu_kinetic
-    if bit_radius is not None:
-        changes["bit_radius"] = parse_quantity("--bit-radius", bit_radius, "length")
-    if inertia is not None:
-        changes["inertia"] = parse_quantity("--inertia", inertia, "inertia")
-    if stiffness is not None:
-        changes["stiffness"] = parse_quantity("--stiffness", stiffness, "stiffness")
-    if duration is not None:
-        changes["duration"] = parse_quantity("--duration", duration, "time")
-    if changes:
-        try:
-            return base.replace(**changes)
-        except InputError as exc:
-            if exc.field in _FLAGS:  # the case file's own values were checked when loaded
-                raise type(exc)(_FLAGS[exc.field], exc.value, exc.allowed) from None
-            raise
-    return base
+    for name, value in given.items():
+        fld, flag, dimension = _CASE_FLAGS[name]
+        changes[fld] = value if dimension is None else parse_quantity(flag, value, dimension)
+        if name in _EXCLUSIVE:
+            changes.setdefault(_CASE_FLAGS[_EXCLUSIVE[name]][0], None)
+    try:
+        return base.replace(**changes)
+    except InputError as exc:
+        if exc.field in _FLAGS:  # the case file's own values were checked when loaded
+            raise type(exc)(_FLAGS[exc.field], exc.value, exc.allowed) from None
+        raise
 
 
 def fmt(value, unit: str = "", digits: int = 5) -> str:

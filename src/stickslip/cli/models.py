@@ -135,9 +135,9 @@ def compare(
 
         built = build_case(
             case,
-            wob,
-            rpm,
-            damping_ratio,
+            wob=wob,
+            rpm=rpm,
+            damping_ratio=damping_ratio,
             duration=duration,
             elements=elements,
             element_length=element_length,
