@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import stickslip as ss
-from stickslip.analysis.cycle import shoot_cycle
+from stickslip.analysis.cycle import SHOOT_TOL, _Section, releases, shoot_cycle
 from stickslip.analysis.pendulum import analyse
 from stickslip.models import bit_friction, build_model
 from stickslip.models.regimes import probe
@@ -99,3 +99,115 @@ def test_probe_reports_the_shot_cycle_independent_of_the_run_length(tang):
     assert a.cycle.period == pytest.approx(b.cycle.period, rel=1e-7)
     assert a.cycle.stick == pytest.approx(b.cycle.stick, rel=1e-6)
     assert np.isfinite(a.cycle.multiplier) and 0.0 < a.cycle.multiplier < 1.0
+
+
+# -- an unstable cycle: the period-1 orbit beyond a period doubling ------------------------
+# The Table 1 string, 50 elements, rigid BHA, Coulomb bit, 160 kN, along-string damping 10 %
+# at 100 rad/s. How the case was found (a scan of 300 s runs from release, string damping
+# ratio 0.02 ... 1.0): the cycle is period-1 (one break-away interval, 5.214 s) at 0.5 and
+# 0.7 and period-2 (alternating intervals) from 0.3 down; continuing the shot period-1 fixed
+# point down from 0.5 (each shot started from the previous fixed point), its multiplier
+# grows through 1 near 0.40 -- a period doubling -- and reaches 3.4 at 0.1 and ~12 at 0.06;
+# below ~0.055 neither Broyden nor a finite-difference Newton from the 0.06 point converges,
+# so at the default 5 % (where the stable cycle is the period-2 of the probe test above) no
+# period-1 fixed point was found and the test is made at 10 %.
+PERIOD_DOUBLED = {"model": "lumped", "bha": "rigid", "wob": 160e3, "string_damping_ratio": 0.1}
+
+
+@pytest.fixture(scope="module")
+def period_doubled(tang):
+    """(chain, friction, release times, release states) of a 240 s run from release of
+    PERIOD_DOUBLED: ~22 cycles of a period-2 map contracting by |lambda| ~ 0.45 a cycle,
+    settled to ~0.45^22 ~ 2e-8 of the start's distance."""
+    case = tang.replace(**PERIOD_DOUBLED)
+    model = build_model(case)
+    chain, friction = model.chain(), bit_friction(case)
+    run = _quiet(simulate_chain, chain, friction, 240.0, release_state(chain, friction.break_away_torque))
+    found = releases(run)
+    return chain, friction, np.array([t for t, _ in found]), [y for _, y in found]
+
+
+@pytest.fixture(scope="module")
+def period_one(period_doubled):
+    """The period-1 cycle shot from the midpoint of two successive break-away states of the
+    period-2 cycle."""
+    chain, friction, times, states = period_doubled
+    guess = 0.5 * (states[-1] + states[-2])
+    return _quiet(shoot_cycle, chain, friction, guess, 1, 0.5 * (times[-1] - times[-3]))
+
+
+def test_period_two_cycle_is_stable_and_is_the_long_run(period_doubled):
+    # the run's last intervals alternate (period 2) and repeat every two; shot from the last
+    # break-away with recurrence 2 it converges on that cycle, |lambda| < 1
+    chain, friction, times, states = period_doubled
+    gaps = np.diff(times)
+    assert abs(gaps[-1] - gaps[-2]) > 0.5  # 5.57 / 4.94 s
+    assert gaps[-1] == pytest.approx(gaps[-3], rel=1e-6)
+    two = _quiet(shoot_cycle, chain, friction, states[-1], 2, times[-1] - times[-3])
+    assert two.converged and two.stable and 0.0 < two.multiplier < 1.0 and two.recurrence == 2
+    # the settled run has the shot's period (to its own settling, 1e-6)
+    assert two.period == pytest.approx(times[-1] - times[-3], rel=1e-6)
+
+
+def test_period_one_cycle_is_an_unstable_fixed_point(period_doubled, period_one):
+    chain, friction, times, states = period_doubled
+    one = period_one
+    assert one.converged and one.residual <= SHOOT_TOL and one.recurrence == 1
+    assert not one.stable and one.multiplier > 1.0
+    # a distinct orbit: its period lies strictly between the period-2 cycle's two intervals
+    gaps = np.diff(times)[-2:]
+    assert gaps.min() + 0.1 < one.period < gaps.max() - 0.1
+    # a genuine fixed point: one return of the event solver from it (an independent run, not
+    # the shooting's) comes back to it, to the shooting's tolerance
+    run = _quiet(simulate_chain, chain, friction, 1.5 * one.period, one.state)
+    (t1, y1), *_ = releases(run)
+    scale = max(float(np.max(np.abs(one.state))), abs(chain.rotary_speed), 1.0)
+    assert t1 == pytest.approx(one.period, rel=1e-12)
+    assert np.linalg.norm(y1 - one.state) <= SHOOT_TOL * scale
+    # the multiplier's sign: the Jacobian of the return map by central differences on the
+    # section's coordinates (h = 1e-7 of the scale; 1e-6 and 1e-8 give the same eigenvalue
+    # to 5 digits) has a real dominant eigenvalue below -1 -- a flip: the period doubling
+    # that made the stable period-2 cycle; its modulus agrees with the shot's estimate
+    # from a perturbed run's geometric growth (measured 3.4479 vs 3.4492; 1 %: a fit over 6
+    # returns)
+    section = _Section(chain, friction.break_away_torque)
+    q = section.reduce(one.state)
+    h = 1e-7 * scale
+
+    def image(point):
+        found = releases(_quiet(simulate_chain, chain, friction, 1.5 * one.period, section.lift(point)))
+        return section.reduce(found[0][1])
+
+    jacobian = np.empty((q.size, q.size))
+    for j in range(q.size):
+        e = np.zeros(q.size)
+        e[j] = h
+        jacobian[:, j] = (image(q + e) - image(q - e)) / (2.0 * h)
+    eigenvalues = np.linalg.eigvals(jacobian)
+    dominant = eigenvalues[np.argmax(np.abs(eigenvalues))]
+    assert abs(dominant.imag) < 1e-9 and dominant.real < -1.0
+    assert abs(dominant) == pytest.approx(one.multiplier, rel=0.01)
+
+
+def test_probe_of_a_run_lingering_near_the_unstable_cycle_is_transient(tang, period_one, monkeypatch):
+    """A lumped model started on the unstable period-1 fixed point (a registered model whose
+    runs start from that state): a 40 s run stays near it (deviations from ~1e-9 grow by
+    3.4 a cycle, ~2e-5 by the run's end), so its summary finds a recurring period-1 cycle;
+    the probe's shooting confirms it as unstable and labels the run ``transient``. The same
+    start run for 300 s leaves the unstable cycle for the stable period-2 cycle: stick-slip."""
+    from stickslip.models import registry
+    from stickslip.models.lumped import LumpedModel
+
+    class FromFixedPoint(LumpedModel):
+        def simulate(self, duration=None):
+            return self._simulate_chain(self.chain(), self._run_time(duration), period_one.state)
+
+    monkeypatch.setitem(registry._REGISTRY, "lumped-from-fixed-point", FromFixedPoint)
+    case = tang.replace(**PERIOD_DOUBLED)
+    near = _quiet(probe, case, "lumped-from-fixed-point", duration=40.0)
+    assert near.summary.regime == "stick-slip" and near.summary.recurrence == 1
+    assert near.regime == "transient" and not near.stick_slip
+    assert near.cycle.method == "shooting" and near.cycle.converged and not near.cycle.stable
+    assert near.cycle.period == pytest.approx(period_one.period, rel=1e-7)
+    away = _quiet(probe, case, "lumped-from-fixed-point", duration=300.0)
+    assert away.stick_slip and away.cycle.recurrence == 2 and away.cycle.stable

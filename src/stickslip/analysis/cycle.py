@@ -40,7 +40,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -74,7 +74,8 @@ class LimitCycle:
     ``converged`` whether the last returns agree to the recurrence tolerance (``method``
     ``returns``) or the shooting's residual |P(y) - y| fell below its tolerance
     (``method`` ``shooting``: :func:`shoot_cycle`; ``residual`` relative to the state's
-    scale, after ``iterations`` Broyden steps).
+    scale, after ``iterations`` Broyden steps; ``state`` the full state at the break-away
+    the shot cycle starts from, None for a cycle found by iterating the map).
     """
 
     period: float
@@ -89,13 +90,15 @@ class LimitCycle:
     method: str = "returns"
     residual: float = math.nan
     iterations: int = 0
+    state: np.ndarray | None = field(default=None, repr=False, compare=False)
 
     @property
     def stable(self) -> bool:
         return self.converged and self.multiplier < 1.0
 
     def to_dict(self) -> dict:
-        return {**dataclasses.asdict(self), "stable": self.stable}
+        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "state"}
+        return {**out, "stable": self.stable}
 
 
 def operating_speed(chain, friction) -> float | None:
@@ -375,7 +378,9 @@ def shoot_cycle(
     p = max(int(recurrence), 1)
     y0 = chain.full_state(np.asarray(state, dtype=float))
     row, const = chain.reaction()
-    section = _Section(chain, float(row @ y0) + const)
+    # the section's level: the static limit, on the side of the string's reaction at y0 (a
+    # state near a break-away, e.g. a fixed point of a neighbouring case, is lifted onto it)
+    section = _Section(chain, math.copysign(float(friction.break_away_torque), float(row @ y0) + const))
     first = 2.0 * math.pi / float(chain.natural_frequencies(1)[0][0])
     guess = float(period) if period else 4.0 * first
 
@@ -433,6 +438,7 @@ def shoot_cycle(
         method="shooting",
         residual=residual,
         iterations=done,
+        state=section.lift(q),
     )
 
 
