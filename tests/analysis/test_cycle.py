@@ -211,3 +211,43 @@ def test_probe_of_a_run_lingering_near_the_unstable_cycle_is_transient(tang, per
     assert near.cycle.period == pytest.approx(period_one.period, rel=1e-7)
     away = _quiet(probe, case, "lumped-from-fixed-point", duration=300.0)
     assert away.stick_slip and away.cycle.recurrence == 2 and away.cycle.stable
+
+
+def test_weakly_contracting_cycle_of_a_real_string_is_stable():
+    """volve-f5 (Volve 15/9-F-5; contains data from the Volve field, courtesy of Equinor and
+    the Volve licence partners), rigid BHA, 100 elements, Coulomb, 140 kN: the run settles on
+    a period-1 cycle (4.530 s). Its return map is far from normal: a perturbation of the
+    fixed point first grows (x1.2 over the first return) and then contracts by |lambda|
+    ~ 0.8 a cycle, so a 6-return fit of a perturbed run measured |lambda| = 1.05 and the
+    probe called the run ``transient`` (the lumped ladder's critical WOB jumped to 143 kN
+    from 129 kN). The power iteration gives a stable multiplier, checked against two
+    independent measures of the same cycle's stability: (1) a 480 s run from release ends
+    on the shot fixed point (last break-away interval = the shot period to 1e-6: an
+    unstable orbit cannot be the end of a long run); (2) the geometric decay of the distance
+    to the fixed point of an unrenormalised run started 1e-4 (of the state's scale) off it,
+    fitted over returns 10-30 (after the start-up growth, above the shooting's residual
+    floor 1e-8): measured 0.807 against the power iteration's 0.788; 10 % allows for the
+    fits' finite lengths (a complex dominant pair: its norm oscillates)."""
+    case = ss.load_case("volve-f5").replace(model="lumped", bha="rigid", elements=100, wob=140e3, duration=60.0)
+    found = _quiet(probe, case)
+    assert found.regime == "bistable" and found.stick_slip, found.regime
+    shot = found.cycle
+    assert shot.method == "shooting" and shot.converged and shot.stable and shot.recurrence == 1
+    model = build_model(case)
+    chain, friction = model.chain(), bit_friction(case)
+    long = _quiet(simulate_chain, chain, friction, 480.0, release_state(chain, friction.break_away_torque))
+    times = np.array([t for t, _ in releases(long)])
+    assert times[-1] - times[-2] == pytest.approx(shot.period, rel=1e-6)
+    scale = max(float(np.max(np.abs(shot.state))), abs(chain.rotary_speed), 1.0)
+    direction = np.random.default_rng(1).standard_normal(shot.state.size)
+    direction[chain.size + chain.bit] = 0.0  # the bit stays at rest: a state on the section
+    start = shot.state + 1e-4 * scale * direction / np.linalg.norm(direction)
+    run = _quiet(simulate_chain, chain, friction, 32.5 * shot.period, start)
+    states = np.array([y for _, y in releases(run)])
+    distance = np.linalg.norm(states - shot.state, axis=1) / scale
+    k = np.arange(10, min(31, len(distance)))
+    k = k[distance[k] > 1e-7]
+    assert k.size >= 10
+    decay = float(np.exp(np.polyfit(k, np.log(distance[k]), 1)[0]))
+    assert decay < 1.0
+    assert shot.multiplier == pytest.approx(decay, rel=0.1)

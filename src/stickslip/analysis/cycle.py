@@ -256,8 +256,8 @@ def _multiplier(points, p: int) -> tuple[float, int]:
 SHOOT_TOL = 1e-8
 #: Broyden iterations of the shooting at most.
 SHOOT_ITERATIONS = 40
-#: Returns followed from a perturbed fixed point to measure its multiplier.
-MULTIPLIER_RETURNS = 6
+#: Returns of the power iteration that measures a shot fixed point's multiplier (_perturbed_multiplier).
+MULTIPLIER_RETURNS = 24
 
 
 class _Section:
@@ -345,10 +345,9 @@ def shoot_cycle(
     Broyden's (secant) method from the Jacobian guess -I (the first step is one iteration
     of the map; the secant updates accelerate it, and converge onto an unstable cycle as
     well), until |G| <= ``tol`` x the state's scale. Its stability is the dominant
-    Floquet multiplier |lambda|, measured from the geometric decay of the distances
-    between successive returns (:func:`_multiplier`) of a run started from the fixed point
-    perturbed by 1e-6 of its scale in a fixed pseudo-random direction
-    (``MULTIPLIER_RETURNS`` cycles); 0 when the section has no free coordinate (a Coulomb
+    Floquet multiplier |lambda|, by power iteration on the return map linearised about the
+    fixed point (:func:`_perturbed_multiplier`: a perturbation of 1e-6 of its scale mapped
+    and renormalised ``MULTIPLIER_RETURNS`` times); 0 when the section has no free coordinate (a Coulomb
     pendulum under a prescribed speed: every break-away is the same state, eq. 9 of Tang
     et al. 2017) or the perturbation dies to round-off.
 
@@ -423,7 +422,7 @@ def shoot_cycle(
     multiplier, used = (
         (0.0, 0)
         if q.size == 0
-        else _perturbed_multiplier(chain, friction, section, q, p, period_found, scale, simulate)
+        else _perturbed_multiplier(chain, friction, section, q, image, p, period_found, scale, simulate)
     )
     return LimitCycle(
         period=float(period_found),
@@ -442,13 +441,32 @@ def shoot_cycle(
     )
 
 
-def _perturbed_multiplier(chain, friction, section, q, p, period, scale, simulate) -> tuple[float, int]:
-    """|lambda| from MULTIPLIER_RETURNS cycles started at the fixed point ``q`` perturbed
-    by 1e-6 ``scale`` in a fixed pseudo-random direction (:func:`shoot_cycle`)."""
+def _perturbed_multiplier(chain, friction, section, q, image, p, period, scale, simulate) -> tuple[float, int]:
+    """|lambda| of the fixed point ``q`` (``image`` = P(q)) by power iteration on the
+    return map linearised about it (:func:`shoot_cycle`): a perturbation d of 1e-6
+    ``scale`` (first in a fixed pseudo-random direction) is mapped, d' = P(q + d) - P(q),
+    and scaled back to 1e-6 ``scale``, MULTIPLIER_RETURNS times; |lambda| is the geometric
+    mean of the growths |d'| / |d| over the second half. Renormalising keeps every step in
+    the linear range (an unstable cycle's perturbation does not saturate, a stable one's
+    does not sink into the shooting's residual), and the first half lets the perturbation
+    turn onto the dominant eigenvector: a string's return map is far from normal, and a
+    perturbation off that eigenvector can grow over the first returns of a cycle that
+    contracts by |lambda| ~ 0.8 (volve-f5, rigid BHA, 100 elements, 140 kN: a 6-return fit
+    of an unperturbed run gave 1.05, an "unstable" cycle that a 480 s run converges to).
+    0 when the perturbation dies to round-off (1e-12 of the scale)."""
     direction = np.random.default_rng(20261215).standard_normal(q.size)
-    start = q + 1e-6 * scale * direction / np.linalg.norm(direction)
-    found = _follow(chain, friction, section.lift(start), p * MULTIPLIER_RETURNS, period * MULTIPLIER_RETURNS, simulate)
-    if found is None:
-        return math.nan, 0
-    points = np.array([start] + [section.reduce(y) for _, y in found[1]])
-    return _multiplier(points, p)
+    size = 1e-6 * scale
+    d = size * direction / np.linalg.norm(direction)
+    growths: list[float] = []
+    for _ in range(MULTIPLIER_RETURNS):
+        found = _follow(chain, friction, section.lift(q + d), p, period, simulate)
+        if found is None:
+            return math.nan, len(growths)
+        moved = section.reduce(found[1][p - 1][1]) - image
+        norm = float(np.linalg.norm(moved))
+        if norm <= 1e-12 * scale:
+            return 0.0, len(growths) + 1
+        growths.append(math.log(norm / size))
+        d = moved * (size / norm)
+    tail = growths[len(growths) // 2 :]
+    return float(min(math.exp(sum(tail) / len(tail)), 1e6)), len(growths)
