@@ -1,12 +1,15 @@
-"""Reference integration of a chain with Coulomb friction at many nodes: solve_ivp + events.
+"""Reference integration of a chain with Coulomb or Stribeck friction at many nodes: solve_ivp + events.
 
-An independent check of :mod:`stickslip.solvers.contact`. The equations of motion are
+An independent check of :mod:`stickslip.solvers.contact` and (with ``stribeck``) of
+:mod:`stickslip.solvers.contact_stribeck`. The equations of motion are
 written here from the chain's springs, dampers and inertias node by node (not from the
 solver's phase matrices): for a prescribed table speed phi,
 
     J_i w_i' = sum_springs [k (th_o - th_i) + d (w_o - w_i)] - a_i w_i - f_i,
 
-with f_i = s_i T_k,i on a slipping friction node. A stuck node's speed is held at 0 and its
+with f_i = s_i T_k,i on a slipping friction node (Coulomb), or with ``stribeck``
+f_i = s_i [T_k,i + sum_j D_ij exp(-r_ij |w_i|)] (velocity-weakening terms, evaluated here
+from the speed at every right-hand-side call). A stuck node's speed is held at 0 and its
 angle fixed. solve_ivp (DOP853) integrates each phase with terminal events on every
 slipping node's speed and on every stuck node's reaction reaching its limit; at an event
 the node sticks if |reaction| < limit, else slips (the same physical rule, applied with
@@ -33,6 +36,7 @@ def integrate_contacts(
     rtol: float = 1e-11,
     atol: float = 1e-11,
     max_phases: int = 100_000,
+    stribeck=None,
 ) -> dict:
     """Event times of every friction node of a prescribed-speed chain (module doc).
 
@@ -48,6 +52,9 @@ def integrate_contacts(
         [s].
     initial_state : array, optional
         [theta - phi t (m), w (m)] at t = 0 (default: rest).
+    stribeck : (drops, rates), optional
+        Arrays (friction nodes x terms): D_ij [N m] and r_ij [s/rad] of the slipping
+        friction f_i = s_i [T_k,i + sum_j D_ij exp(-r_ij |w_i|)] (module doc).
 
     Returns
     -------
@@ -66,6 +73,10 @@ def integrate_contacts(
     nodes = list(nodes)
     kinetic = np.asarray(kinetic, dtype=float)
     limits = np.asarray(limits, dtype=float)
+    if stribeck is None:
+        drops = rates = np.zeros((len(nodes), 1))
+    else:
+        drops, rates = (np.asarray(v, dtype=float).reshape(len(nodes), -1) for v in stribeck)
 
     def forces(x, w):
         """Spring + damper force on each node (x: angles relative to phi t; table at x = 0, w = phi)."""
@@ -101,13 +112,13 @@ def integrate_contacts(
             break
         settle(y)
         held = [n for j, n in enumerate(nodes) if mode[j] == 0]
-        friction = np.zeros(m)
-        for j, n in enumerate(nodes):
-            if mode[j]:
-                friction[n] = mode[j] * kinetic[j]
+        slipping = [(j, n, mode[j]) for j, n in enumerate(nodes) if mode[j]]
 
-        def rhs(_t, s, held=held, friction=friction):
+        def rhs(_t, s, held=held, slipping=slipping):
             x, w = s[:m], s[m:]
+            friction = np.zeros(m)
+            for j, n, sign in slipping:
+                friction[n] = sign * (kinetic[j] + float(np.sum(drops[j] * np.exp(-rates[j] * abs(w[n])))))
             acc = (forces(x, w) - friction) / J
             dx = w - phi
             for n in held:

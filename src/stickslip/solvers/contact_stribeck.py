@@ -1,0 +1,705 @@
+"""A lumped chain with Stribeck (velocity-weakening) friction at many nodes, true sticking at each.
+
+The many-contact problem of :mod:`stickslip.solvers.contact` with friction that weakens with
+speed: every friction node k (string nodes at the wall, and the bit) slipping in direction
+s_k = +-1 carries
+
+    f_k(w) = s_k [T_k + sum_j D_kj exp(-r_kj |w_k|)]
+
+(T_k the high-speed torque; a Stribeck wall mu_c + (mu_c,s - mu_c) exp(-|w| / v_s) times N r
+is T_k = mu_c N r, D = (mu_c,s - mu_c) N r, r = 1 / v_s, the law of
+:func:`stickslip.models.contact.wall_law` and of the distributed model's wall; a Stribeck bit
+law mu_k + (mu_s - mu_k) exp(-gamma |w| / v_f) adds its own term at the bit). A stuck node is
+held at exactly zero speed while its reaction is within its static limit L_k = T_k + sum_j D_kj
+(the friction at 0+), and breaks away when the reaction reaches it; a slipping node stops
+when its speed reaches zero and then sticks or slips on (the rest rule of
+:mod:`stickslip.solvers.contact`, the same band and rate rule).
+
+Between events the set of stuck nodes and the directions are fixed, and the chain is
+
+    y' = A y + b + B u(t),   u_k = s_k sum_j D_kj exp(-r_kj s_k w_k)   (slipping nodes)
+
+with A, b the affine phase of the Coulomb solver (stuck rows replaced, the constant T_k in b)
+and B = -e_{w_k} / J_k. In the modes of A (A = V Lambda V^-1, :class:`~stickslip.solvers.linear.AffineFlow`)
+the linear part is exact: over a step of length h the input u is the cubic Hermite interpolant
+of its values and slopes at the ends (u' = du/dw w', w' the node's acceleration) and the
+modal state is its exact Duhamel integral, with the phi functions of
+:func:`stickslip.solvers.modal.phi_functions` (Hochbruck & Ostermann, Acta Numerica 19 (2010),
+sec. 2), as :mod:`stickslip.solvers.modal` does for the bit alone; here u is a vector (one entry
+per slipping node with a weakening term). The end values solve the implicit equations
+u_1 = u(w_1), u_1' = u'(w_1) a_1 by fixed-point iteration (a contraction while
+h max_k D_k r_k / J_k is below ~1, which the step control keeps; it is checked, and the step
+halved if it does not converge).
+
+Accuracy. The interpolated input is the only approximation (the stiff high modes are exact
+and set no step limit). At each step's midpoint the exact modal state under the cubic gives
+the true friction u(w(h/2)); the step is accepted when it differs from the cubic by at most
+``tolerance`` x L_k at every node. The Hermite cubic's error is h^4 u''''/384, so the local
+error is O(h^5), the global O(h^4): halving ``tolerance`` shrinks the error of the state and
+of the event times in proportion (measured in tests/solvers/test_contact_stribeck.py against
+solve_ivp, and the ladder there). Steps are h = T_1/64 x 2^(l/2) (T_1 the chain's first
+period, l <= 4: at most T_1/16), so the step constants of each level are computed once per
+set of stuck nodes.
+
+Events. Each step is checked at its quarter points (the exact dense state under the step's
+cubic, with its derivative): a slipping node's speed s_k w_k and a stuck node's margin
+L_k (1 + 1e-12) -+ R_k must stay positive; a sign change, or a dip of the cubic Hermite
+through zero between two points (values and slopes), is root-found (Brent, to 1e-13 s) on the
+dense state, and the phase ends at the earliest root. The state at an event is therefore the
+scheme's own, to the same order. A zero at a phase's start (a node just broken away, at rest
+with its net torque zero) is skipped.
+
+Well-posedness. A velocity-weakening law at a node with inertia is a smooth ODE while the
+node slips (u is Lipschitz in w for s_k w_k > 0): the weakening only adds a growth rate
+D_k r_k / J_k, resolved by the step control. Under refinement of the chain both N_k r_k and J_k
+scale with the element length, so the rate is that of the string per metre and stays bounded
+(no node-level chatter as N grows, unlike a massless node). v_s -> 0 gives the Coulomb law
+with a static/kinetic jump: the rate grows as 1/v_s and the steps near a break-away shrink
+with it (the cost, not the accuracy, grows). A node with zero inertia and a weakening term is
+refused.
+
+The solution samples like the Coulomb one (:class:`~stickslip.solvers.contact.ContactSolution`):
+each phase holds its steps (start state and end inputs) and is evaluated at any time by the
+same Duhamel integral. Cross-checked against ``solve_ivp`` with events
+(:func:`stickslip.testing.contacts.integrate_contacts` with ``stribeck``); with every drop zero
+it is the Coulomb problem, solved exactly (only the events are root-found here).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import OrderedDict
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ..errors import InputError, SolverError, require_positive
+from ..systems.chain import Chain
+from .contact import LIMIT_RTOL, ContactFriction, ContactPhase, ContactSolution
+from .events import BitFriction
+from .linear import AffineFlow
+from .modal import phi_functions
+from .phases import phase_index
+from .progress import Progress, current
+
+_FACTORIAL = (1.0, 1.0, 2.0, 6.0)
+#: Longest step: T_1/64 x 2^(MAX_LEVEL/2) = T_1/16.
+MAX_LEVEL = 4
+#: Shortest step level: T_1/64 x 2^(-60) (a step this short means the problem is not resolvable).
+MIN_LEVEL = -120
+#: Fractions of a step at which events are checked (and the midpoint defect taken).
+_POINTS = np.array([0.25, 0.5, 0.75, 1.0])
+#: Kept stuck sets (eigen-decompositions and step constants), least recently used dropped.
+KEPT_STUCK_SETS = 64
+#: Event times are found to this [s].
+EVENT_XTOL = 1e-13
+
+
+@dataclass(frozen=True)
+class NodeFriction:
+    """Friction of every friction node (contacts first, bit last), module doc.
+
+    Parameters
+    ----------
+    nodes : tuple of int
+        Free-node index of each friction node.
+    kinetic : (K,) array
+        T_k [N m] (high-speed torque).
+    drops, rates : (K, J) arrays
+        D_kj [N m] >= 0 and r_kj [s/rad] > 0 of the weakening terms.
+    limits : (K,) array
+        Break-away limits L_k [N m] (>= the torque at 0+).
+    """
+
+    nodes: tuple
+    kinetic: np.ndarray
+    drops: np.ndarray
+    rates: np.ndarray
+    limits: np.ndarray
+
+    def at_rest(self) -> np.ndarray:
+        """Torque at 0+ of every node [N m]."""
+        return self.kinetic + self.drops.sum(axis=1)
+
+    def slipping_torque(self, k, speed):
+        """|f_k| at |speed| [N m] (array ok)."""
+        w = np.abs(np.asarray(speed, dtype=float))
+        return self.kinetic[k] + np.sum(self.drops[k] * np.exp(-np.multiply.outer(w, self.rates[k])), axis=-1)
+
+
+def stribeck_nodes(friction: BitFriction, contact: ContactFriction, stribeck_speed: float | None) -> NodeFriction:
+    """The node laws of a chain with wall contact ``contact`` (kinetic mu_c N r, static
+    mu_c,s N r per node) under a Stribeck wall of speed ``stribeck_speed`` v_s [rad/s] (None:
+    a Coulomb wall), and the bit's law (Coulomb, or Stribeck without regularisation)."""
+    from ..physics.friction.stribeck import StribeckLaw
+
+    law = friction.law
+    wall_rate = 0.0 if stribeck_speed is None else 1.0 / require_positive("contact_stribeck_speed", stribeck_speed)
+    nodes = (*contact.nodes, None)
+    kinetic = [*contact.kinetic, float(friction.normal_torque * law.mu_kinetic) + contact.bit_kinetic]
+    wall_drop = [s - k for s, k in zip(contact.static, contact.kinetic)] + [contact.bit_static - contact.bit_kinetic]
+    if stribeck_speed is None:  # a Coulomb wall: its static excess is a jump, not a term
+        wall_drop = [0.0] * len(wall_drop)
+    bit_drop, bit_rate = 0.0, 0.0
+    if isinstance(law, StribeckLaw):
+        if law.regularisation != 0.0:
+            raise InputError("friction.regularisation", law.regularisation, "0 with contact friction (true sticking)")
+        bit_drop = friction.normal_torque * (law.mu_static - law.mu_kinetic)
+        bit_rate = law.decay / law.reference_speed
+    elif not (law.piecewise_linear and law.sticks):
+        raise InputError("friction.law", law.name, "coulomb or stribeck with contact friction")
+    drops = np.zeros((len(nodes), 2))
+    rates = np.ones((len(nodes), 2))
+    drops[:, 0] = wall_drop
+    if wall_rate:
+        rates[:, 0] = wall_rate
+    drops[-1, 1] = bit_drop
+    if bit_rate:
+        rates[-1, 1] = bit_rate
+    if np.any(drops < 0):
+        raise InputError("contact static torques", contact.static, ">= the kinetic torques with a Stribeck wall")
+    kinetic = np.array(kinetic)
+    limits = [max(s, k) for s, k in zip(contact.static, contact.kinetic)]
+    bit_limit = friction.break_away_torque + contact.bit_static
+    limits = np.maximum(np.array([*limits, bit_limit]), kinetic + drops.sum(axis=1))
+    return NodeFriction(nodes, kinetic, drops, rates, limits)
+
+
+class _StuckSet:
+    """The eigen-decomposition of the phase matrix of one set of stuck nodes, with the step
+    constants of each level computed on first use."""
+
+    def __init__(self, A):
+        self.A = A
+        self.flow = AffineFlow(A, np.zeros(A.shape[0]))
+        self.levels: dict = {}
+
+    def constants(self, h: float, level=None):
+        found = None if level is None else self.levels.get(level)
+        if found is None:
+            found = _weights(self.flow.rates, h, h * _POINTS)
+            if level is not None:
+                self.levels[level] = found
+        return found
+
+
+def _weights(rates, h: float, tau):
+    """(E, M0, (W0, W1, W2, W3)) at the times ``tau`` (1-D) of a step of length h: e^{lambda tau},
+    int_0^tau e^{lambda (tau - s)} ds and the weights of (u0, h-scaled u0', u1, u1') in
+    int_0^tau e^{lambda (tau - s)} u(s) ds for the cubic Hermite u over [0, h]; shapes (len(tau), n)."""
+    tau = np.asarray(tau, dtype=float)
+    z = np.multiply.outer(tau, rates)
+    phis = phi_functions(z)
+    T = tau[:, None]
+    x = T / h
+    M = [T * _FACTORIAL[k] * phis[k + 1] * x**k for k in range(4)]
+    M0, M1, M2, M3 = M
+    return phis[0], M0, (2 * M3 - 3 * M2 + M0, h * (M3 - 2 * M2 + M1), -2 * M3 + 3 * M2, h * (M3 - M2))
+
+
+class _Phase:
+    """One mode's flow: modal data, the slipping weakening nodes and the event functions."""
+
+    def __init__(self, stuck: _StuckSet, b, chain: Chain, law: NodeFriction, mode, J):
+        m = chain.size
+        flow = stuck.flow
+        self.stuck = stuck
+        self.rates = flow.rates
+        self.V = flow.vectors
+        self.Vinv = flow.inverse
+        self.A = stuck.A
+        self.b = b
+        self.beta = flow.inverse @ b
+        self.mode = tuple(mode)
+        weak = [k for k, s in enumerate(mode) if s != 0 and law.drops[k].any()]
+        self.weak = np.array(weak, dtype=int)
+        self.sign = np.array([mode[k] for k in weak], dtype=float)
+        self.rows = np.array([m + law_node(law, chain, k) for k in weak], dtype=int)
+        self.J = np.array([J[law_node(law, chain, k)] for k in weak])
+        if np.any(self.J <= 0):
+            raise InputError("node inertia", 0.0, "> 0 at a node whose friction weakens with speed")
+        self.drops = law.drops[self.weak]
+        self.rates_w = law.rates[self.weak]
+        self.G = self.Vinv[:, self.rows] * (-1.0 / self.J) if weak else np.zeros((self.V.shape[0], 0))
+        self.Vs = self.V[self.rows, :]
+        self.scale = law.limits[self.weak] if weak else np.zeros(0)
+        self.zero_rows = [m + law_node(law, chain, k) for k, s in enumerate(mode) if s == 0]
+
+    def friction(self, w):
+        """(u, du/dw) of the slipping weakening nodes at their speeds w [N m, N m s/rad]."""
+        speed = np.maximum(self.sign * w, 0.0)
+        terms = self.drops * np.exp(-self.rates_w * speed[:, None])
+        return self.sign * terms.sum(axis=1), -(terms * self.rates_w).sum(axis=1)
+
+    def modal(self, y):
+        return self.Vinv @ y
+
+    def states(self, weights, q0, inputs):
+        """Modal states at the weights' times under the inputs (Gu0, Gup0, Gu1, Gup1)."""
+        E, M0, W = weights
+        q = E * q0 + M0 * self.beta
+        for Wk, g in zip(W, inputs):
+            if g is not None:
+                q = q + Wk * g
+        return q
+
+
+def law_node(law: NodeFriction, chain: Chain, k: int) -> int:
+    """Free-node index of friction node k (the bit for the last)."""
+    n = law.nodes[k]
+    return chain.bit if n is None else n
+
+
+class _Dense:
+    """Dense output of one phase: its steps (start, length, start state, end inputs)."""
+
+    keep = None
+
+    def __init__(self, phase: _Phase):
+        self.phase = phase
+        self.starts: list = []
+        self.lengths: list = []
+        self.states: list = []
+        self.inputs: list = []
+
+    def add(self, t0, h, y0, u0, up0, u1, up1):
+        self.starts.append(t0)
+        self.lengths.append(h)
+        self.states.append(y0)
+        self.inputs.append((u0, up0, u1, up1))
+
+    def __call__(self, t):
+        t = np.asarray(t, dtype=float)
+        ph = self.phase
+        out = np.empty((ph.V.shape[0], t.size))
+        which = np.clip(np.searchsorted(self.starts, t, side="right") - 1, 0, len(self.starts) - 1)
+        for i in np.unique(which):
+            mask = which == i
+            q0 = ph.modal(self.states[i])
+            u0, up0, u1, up1 = self.inputs[i]
+            g = [ph.G @ u0, ph.G @ up0, ph.G @ u1, ph.G @ up1] if ph.weak.size else [None] * 4
+            weights = _weights(ph.rates, self.lengths[i], t[mask] - self.starts[i])
+            out[:, mask] = (ph.states(weights, q0, g) @ ph.V.T).real.T
+        out[ph.zero_rows, :] = 0.0
+        return out
+
+
+class StribeckContactSolution(ContactSolution):
+    """Phases of a run of :func:`simulate_stribeck_contact_chain` (each with its dense
+    output), sampled as the Coulomb solution; ``law`` holds the node laws."""
+
+    law: NodeFriction = None
+
+    def _states(self, t, index, columns=None):
+        out = np.empty((t.size, self.chain.state_size))
+        for k in np.unique(index):
+            mask = index == k
+            out[mask] = self.phases[k].dense(t[mask]).T
+        return out
+
+    def sample(self, t) -> dict[str, np.ndarray]:
+        """Series on the times t [s] (:data:`~stickslip.solvers.phases.SAMPLE_UNITS`); the
+        friction torque of a slipping bit is its node's whole law (bit law and wall)."""
+        t = np.asarray(t, dtype=float)
+        index = phase_index(self.phases, t)
+        y = self._states(t, index)
+        bit_speed = y[:, self.chain.size + self.chain.bit]
+        slip = np.sign(bit_speed) * self.law.slipping_torque(len(self.law.nodes) - 1, bit_speed)
+        phi = self.chain.rotary_speed
+        return self._series(t, index, y, phi, phi * t, slip)
+
+
+def simulate_stribeck_contact_chain(
+    chain: Chain,
+    friction: BitFriction,
+    contact: ContactFriction,
+    duration: float,
+    stribeck_speed: float | None = None,
+    initial_state=None,
+    *,
+    tolerance: float = 1e-7,
+    max_phases: int = 500_000,
+    max_steps: int = 5_000_000,
+    progress: Progress | None = None,
+) -> StribeckContactSolution:
+    """Solve a chain with Stribeck wall friction at the contact nodes and a Coulomb or
+    Stribeck bit law (module doc).
+
+    Parameters
+    ----------
+    chain : Chain
+        Linear top boundary (prescribed speed, motor, PI without a torque limit).
+    friction : BitFriction
+        A Coulomb or Stribeck bit law (true sticking).
+    contact : ContactFriction
+        Kinetic mu_c N r and static mu_c,s N r of each contact node (and the bit node's).
+    duration : float
+        [s], > 0.
+    stribeck_speed : float, optional
+        The wall's Stribeck speed v_s [rad/s] (None: a Coulomb wall).
+    initial_state : array, optional
+        y(0); default rest, untwisted.
+    tolerance : float
+        Largest midpoint defect of each weakening node's friction, relative to its limit [-].
+
+    Raises
+    ------
+    InputError
+        Another bit law, a torque-limited drive, a contact at the bit or the table node.
+    SolverError
+        More than ``max_phases`` phases or ``max_steps`` steps, or a step below
+        T_1/64 x 2^-60 (an unresolvable weakening).
+    """
+    duration = require_positive("duration", duration)
+    tolerance = require_positive("tolerance", tolerance)
+    if chain.top.is_dof and chain.controller.torque_limit is not None:
+        raise InputError("top.torque_limit", chain.controller.torque_limit, "none with contact friction (not yet)")
+    m = chain.size
+    bad = [n for n in contact.nodes if n == chain.bit or n == chain.table or not 0 <= n < m]
+    if bad:
+        raise InputError("contact nodes", bad, f"string nodes other than the bit and the table (0..{m - 1})")
+    law = stribeck_nodes(friction, contact, stribeck_speed)
+    progress = current(progress)
+    K = len(law.nodes)
+    free = [law_node(law, chain, k) for k in range(K)]
+    A0, b0 = chain.matrices("slip", 0, 0.0)
+    J = chain.node_inertias()
+    N = chain.state_size
+    reaction_rows = np.array([np.where(np.arange(N) == m + n, 0.0, J[n] * A0[m + n, :]) for n in free])
+    reaction_consts = np.array([float(J[n] * b0[m + n]) for n in free])
+    at_rest = law.at_rest()
+    limits = law.limits
+    stuck_sets: OrderedDict = OrderedDict()
+
+    def matrices(mode):
+        A = A0.copy()
+        b = b0.copy()
+        for n, s, tk in zip(free, mode, law.kinetic):
+            if s == 0:
+                A[n, :] = 0.0
+                A[m + n, :] = 0.0
+                A[:, m + n] = 0.0
+                b[m + n] = 0.0
+            else:
+                b[m + n] -= s * tk / J[n]
+        return A, b
+
+    def phase_of(mode) -> _Phase:
+        key = tuple(s == 0 for s in mode)
+        A, b = matrices(mode)
+        stuck = stuck_sets.get(key)
+        if stuck is None:
+            stuck = _StuckSet(A)
+        stuck_sets[key] = stuck
+        stuck_sets.move_to_end(key)
+        while len(stuck_sets) > KEPT_STUCK_SETS:
+            stuck_sets.popitem(last=False)
+        return _Phase(stuck, b, chain, law, mode, J)
+
+    def derivative(mode, y):
+        """y' in ``mode`` with every slipping node's whole friction."""
+        A, b = matrices(mode)
+        dy = A @ y + b
+        for k, (n, s) in enumerate(zip(free, mode)):
+            if s != 0:
+                dy[m + n] -= s * (law.slipping_torque(k, y[m + n]) - law.kinetic[k]) / J[n]
+        return dy
+
+    def reaction(k, y) -> float:
+        return float(reaction_rows[k] @ y + reaction_consts[k])
+
+    def rest_direction(k, y, mode) -> int:
+        """Direction in which friction node k, at rest in ``y``, slips (0: it sticks)."""
+        torque = reaction(k, y)
+        limit = limits[k]
+        if torque == 0.0 or abs(torque) < limit * (1 - LIMIT_RTOL):
+            return 0
+        s = 1 if torque > 0 else -1
+        if abs(torque) > limit * (1 + LIMIT_RTOL):
+            return s
+        held = list(mode)
+        held[k] = 0
+        growing = s * float(reaction_rows[k] @ derivative(held, y)) > 0.0
+        accelerates = abs(torque) - at_rest[k] > 1e-12 * max(limit, 1.0)
+        return s if (growing or accelerates) else 0
+
+    y = np.zeros(N) if initial_state is None else chain.full_state(initial_state)
+    if y.shape != (N,):
+        raise InputError("initial_state", list(y), f"{N} values")
+    solution = StribeckContactSolution(chain, friction, duration, contact=contact)
+    solution.law = law
+    omega = chain.natural_frequencies(1)[0][0]
+    base = 2.0 * math.pi / omega / 64.0
+    mode = [0 if y[m + n] == 0.0 else (1 if y[m + n] > 0 else -1) for n in free]
+    t = 0.0
+    level = MAX_LEVEL
+    steps = 0
+    while t < duration:
+        if len(solution.phases) >= max_phases:
+            raise SolverError(f"more than max_phases = {max_phases} phases before t = {duration} s")
+        changed = True
+        while changed:
+            changed = False
+            for k, n in enumerate(free):
+                if mode[k] == 0:
+                    y[m + n] = 0.0
+                    s = rest_direction(k, y, mode)
+                    if s:
+                        mode[k], changed = s, True
+        ph = phase_of(mode)
+        # event functions: margin = level - sign (row . y + const), positive while nothing happens
+        ev_rows, ev_sign, ev_const, ev_level, ev_owner = [], [], [], [], []
+        for k, (n, s) in enumerate(zip(free, mode)):
+            if s != 0:
+                ev_rows.append(np.eye(N)[m + n])
+                ev_sign.append(-float(s))
+                ev_const.append(0.0)
+                ev_level.append(0.0)
+                ev_owner.append(k)
+            else:
+                for direction in (1.0, -1.0):
+                    ev_rows.append(reaction_rows[k])
+                    ev_sign.append(direction)
+                    ev_const.append(reaction_consts[k])
+                    ev_level.append(limits[k] * (1 + LIMIT_RTOL) + 1e-300)
+                    ev_owner.append(k)
+        ev_sign = np.array(ev_sign)
+        ev_const = np.array(ev_const)
+        ev_level = np.array(ev_level)
+        P = np.array(ev_rows) @ ph.V  # (events, n)
+        PA = np.array(ev_rows)
+
+        def margin(q, sign=ev_sign, const=ev_const, lev=ev_level, P=P):
+            return lev - sign * ((q @ P.T).real + const)
+
+        def margin_rate(dq, sign=ev_sign, P=P):
+            return -sign * (dq @ P.T).real
+
+        start_zero = margin(ph.modal(y)[None, :])[0] == 0.0
+        dense = _Dense(ph)
+        key = tuple(mode)
+        bit_mode = mode[-1]
+        kind = "stick" if bit_mode == 0 else "slip"
+        phase_start = t
+        start_state = y.copy()
+        weak = ph.weak.size > 0
+        q0 = ph.modal(y)
+        if weak:
+            w0 = y[ph.rows]
+            u0, du0 = ph.friction(w0)
+            a0 = (ph.A[ph.rows] @ y + ph.b[ph.rows]) - u0 / ph.J
+            up0 = du0 * a0
+        else:
+            u0 = up0 = np.zeros(0)
+        event = None
+        while True:
+            steps += 1
+            if steps > max_steps:
+                raise SolverError(f"more than max_steps = {max_steps} steps before t = {duration} s")
+            remaining = duration - t
+            h = base * 2.0 ** (level / 2.0)
+            last = h >= remaining
+            if last:
+                h = remaining
+                weights = _weights(ph.rates, h, h * _POINTS)
+            else:
+                weights = ph.stuck.constants(h, level)
+            E, M0, W = weights
+            if weak:
+                g0, gp0 = ph.G @ u0, ph.G @ up0
+                q_end_base = E[-1] * q0 + M0[-1] * ph.beta + W[0][-1] * g0 + W[1][-1] * gp0
+                u1, up1 = u0 + h * up0, up0.copy()
+                converged = False
+                for _ in range(60):
+                    q1 = q_end_base + W[2][-1] * (ph.G @ u1) + W[3][-1] * (ph.G @ up1)
+                    w1 = (ph.Vs @ q1).real
+                    a1 = (ph.Vs @ (ph.rates * q1 + ph.beta)).real - u1 / ph.J
+                    nu, dnu = ph.friction(w1)
+                    nup = dnu * a1
+                    change = np.max(np.maximum(np.abs(nu - u1), h * np.abs(nup - up1)) / ph.scale)
+                    u1, up1 = nu, nup
+                    if change < 1e-3 * tolerance:
+                        converged = True
+                        break
+                if not converged:
+                    if last:
+                        level = min(level, int(math.floor(2 * math.log2(h / base)))) - 2
+                    else:
+                        level -= 2
+                    if level < MIN_LEVEL:
+                        raise SolverError(_underflow(t))
+                    continue
+                inputs = [g0, gp0, ph.G @ u1, ph.G @ up1]
+                Q = ph.states(weights, q0, inputs)  # at the quarter points
+                wm = (ph.Vs @ Q[1]).real
+                cubic = 0.5 * (u0 + u1) + h * (up0 - up1) / 8.0
+                defect = float(np.max(np.abs(ph.friction(wm)[0] - cubic) / (tolerance * ph.scale)))
+                if defect > 1.0:
+                    if last:
+                        level = int(math.floor(2 * math.log2(h / base)))
+                    level -= 1 + int(math.log(defect) / math.log(4.0))
+                    if level < MIN_LEVEL:
+                        raise SolverError(_underflow(t))
+                    continue
+                x = _POINTS[:, None]
+                U = (
+                    (2 * x**3 - 3 * x**2 + 1) * u0
+                    + h * (x**3 - 2 * x**2 + x) * up0
+                    + (-2 * x**3 + 3 * x**2) * u1
+                    + h * (x**3 - x**2) * up1
+                )
+                dQ = ph.rates * Q + ph.beta + U @ ph.G.T
+            else:
+                u1 = up1 = np.zeros(0)
+                inputs = [None] * 4
+                Q = ph.states(weights, q0, inputs)
+                dQ = ph.rates * Q + ph.beta
+                defect = 0.0
+            # events on [0, h]: values and slopes at 0 and the quarter points
+            dq0 = ph.rates * q0 + ph.beta + (ph.G @ u0 if weak else 0.0)
+            values = margin(np.vstack([q0[None, :], Q]))
+            slopes = margin_rate(np.vstack([dq0[None, :], dQ]))
+            first = start_zero if not dense.starts else None
+            tau = _earliest(values, slopes, h, first, _dense_margin(ph, q0, inputs, h, margin))
+            if tau is not None:
+                tau, event = tau
+            dense.add(t, h, y.copy(), u0, up0, u1, up1)
+            if tau is not None:
+                qe = ph.states(_weights(ph.rates, h, np.array([tau])), q0, inputs)[0]
+                y = (ph.V @ qe).real
+                t = t + tau
+                event = ev_owner[event]
+                break
+            y = (ph.V @ Q[-1]).real
+            for r in ph.zero_rows:
+                y[r] = 0.0
+            q0 = Q[-1]
+            u0, up0 = u1, up1
+            t = t + h
+            if defect < 1.0 / 8.0 and level < MAX_LEVEL and not last:
+                level += 1
+            if last:
+                t = duration
+                break
+            if progress is not None:
+                progress(min(t, duration), duration)
+        for r in ph.zero_rows:
+            y[r] = 0.0
+        if event is None:
+            solution.phases.append(ContactPhase(kind, phase_start, duration, start_state, bit_mode, "horizon", mode=key))
+            solution.phases[-1].dense = dense
+            break
+        k = event
+        if mode[k] == 0:  # break-away
+            mode[k] = 1 if reaction(k, y) > 0 else -1
+            outcome = "break-away" if k == K - 1 else "contact"
+        else:  # a stop
+            y[m + free[k]] = 0.0
+            mode[k] = 0
+            mode[k] = rest_direction(k, y, mode)
+            outcome = "stop" if k == K - 1 else "contact"
+        solution.phases.append(ContactPhase(kind, phase_start, t, start_state, bit_mode, outcome, mode=key))
+        solution.phases[-1].dense = dense
+        if progress is not None:
+            progress(min(t, duration), duration)
+    if progress is not None:
+        progress(duration, duration)
+    return solution
+
+
+def _underflow(t: float) -> str:
+    return (
+        f"the step of the Stribeck contact solver fell below T_1/64 x 2^-60 at t = {t:.6g} s: the weakening "
+        "is not resolvable (a node with a tiny inertia against a steep law); use a larger Stribeck speed"
+    )
+
+
+def _dense_margin(ph: _Phase, q0, inputs, h: float, margin):
+    """The margin of event function e at time tau of the step (the dense state)."""
+
+    def at(e: int, tau: float) -> float:
+        q = ph.states(_weights(ph.rates, h, np.array([tau])), q0, inputs)
+        return float(margin(q)[0, e])
+
+    return at
+
+
+def _earliest(values, slopes, h: float, start_zero, at):
+    """(tau, event) of the earliest zero of the margins over the step, or None (module doc):
+    ``values``/``slopes`` at 0 and the quarter points (rows), ``at(e, tau)`` the dense margin."""
+    times = np.concatenate([[0.0], h * _POINTS])
+    for i in range(len(_POINTS)):
+        ta, tb = times[i], times[i + 1]
+        best = None
+        for e in range(values.shape[1]):
+            fa, fb = values[i, e], values[i + 1, e]
+            if i == 0 and start_zero is not None and start_zero[e]:
+                fa = _positive_start(at, e, tb)
+                if fa is None:
+                    continue
+                ta_e, fa_val = fa
+            else:
+                ta_e, fa_val = ta, fa
+            if fa_val <= 0.0:
+                continue
+            bracket = None
+            if fb <= 0.0:
+                bracket = (ta_e, tb)
+            else:
+                tm = _cubic_minimum(fa_val, slopes[i, e], fb, slopes[i + 1, e], ta_e, tb)
+                if tm is not None and at(e, tm) <= 0.0:
+                    bracket = (ta_e, tm)
+            if bracket is None:
+                continue
+            if best is not None and bracket[0] >= best[0]:
+                continue
+            root = brentq(lambda s, e=e: at(e, s), bracket[0], bracket[1], xtol=EVENT_XTOL, rtol=4 * np.finfo(float).eps)
+            if at(e, root) > 0.0:  # land on the far side: the event has happened at the state kept
+                root = min(bracket[1], root + EVENT_XTOL)
+                if at(e, root) > 0.0:
+                    root = bracket[1]
+            if best is None or root < best[0]:
+                best = (root, e)
+        if best is not None:
+            return best
+    return None
+
+
+def _positive_start(at, e: int, tb: float):
+    """For a margin that starts at zero: (tau, margin) of a point in (0, tb] where it is
+    positive, halving towards 0; None if it is positive nowhere there (no event)."""
+    tau = tb
+    for _ in range(60):
+        value = at(e, tau)
+        if value > 0.0:
+            return tau, value
+        tau *= 0.5
+    return None
+
+
+def _cubic_minimum(fa, da, fb, db, ta: float, tb: float):
+    """The time in (ta, tb) of the lowest interior minimum of the cubic Hermite through
+    (fa, da) and (fb, db), or None if it has none there or it stays positive."""
+    L = tb - ta
+    if L <= 0:
+        return None
+    # p(x) = fa + da L x + c2 x^2 + c3 x^3 on x in [0, 1]
+    c3 = 2 * fa - 2 * fb + L * (da + db)
+    c2 = -3 * fa + 3 * fb - L * (2 * da + db)
+    c1 = L * da
+    roots = np.roots([3 * c3, 2 * c2, c1]) if (c3 or c2) else np.array([])
+    best = None
+    for r in roots:
+        if abs(r.imag) > 1e-12 or not 0.0 < r.real < 1.0:
+            continue
+        x = r.real
+        value = fa + c1 * x + c2 * x * x + c3 * x**3
+        if value <= 0.0 and (best is None or x < best[0]):
+            best = (x, value)
+    if best is None:
+        return None
+    return ta + best[0] * L
+
+
+__all__ = ["NodeFriction", "StribeckContactSolution", "simulate_stribeck_contact_chain", "stribeck_nodes"]
