@@ -139,8 +139,9 @@ def test_refusals():
 
 def test_case_wall_law_reaches_the_contact_nodes():
     """contact_static_friction sets every node's break-away limit to mu_c,s / mu_c times its
-    kinetic torque (bit node too); a Stribeck wall is refused by the lumped model with the
-    reason (its phases are affine flows) and carried by the distributed one."""
+    kinetic torque (bit node too); a Stribeck wall goes to the lumped model's Stribeck
+    many-contact solver (stickslip.solvers.contact_stribeck, tested there) and to the
+    distributed one's wall law."""
     from stickslip.models.contact import wall_contact
 
     case = ss.load_case("volve-f5-survey").replace(model="lumped", elements=12, bha="rigid")
@@ -151,7 +152,11 @@ def test_case_wall_law_reaches_the_contact_nodes():
     assert np.allclose(static.static, np.array(plain.kinetic) * 0.3 / 0.25, rtol=1e-14)
     assert static.bit_static == pytest.approx(plain.bit_kinetic * 0.3 / 0.25, rel=1e-14)
     stribeck = case.replace(contact_static_friction=0.3, contact_stribeck_speed=0.5)
-    with pytest.raises(InputError, match="affine"):
-        build_model(stribeck).simulate(1.0)
+    from stickslip.solvers.contact_stribeck import StribeckContactSolution
+
+    run = build_model(stribeck).simulate(1.0)
+    assert isinstance(run, StribeckContactSolution) and run.law.drops[:-1, 0] == pytest.approx(
+        np.array(static.static) - np.array(static.kinetic), rel=1e-12
+    )
     ws = build_model(stribeck.replace(model="distributed", elements=None)).wave_string()
     assert ws.wall_law.name == "stribeck" and ws.wall_law.mu_static == 0.3

@@ -89,7 +89,7 @@ The hole (optional; default vertical, in air, no wall friction)::
     mud_density = "1460 kg/m^3"       # buoyancy
     contact_friction = 0.25           # string-wall friction factor mu_c (torque and drag)
     contact_static_friction = 0.3     # optional: wall break-away mu_c,s >= mu_c (default mu_c)
-    contact_stribeck_speed = "0.5 rad/s"  # optional: Stribeck wall law (distributed); else Coulomb
+    contact_stribeck_speed = "0.5 rad/s"  # optional: Stribeck wall law; else Coulomb
     mud_viscosity = "30 cP"           # optional: Couette mud drag on sections without viscous_damping
     hole_diameter = "8.5 in"          # optional: hole for that drag (default the bit diameter)
 

@@ -352,7 +352,7 @@ class Well:
         stuck at the wall (default: = mu_c, Coulomb with one coefficient).
     contact_stribeck_speed : float, optional
         Stribeck speed v_s [rad/s] > 0 of the wall law mu(w) = mu_c + (mu_c,s - mu_c)
-        exp(-|w| / v_s) (distributed model); None: Coulomb (static mu_c,s, kinetic mu_c).
+        exp(-|w| / v_s) (both models); None: Coulomb (static mu_c,s, kinetic mu_c).
     mud_viscosity : float
         Mud viscosity mu_m [Pa s], >= 0 (Newtonian, laminar): with it every section that
         gives no ``viscous_damping`` gets the Couette drag of the pipe turning in the hole,

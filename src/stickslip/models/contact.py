@@ -15,12 +15,14 @@ table only (the drive supplies it: it adds to the surface torque, not to the dyn
 is left out of the chain; on a top-drive degree of freedom it is left out too (the table
 is not a contact node). The node's law is Coulomb: kinetic mu_c, static mu_c,s
 (``contact_static_friction``, default mu_c), so a node sticks truly when its reaction is
-within mu_c,s N r. A Stribeck wall law (``contact_stribeck_speed``) is refused here (the
-exact solver's phases are affine flows) and carried by the distributed model.
+within mu_c,s N r. With ``contact_stribeck_speed`` v_s the wall law is Stribeck,
+mu_c + (mu_c,s - mu_c) exp(-|w| / v_s) (:func:`wall_law`, the distributed model's), true
+sticking at mu_c,s N r; the chain is then solved by :mod:`stickslip.solvers.contact_stribeck`
+(linear part exact, the weakening friction of the slipping nodes by a fourth-order step with
+error control), which also takes a Stribeck bit law with a Coulomb or Stribeck wall.
 
-The contact torque lumped on the bit node is added to the bit's Coulomb friction (the
-sum of two Coulomb laws at one node is a Coulomb law): ``friction_torque`` of a run then
-includes it.
+The contact torque lumped on the bit node is added to the bit's friction (the sum of two
+laws at one node: ``friction_torque`` of a run then includes it).
 
 Only cases with a non-zero contact torque somewhere use this (``contact_friction`` > 0 and
 a hole that is not vertical); every other case runs the bit-only solver exactly as before.
@@ -82,15 +84,6 @@ def wall_contact(model) -> ContactFriction | None:
     string_nodes, bit_node = node_contact_torques(model)
     if not np.any(string_nodes > 0.0) and bit_node == 0.0:
         return None
-    if c.contact_stribeck_speed is not None:
-        from ..errors import InputError
-
-        raise InputError(
-            "contact_stribeck_speed",
-            c.contact_stribeck_speed,
-            "none for the lumped model (its exact solver's phases are affine flows; a speed-dependent wall "
-            "law is not): use model = distributed, or a Coulomb wall (contact_static_friction >= contact_friction)",
-        )
     shift = 1 if c.top.kind != "speed" else 0  # a top-drive degree of freedom is free node 0
     keep = np.flatnonzero(string_nodes > 0.0)
     ratio = wall_static(c) / c.contact_friction  # static / kinetic, the same at every node
@@ -159,17 +152,22 @@ def wave_wall(model, ws) -> tuple | None:
     return tuple(wall.tolist())
 
 
-def contact_release_state(chain, friction: BitFriction, contact: ContactFriction) -> np.ndarray:
+def contact_release_state(
+    chain, friction: BitFriction, contact: ContactFriction, stribeck_speed: float | None = None
+) -> np.ndarray:
     """Release from break-away with the wall contact slipping: the speeds of
     :func:`~stickslip.systems.chain.release_state` (every spring winding at one rate) and
     each spring's torque the bit's break-away torque plus the contact torques below it, so
-    every node but the bit is in steady motion (its accelerations zero)."""
+    every node but the bit is in steady motion (its accelerations zero); with a Stribeck
+    wall (``stribeck_speed`` v_s [rad/s]) each node's torque is the wall law's at its speed."""
     torque = friction.break_away_torque + contact.bit_static
     y = release_state(chain, torque)
     m = chain.size
     shift = 1 if chain.top.is_dof else 0
     extra = np.zeros(m)
-    for node, tk in zip(contact.nodes, contact.kinetic):
+    for node, tk, ts in zip(contact.nodes, contact.kinetic, contact.static):
+        if stribeck_speed is not None:
+            tk = tk + (ts - tk) * float(np.exp(-abs(y[m + node]) / stribeck_speed))
         extra[node] = tk
     below = np.cumsum(extra[::-1])[::-1]  # contact torque at and below each node [N m]
     sign = -1.0 if chain.rotary_speed < 0 else 1.0
@@ -182,18 +180,26 @@ def contact_release_state(chain, friction: BitFriction, contact: ContactFriction
 
 
 def simulate_with_contact(model, chain, contact: ContactFriction, duration: float):
-    """Run the lumped chain with wall contact (:mod:`stickslip.solvers.contact`)."""
+    """Run the lumped chain with wall contact: :mod:`stickslip.solvers.contact` (exact) for a
+    Coulomb wall and bit, :mod:`stickslip.solvers.contact_stribeck` for a Stribeck wall or
+    bit law."""
+    from ..physics.friction.stribeck import StribeckLaw
     from .base import bit_friction
 
     c = model.case
     friction = bit_friction(c)
+    speed = c.contact_stribeck_speed
     y0 = None
     if c.start == "release":
-        y0 = contact_release_state(chain, friction, contact)
+        y0 = contact_release_state(chain, friction, contact, speed)
     if c.inputs is not None:
         from ..errors import InputError
 
         raise InputError("operation series", "time-varying inputs", "constant inputs with contact friction (not yet)")
+    if speed is not None or isinstance(friction.law, StribeckLaw):
+        from ..solvers.contact_stribeck import simulate_stribeck_contact_chain
+
+        return simulate_stribeck_contact_chain(chain, friction, contact, duration, speed, y0)
     return simulate_contact_chain(chain, friction, contact, duration, y0)
 
 

@@ -627,38 +627,40 @@ def _dense_margin(ph: _Phase, q0, inputs, h: float, margin):
 
 def _earliest(values, slopes, h: float, start_zero, at):
     """(tau, event) of the earliest zero of the margins over the step, or None (module doc):
-    ``values``/``slopes`` at 0 and the quarter points (rows), ``at(e, tau)`` the dense margin."""
+    ``values``/``slopes`` at 0 and the quarter points (rows), ``at(e, tau)`` the dense margin;
+    ``start_zero`` (or None) marks margins that start the phase at zero (skipped at 0)."""
     times = np.concatenate([[0.0], h * _POINTS])
+    L = np.diff(times)[:, None]
+    fa, fb = values[:-1], values[1:]
+    sz = np.zeros(values.shape[1], dtype=bool) if start_zero is None else np.asarray(start_zero)
+    first = np.zeros_like(fa, dtype=bool)
+    first[0] = sz
+    live = (fa > 0.0) | first
+    crossing = live & (fb <= 0.0)
+    x_min = _cubic_minimum(np.where(first, 0.0, fa), slopes[:-1] * L, fb, slopes[1:] * L)
+    dip = live & ~crossing & np.isfinite(x_min)
     for i in range(len(_POINTS)):
-        ta, tb = times[i], times[i + 1]
+        candidates = np.flatnonzero(crossing[i] | dip[i])
         best = None
-        for e in range(values.shape[1]):
-            fa, fb = values[i, e], values[i + 1, e]
-            if i == 0 and start_zero is not None and start_zero[e]:
-                fa = _positive_start(at, e, tb)
-                if fa is None:
+        for e in candidates:
+            ta, tb = times[i], times[i + 1]
+            if first[i, e]:
+                start = _positive_start(at, e, tb if crossing[i, e] else ta + x_min[i, e] * L[i, 0])
+                if start is None:
                     continue
-                ta_e, fa_val = fa
-            else:
-                ta_e, fa_val = ta, fa
-            if fa_val <= 0.0:
+                ta = start[0]
+            if dip[i, e]:
+                tm = times[i] + x_min[i, e] * L[i, 0]
+                if tm <= ta or at(e, tm) > 0.0:
+                    continue
+                tb = tm
+            if best is not None and ta >= best[0]:
                 continue
-            bracket = None
-            if fb <= 0.0:
-                bracket = (ta_e, tb)
-            else:
-                tm = _cubic_minimum(fa_val, slopes[i, e], fb, slopes[i + 1, e], ta_e, tb)
-                if tm is not None and at(e, tm) <= 0.0:
-                    bracket = (ta_e, tm)
-            if bracket is None:
-                continue
-            if best is not None and bracket[0] >= best[0]:
-                continue
-            root = brentq(lambda s, e=e: at(e, s), bracket[0], bracket[1], xtol=EVENT_XTOL, rtol=4 * np.finfo(float).eps)
+            root = brentq(lambda s, e=e: at(e, s), ta, tb, xtol=EVENT_XTOL, rtol=4 * np.finfo(float).eps)
             if at(e, root) > 0.0:  # land on the far side: the event has happened at the state kept
-                root = min(bracket[1], root + EVENT_XTOL)
+                root = min(tb, root + EVENT_XTOL)
                 if at(e, root) > 0.0:
-                    root = bracket[1]
+                    root = tb
             if best is None or root < best[0]:
                 best = (root, e)
         if best is not None:
@@ -678,28 +680,26 @@ def _positive_start(at, e: int, tb: float):
     return None
 
 
-def _cubic_minimum(fa, da, fb, db, ta: float, tb: float):
-    """The time in (ta, tb) of the lowest interior minimum of the cubic Hermite through
-    (fa, da) and (fb, db), or None if it has none there or it stays positive."""
-    L = tb - ta
-    if L <= 0:
-        return None
-    # p(x) = fa + da L x + c2 x^2 + c3 x^3 on x in [0, 1]
-    c3 = 2 * fa - 2 * fb + L * (da + db)
-    c2 = -3 * fa + 3 * fb - L * (2 * da + db)
-    c1 = L * da
-    roots = np.roots([3 * c3, 2 * c2, c1]) if (c3 or c2) else np.array([])
-    best = None
-    for r in roots:
-        if abs(r.imag) > 1e-12 or not 0.0 < r.real < 1.0:
-            continue
-        x = r.real
-        value = fa + c1 * x + c2 * x * x + c3 * x**3
-        if value <= 0.0 and (best is None or x < best[0]):
-            best = (x, value)
-    if best is None:
-        return None
-    return ta + best[0] * L
+def _cubic_minimum(fa, da, fb, db):
+    """Elementwise: the x in (0, 1) of the first interior minimum at or below zero of the
+    cubic Hermite p with p(0) = fa, p'(0) = da, p(1) = fb, p'(1) = db (slopes per unit x),
+    else NaN."""
+    c3 = 2 * fa - 2 * fb + da + db
+    c2 = -3 * fa + 3 * fb - 2 * da - db
+    c1 = da
+    a, b, c = 3 * c3, 2 * c2, c1
+    with np.errstate(divide="ignore", invalid="ignore"):
+        disc = np.sqrt(np.maximum(b * b - 4 * a * c, 0.0))
+        big = np.abs(a) > 1e-14 * (np.abs(b) + np.abs(c) + 1e-300)
+        r1 = np.where(big, (-b - disc) / (2 * a), -c / b)
+        r2 = np.where(big, (-b + disc) / (2 * a), np.nan)
+        out = np.full(np.shape(fa), np.nan)
+        for r in (r2, r1):  # the earlier root last, so it wins
+            value = fa + c1 * r + c2 * r * r + c3 * r**3
+            second = 2 * c2 + 6 * c3 * r  # a minimum: p'' >= 0
+            ok = (r > 0.0) & (r < 1.0) & (value <= 0.0) & (second >= 0.0)
+            out = np.where(ok & (np.isnan(out) | (r < out)), r, out)
+    return out
 
 
 __all__ = ["NodeFriction", "StribeckContactSolution", "simulate_stribeck_contact_chain", "stribeck_nodes"]

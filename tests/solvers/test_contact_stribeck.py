@@ -1,0 +1,177 @@
+"""Stribeck friction at many nodes of a lumped chain (stickslip.solvers.contact_stribeck).
+
+References: the exact Coulomb many-contact solver (stickslip.solvers.contact) where the
+law has no weakening (mu_s = mu_k: the same affine phases, our events root-found to 1e-13 s
+on the exact flow) and in the limit v_s -> 0 (static/kinetic jump); an independent
+solve_ivp (DOP853, rtol = atol = 1e-11) integration with events written node by node
+(stickslip.testing.contacts.integrate_contacts with ``stribeck``), whose event times are
+good to ~1e-9 s here; the solver's own tolerance ladder (its error falls with the tolerance).
+"""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import stickslip as ss
+from stickslip.errors import InputError
+from stickslip.models import build_model
+from stickslip.physics.friction import FrictionLaw
+from stickslip.solvers.contact import ContactFriction, simulate_contact_chain
+from stickslip.solvers.contact_stribeck import simulate_stribeck_contact_chain
+from stickslip.solvers.events import BitFriction
+from stickslip.systems.chain import Chain
+from stickslip.testing.contacts import integrate_contacts
+
+CHAIN = Chain((40.0, 30.0, 50.0), (300.0, 500.0, 400.0), (4.0,) * 3, (0.0, 0.0, 8.0), rotary_speed=4.0)
+BIT = BitFriction(FrictionLaw("coulomb", 0.8, 0.5), 2000.0)
+
+
+def _events(run):
+    return np.array([ph.end for ph in run.phases if ph.outcome != "horizon"])
+
+
+def test_no_weakening_is_the_exact_coulomb_solver():
+    """mu_s = mu_k at the wall (every drop zero): the phases are the Coulomb solver's affine
+    flows, propagated exactly; the event times agree to the root tolerances (1e-13 s here,
+    the Coulomb solver's first_root ~1e-13 s) and the states to rounding."""
+    contact = ContactFriction((0, 1), (100.0, 200.0))
+    duration = 15.0
+    exact = simulate_contact_chain(CHAIN, BIT, contact, duration)
+    ours = simulate_stribeck_contact_chain(CHAIN, BIT, contact, duration, stribeck_speed=0.5)
+    assert [ph.mode for ph in ours.phases] == [ph.mode for ph in exact.phases]
+    assert np.max(np.abs(_events(ours) - _events(exact))) < 1e-10
+    t = np.linspace(0.0, duration, 1501)
+    assert np.max(np.abs(ours.states(t) - exact.states(t))) < 1e-9
+    a, b = ours.sample(t), exact.sample(t)
+    for key in ("bit_speed", "friction_torque", "top_torque"):
+        assert np.allclose(a[key], b[key], rtol=0, atol=1e-7 * max(1.0, np.max(np.abs(b[key]))))
+
+
+def test_vanishing_stribeck_speed_tends_to_the_coulomb_jump():
+    """v_s -> 0: mu(w) -> mu_k for every w > 0 with the limit mu_s at rest, the Coulomb law
+    with a static/kinetic jump that the exact solver solves. The event times approach its
+    (the friction differs from the jump law only while |w| ~ v_s, just after a break-away):
+    measured 1.5e-3, 2.9e-4, 4.6e-5 s at v_s = 1e-2, 1e-3, 1e-4 rad/s (order ~0.75), so each
+    decade must cut the error by at least 3."""
+    contact = ContactFriction((0, 1), (100.0, 200.0), (150.0, 260.0))
+    duration = 8.0
+    exact = _events(simulate_contact_chain(CHAIN, BIT, contact, duration))
+    errors = []
+    for speed in (1e-2, 1e-3, 1e-4):
+        run = simulate_stribeck_contact_chain(CHAIN, BIT, contact, duration, stribeck_speed=speed, tolerance=1e-9)
+        events = _events(run)
+        assert len(events) == len(exact)
+        errors.append(np.max(np.abs(events - exact)))
+    assert errors[0] > errors[1] > errors[2]
+    assert errors[1] / errors[0] < 1 / 3 and errors[2] / errors[1] < 1 / 3
+    assert errors[2] < 1e-4
+
+
+def _reference(chain, nodes, kinetic, static, speed, bit_law, normal, duration):
+    """solve_ivp events of the same chain (module doc): the wall terms and the bit law's."""
+    k = len(nodes)
+    drops = np.zeros((k + 1, 2))
+    rates = np.ones((k + 1, 2))
+    drops[:k, 0] = np.subtract(static, kinetic)
+    rates[:k, 0] = 1.0 / speed
+    if bit_law.name == "stribeck":
+        drops[k, 1] = normal * (bit_law.mu_static - bit_law.mu_kinetic)
+        rates[k, 1] = bit_law.decay / bit_law.reference_speed
+    return integrate_contacts(
+        chain,
+        (*nodes, chain.size - 1),
+        (*kinetic, normal * bit_law.mu_kinetic),
+        (*static, normal * bit_law.mu_static),
+        duration,
+        rtol=1e-11,
+        atol=1e-11,
+        stribeck=(drops, rates),
+    )
+
+
+@settings(max_examples=8, deadline=None)
+@given(
+    n=st.integers(2, 4),
+    data=st.data(),
+    speed=st.floats(1.0, 8.0),
+    damping=st.floats(0.5, 20.0),
+    normal=st.floats(500.0, 3000.0),
+    v_s=st.floats(0.05, 3.0),
+    stribeck_bit=st.booleans(),
+)
+def test_against_solve_ivp_on_random_chains(n, data, speed, damping, normal, v_s, stribeck_bit):
+    """Random chains of 2-4 nodes, 1-3 Stribeck wall nodes (drops up to 80 % of the kinetic
+    torque, Stribeck speeds 0.05-3 rad/s), a Coulomb or Stribeck bit: the same events (count
+    and order) within 1e-6 s and the same final state within 1e-6 over 6 s (our tolerance
+    1e-9 gives ~1e-10 s; solve_ivp's rtol 1e-11 ~1e-9 s: 1e-6 leaves room for the event
+    functions' slopes near grazing)."""
+    inertias = data.draw(st.lists(st.floats(10.0, 80.0), min_size=n, max_size=n))
+    stiffness = data.draw(st.lists(st.floats(150.0, 900.0), min_size=n, max_size=n))
+    nodes = sorted(data.draw(st.sets(st.integers(0, n - 2), min_size=1, max_size=n - 1)))
+    kinetic = [data.draw(st.floats(20.0, 400.0)) for _ in nodes]
+    static = [k * (1.0 + data.draw(st.floats(0.0, 0.8))) for k in kinetic]
+    chain = Chain(
+        tuple(inertias), tuple(stiffness), (damping,) * n, (0.0,) * (n - 1) + (2 * damping,), rotary_speed=speed
+    )
+    law = FrictionLaw("stribeck", 0.8, 0.5, 1.0, 1.5) if stribeck_bit else FrictionLaw("coulomb", 0.8, 0.5)
+    contact = ContactFriction(tuple(nodes), tuple(kinetic), tuple(static))
+    duration = 6.0
+    ours = simulate_stribeck_contact_chain(chain, BitFriction(law, normal), contact, duration, v_s, tolerance=1e-9)
+    reference = _reference(chain, nodes, kinetic, static, v_s, law, normal, duration)
+    theirs = np.array([e[0] for e in reference["events"]])
+    events = _events(ours)
+    assert len(events) == len(theirs)
+    assert np.allclose(events, theirs, rtol=0, atol=1e-6)
+    final = ours.states(np.array([duration]))[0]
+    assert np.allclose(final, reference["final_state"], rtol=1e-6, atol=1e-6)
+
+
+def test_the_error_falls_with_the_tolerance():
+    """The one approximation is the cubic input (fourth order, module doc): against the
+    solve_ivp reference (~1e-9 s) the largest event-time error falls with the tolerance
+    (measured 2e-6, 5e-7, 9e-9 s at 1e-5, 1e-6, 1e-7 on this chain), and at 1e-8 it is
+    within 1e-8 s."""
+    contact = ContactFriction((0, 1), (100.0, 200.0), (150.0, 260.0))
+    duration = 8.0
+    reference = _reference(CHAIN, (0, 1), (100.0, 200.0), (150.0, 260.0), 0.5, BIT.law, 2000.0, duration)
+    theirs = np.array([e[0] for e in reference["events"]])
+    errors = []
+    for tolerance in (1e-5, 1e-6, 1e-7, 1e-8):
+        run = simulate_stribeck_contact_chain(CHAIN, BIT, contact, duration, 0.5, tolerance=tolerance)
+        events = _events(run)
+        assert len(events) == len(theirs)
+        errors.append(np.max(np.abs(events - theirs)))
+    assert errors[0] > errors[1] > errors[2] > errors[3]
+    assert errors[3] < 1e-8
+
+
+def test_refusals():
+    chain = Chain((60.0, 40.0), (300.0, 500.0), (4.0, 4.0), (0.0, 30.0), rotary_speed=4.0)
+    tanh = BitFriction(FrictionLaw("tanh", 0.8, 0.5), 2500.0)
+    with pytest.raises(InputError, match="coulomb or stribeck"):
+        simulate_stribeck_contact_chain(chain, tanh, ContactFriction((0,), (10.0,), (12.0,)), 1.0, 0.5)
+    with pytest.raises(InputError, match="other than the bit"):
+        simulate_stribeck_contact_chain(chain, BIT, ContactFriction((1,), (10.0,)), 1.0, 0.5)
+    with pytest.raises(InputError, match="contact_stribeck_speed"):
+        simulate_stribeck_contact_chain(chain, BIT, ContactFriction((0,), (10.0,)), 1.0, 0.0)
+
+
+def test_the_lumped_model_runs_a_stribeck_wall():
+    """volve-f5-survey with a Stribeck wall (mu_c,s = 0.3, v_s = 0.5 rad/s): the lumped
+    model now solves it (it refused it before) and the wall sticks during stick-slip; the
+    friction torque of the slipping bit is its whole node law (bit and wall)."""
+    case = ss.load_case("volve-f5-survey").replace(
+        model="lumped", elements=8, bha="rigid", duration=14.0, wob=3e5, contact_static_friction=0.3,
+        contact_stribeck_speed=0.5,
+    )  # fmt: skip
+    run = build_model(case).simulate()
+    outcomes = {ph.outcome for ph in run.phases}
+    assert {"contact", "break-away", "stop"} <= outcomes
+    t = np.linspace(0.0, 14.0, 1401)
+    s = run.sample(t)
+    slipping = ~s["stuck"] & (np.abs(s["bit_speed"]) > 1.0)
+    law = run.law
+    expected = law.slipping_torque(len(law.nodes) - 1, s["bit_speed"][slipping])
+    assert np.allclose(s["friction_torque"][slipping], expected, rtol=1e-12)
+    assert run.stuck_nodes(t)[:, :-1].any()  # string nodes stuck at the wall at times
