@@ -468,7 +468,6 @@ def simulate_stribeck_contact_chain(
         ev_const = np.array(ev_const)
         ev_level = np.array(ev_level)
         P = np.array(ev_rows) @ ph.V  # (events, n)
-        PA = np.array(ev_rows)
 
         def margin(q, sign=ev_sign, const=ev_const, lev=ev_level, P=P):
             return lev - sign * ((q @ P.T).real + const)
@@ -587,8 +586,9 @@ def simulate_stribeck_contact_chain(
         for r in ph.zero_rows:
             y[r] = 0.0
         if event is None:
-            solution.phases.append(ContactPhase(kind, phase_start, duration, start_state, bit_mode, "horizon", mode=key))
-            solution.phases[-1].dense = dense
+            end = ContactPhase(kind, phase_start, duration, start_state, bit_mode, "horizon", mode=key)
+            end.dense = dense
+            solution.phases.append(end)
             break
         k = event
         if mode[k] == 0:  # break-away
