@@ -9,6 +9,10 @@ rtol 1e-8; its event times are compared with ours (event error = the largest tim
 difference of matching events, when the event counts agree). CPU time (process_time),
 best of ``--repeat``, the two interleaved, BLAS on one thread.
 
+The same case with a Stribeck wall (mu_c,s = 0.3, v_s = 0.5 rad/s, :func:`stribeck`):
+:mod:`stickslip.solvers.contact_stribeck` (tolerance 1e-7) against the same solve_ivp
+reference with the wall's weakening terms, rtol 1e-8 and 1e-10.
+
 The distributed model with wall contact on the same case (:func:`distributed`): CPU time
 and real-time factor per cell, against the same wave string without the wall.
 
@@ -31,6 +35,7 @@ from stickslip.errors import PhysicsWarning  # noqa: E402
 from stickslip.models import bit_friction, build_model  # noqa: E402
 from stickslip.models.contact import contact_release_state, wall_contact  # noqa: E402
 from stickslip.solvers.contact import simulate_contact_chain  # noqa: E402
+from stickslip.solvers.contact_stribeck import simulate_stribeck_contact_chain, stribeck_nodes  # noqa: E402
 from stickslip.testing.contacts import integrate_contacts  # noqa: E402
 from timing import best_cpu as cpu  # noqa: E402
 
@@ -70,7 +75,49 @@ def main() -> None:
                 f"| {n} | {len(contact.nodes)} | {ours_events.size} | {ours_t:.2f} | {duration / ours_t:.1f}x | "
                 f"{rtol:g} | {base_t:.2f} | {error:.1e} | {base_t / ours_t:.1f}x |"
             )
+    stribeck(duration, args.repeat)
     distributed(duration, args.repeat)
+
+
+def stribeck(duration: float, repeat: int) -> None:
+    """The Stribeck wall (module doc): ours against solve_ivp with events, interleaved, best
+    of ``repeat``; event error as in :func:`main`."""
+    speed = 0.5
+    print()
+    print(f"## Stribeck wall (mu_c,s 0.3, v_s {speed:g} rad/s; volve-f5-survey, 300 kN, {duration:g} s, one core)")
+    print("| N | contact nodes | events | ours [s] | real-time factor | baseline rtol | baseline [s] |", end="")
+    print(" event error [s] | ratio |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for n in (6,):
+        case = load_case("volve-f5-survey").replace(
+            model="lumped", elements=n, bha="rigid", wob=3e5, contact_static_friction=0.3, contact_stribeck_speed=speed
+        )
+        model = build_model(case)
+        chain = model.chain()
+        contact = wall_contact(model)
+        friction = bit_friction(case)
+        y0 = contact_release_state(chain, friction, contact, speed)
+        law = stribeck_nodes(friction, contact, speed)
+        nodes = (*contact.nodes, chain.bit)
+        ours_t, ours = cpu(
+            lambda: simulate_stribeck_contact_chain(chain, friction, contact, duration, speed, y0), repeat
+        )
+        ours_events = np.array([ph.end for ph in ours.phases if ph.outcome != "horizon"])
+        for rtol in (1e-8, 1e-10):
+            base_t, base = cpu(
+                lambda: integrate_contacts(
+                    chain, nodes, law.kinetic, law.limits, duration, y0, rtol=rtol, atol=rtol,
+                    stribeck=(law.drops, law.rates),
+                ),
+                repeat,
+            )  # fmt: skip
+            # the release start's break-away at t = 0 is an event there, the start state here
+            theirs = np.array([e[0] for e in base["events"] if e[0] > 1e-9])
+            error = float(np.max(np.abs(theirs - ours_events))) if theirs.size == ours_events.size else float("nan")
+            print(
+                f"| {n} | {len(contact.nodes)} | {ours_events.size} | {ours_t:.2f} | {duration / ours_t:.1f}x | "
+                f"{rtol:g} | {base_t:.2f} | {error:.1e} | {base_t / ours_t:.1f}x |"
+            )
 
 
 def distributed(duration: float, repeat: int) -> None:

@@ -175,3 +175,48 @@ def test_the_lumped_model_runs_a_stribeck_wall():
     expected = law.slipping_torque(len(law.nodes) - 1, s["bit_speed"][slipping])
     assert np.allclose(s["friction_torque"][slipping], expected, rtol=1e-12)
     assert run.stuck_nodes(t)[:, :-1].any()  # string nodes stuck at the wall at times
+
+
+def _stick_episodes(phases) -> np.ndarray:
+    """(start, end) of each stick interval of the bit [s], consecutive stick phases merged
+    (the many-contact solvers split the bit's phases at every wall event)."""
+    out: list[list[float]] = []
+    for p in phases:
+        if p.kind != "stick":
+            continue
+        if out and abs(out[-1][1] - p.start) < 1e-9:
+            out[-1][1] = p.end
+        else:
+            out.append([p.start, p.end])
+    episodes = np.array(out)
+    return episodes[episodes[:, 1] > episodes[:, 0]]
+
+
+def test_the_lumped_ladder_approaches_the_distributed_stribeck_wall():
+    """volve-f5-survey, rigid BHA, 200 kN, 100 rpm, Stribeck wall mu_c = 0.25, mu_c,s = 0.3,
+    v_s = 0.5 rad/s, in both models (independent methods: the wave lattice with junction
+    friction against the modal exponential integrator with node events). The distributed
+    run is converged (5 m against 2.5 m cells: stick starts and durations within 0.001 s over
+    25 s). Measured over 25 s, lumped against distributed 2.5 m, largest difference of stick
+    starts / durations: 20 elements 0.16 / 0.46 s, 40 elements 0.052 / 0.14 s, 80 elements
+    0.029 / 0.021 s (the Coulomb wall's ladder, test_wall_contact_wave, is alike). The test
+    runs 17 s (three stick episodes) at 20 and 40 elements against 5 m cells: the same
+    episodes, the difference at 40 elements below the 20-element one and within 0.1 s
+    (starts) and 0.25 s (durations), about 2 and 5 % of the 5.2 s cycle."""
+    base = ss.load_case("volve-f5-survey").replace(
+        duration=17.0, wob=2e5, bha="rigid", contact_static_friction=0.3, contact_stribeck_speed=0.5
+    )
+    wave = build_model(base.replace(model="distributed", element_length=5.0)).simulate()
+    a = _stick_episodes(wave.phases)
+    assert len(a) >= 3
+    differences = []
+    for elements in (20, 40):
+        b = _stick_episodes(build_model(base.replace(model="lumped", elements=elements)).simulate().phases)
+        assert len(b) == len(a)
+        start = np.max(np.abs(a[:, 0] - b[:, 0]))
+        length = np.max(np.abs((a[:-1, 1] - a[:-1, 0]) - (b[:-1, 1] - b[:-1, 0])))
+        differences.append((start, length))
+    (s20, d20), (s40, d40) = differences
+    assert s40 < s20 and d40 < d20
+    assert s40 < 0.1 and d40 < 0.25
+    assert 0.2 < np.max(wave.wall_stuck) < 1.0  # part of the string sticks at the wall
