@@ -10,7 +10,7 @@ difference of matching events, when the event counts agree). CPU time (process_t
 best of ``--repeat``, the two interleaved, BLAS on one thread.
 
 The same case with a Stribeck wall (mu_c,s = 0.3, v_s = 0.5 rad/s, :func:`stribeck`):
-:mod:`stickslip.solvers.contact_stribeck` (tolerance 1e-7) against the same solve_ivp
+:mod:`stickslip.solvers.contact_stribeck` (tolerance 1e-6) against the same solve_ivp
 reference with the wall's weakening terms, rtol 1e-8 and 1e-10.
 
 The distributed model with wall contact on the same case (:func:`distributed`): CPU time

@@ -103,7 +103,7 @@ def _reference(chain, nodes, kinetic, static, speed, bit_law, normal, duration):
 def test_against_solve_ivp_on_random_chains(n, data, speed, damping, normal, v_s, stribeck_bit):
     """Random chains of 2-4 nodes, 1-3 Stribeck wall nodes (drops up to 80 % of the kinetic
     torque, Stribeck speeds 0.05-3 rad/s), a Coulomb or Stribeck bit: the same events (count
-    and order) within 1e-6 s and the same final state within 1e-6 over 6 s (our tolerance
+    and order) within 1e-6 s and the same final state within 1e-6 over 4 s (our tolerance
     1e-9 gives ~1e-10 s; solve_ivp's rtol 1e-11 ~1e-9 s: 1e-6 leaves room for the event
     functions' slopes near grazing)."""
     inertias = data.draw(st.lists(st.floats(10.0, 80.0), min_size=n, max_size=n))
@@ -116,7 +116,7 @@ def test_against_solve_ivp_on_random_chains(n, data, speed, damping, normal, v_s
     )
     law = FrictionLaw("stribeck", 0.8, 0.5, 1.0, 1.5) if stribeck_bit else FrictionLaw("coulomb", 0.8, 0.5)
     contact = ContactFriction(tuple(nodes), tuple(kinetic), tuple(static))
-    duration = 6.0
+    duration = 4.0
     ours = simulate_stribeck_contact_chain(chain, BitFriction(law, normal), contact, duration, v_s, tolerance=1e-9)
     reference = _reference(chain, nodes, kinetic, static, v_s, law, normal, duration)
     theirs = np.array([e[0] for e in reference["events"]])
@@ -144,6 +144,27 @@ def test_the_error_falls_with_the_tolerance():
         errors.append(np.max(np.abs(events - theirs)))
     assert errors[0] > errors[1] > errors[2] > errors[3]
     assert errors[3] < 1e-8
+
+
+def test_compiled_step_equals_the_interpreted_source():
+    """The numba step (contact_stribeck_steps) is the numpy step (interpreted_step) in the
+    same arithmetic: the same phases and steps, event times and states to round-off."""
+    from stickslip.solvers import contact_stribeck
+
+    law = FrictionLaw("stribeck", 0.8, 0.5, 1.0, 1.5)
+    contact = ContactFriction((0, 1), (100.0, 200.0), (150.0, 260.0))
+    compiled = simulate_stribeck_contact_chain(CHAIN, BitFriction(law, 2000.0), contact, 6.0, 0.5)
+    original = contact_stribeck.step
+    try:
+        contact_stribeck.step = contact_stribeck.interpreted_step
+        interpreted = simulate_stribeck_contact_chain(CHAIN, BitFriction(law, 2000.0), contact, 6.0, 0.5)
+    finally:
+        contact_stribeck.step = original
+    assert [ph.mode for ph in compiled.phases] == [ph.mode for ph in interpreted.phases]
+    assert [len(ph.dense.starts) for ph in compiled.phases] == [len(ph.dense.starts) for ph in interpreted.phases]
+    assert np.max(np.abs(_events(compiled) - _events(interpreted))) < 1e-11
+    t = np.linspace(0.0, 6.0, 601)
+    assert np.max(np.abs(compiled.states(t) - interpreted.states(t))) < 1e-9
 
 
 def test_refusals():

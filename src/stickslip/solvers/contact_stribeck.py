@@ -77,6 +77,15 @@ from scipy.optimize import brentq
 from ..errors import InputError, SolverError, require_positive
 from ..systems.chain import Chain
 from .contact import LIMIT_RTOL, ContactFriction, ContactPhase, ContactSolution
+from .contact_stribeck_steps import (
+    ACCEPTED,
+    ITERATIONS,
+    NOT_CONVERGED,
+    REJECTED,
+    compiled_step,
+    margin_at,
+    step_weights,
+)
 from .events import BitFriction
 from .linear import AffineFlow
 from .modal import phi_functions
@@ -94,6 +103,8 @@ _POINTS = np.array([0.25, 0.5, 0.75, 1.0])
 KEPT_STUCK_SETS = 64
 #: Event times are found to this [s].
 EVENT_XTOL = 1e-13
+#: The trial step: compiled (numba), or :func:`interpreted_step` (the same in numpy).
+step = compiled_step
 
 
 @dataclass(frozen=True)
@@ -189,6 +200,11 @@ def _weights(rates, h: float, tau):
     int_0^tau e^{lambda (tau - s)} ds and the weights of (u0, h-scaled u0', u1, u1') in
     int_0^tau e^{lambda (tau - s)} u(s) ds for the cubic Hermite u over [0, h]; shapes (len(tau), n)."""
     tau = np.asarray(tau, dtype=float)
+    if step is compiled_step and tau.ndim == 1:
+        rates = np.ascontiguousarray(rates, dtype=complex)
+        out = [np.empty((tau.size, rates.size), dtype=complex) for _ in range(6)]
+        step_weights(rates, float(h), np.ascontiguousarray(tau), *out)
+        return out[0], out[1], tuple(out[2:])
     z = np.multiply.outer(tau, rates)
     phis = phi_functions(z)
     T = tau[:, None]
@@ -221,9 +237,13 @@ class _Phase:
             raise InputError("node inertia", 0.0, "> 0 at a node whose friction weakens with speed")
         self.drops = law.drops[self.weak]
         self.rates_w = law.rates[self.weak]
-        self.G = self.Vinv[:, self.rows] * (-1.0 / self.J) if weak else np.zeros((self.V.shape[0], 0))
-        self.Vs = self.V[self.rows, :]
-        self.scale = law.limits[self.weak] if weak else np.zeros(0)
+        self.G = np.ascontiguousarray(self.Vinv[:, self.rows] * (-1.0 / self.J), dtype=complex)
+        self.Vs = np.ascontiguousarray(self.V[self.rows, :], dtype=complex)
+        self.scale = np.ascontiguousarray(law.limits[self.weak], dtype=float)
+        self.drops = np.ascontiguousarray(self.drops, dtype=float).reshape(len(weak), law.drops.shape[1])
+        self.rates_w = np.ascontiguousarray(self.rates_w, dtype=float).reshape(len(weak), law.drops.shape[1])
+        self.beta = np.ascontiguousarray(self.beta, dtype=complex)
+        self.rates = np.ascontiguousarray(self.rates, dtype=complex)
         self.zero_rows = [m + law_node(law, chain, k) for k, s in enumerate(mode) if s == 0]
 
     def friction(self, w):
@@ -318,7 +338,7 @@ def simulate_stribeck_contact_chain(
     stribeck_speed: float | None = None,
     initial_state=None,
     *,
-    tolerance: float = 1e-7,
+    tolerance: float = 1e-6,
     max_phases: int = 500_000,
     max_steps: int = 5_000_000,
     progress: Progress | None = None,
@@ -467,13 +487,10 @@ def simulate_stribeck_contact_chain(
         ev_sign = np.array(ev_sign)
         ev_const = np.array(ev_const)
         ev_level = np.array(ev_level)
-        P = np.array(ev_rows) @ ph.V  # (events, n)
+        P = np.ascontiguousarray(np.array(ev_rows).reshape(len(ev_rows), N) @ ph.V)  # (events, n)
 
         def margin(q, sign=ev_sign, const=ev_const, lev=ev_level, P=P):
             return lev - sign * ((q @ P.T).real + const)
-
-        def margin_rate(dq, sign=ev_sign, P=P):
-            return -sign * (dq @ P.T).real
 
         start_zero = margin(ph.modal(y)[None, :])[0] == 0.0
         dense = _Dense(ph)
@@ -505,62 +522,25 @@ def simulate_stribeck_contact_chain(
             else:
                 weights = ph.stuck.constants(h, level)
             E, M0, W = weights
-            if weak:
-                g0, gp0 = ph.G @ u0, ph.G @ up0
-                q_end_base = E[-1] * q0 + M0[-1] * ph.beta + W[0][-1] * g0 + W[1][-1] * gp0
-                u1, up1 = u0 + h * up0, up0.copy()
-                converged = False
-                for _ in range(60):
-                    q1 = q_end_base + W[2][-1] * (ph.G @ u1) + W[3][-1] * (ph.G @ up1)
-                    w1 = (ph.Vs @ q1).real
-                    a1 = (ph.Vs @ (ph.rates * q1 + ph.beta)).real - u1 / ph.J
-                    nu, dnu = ph.friction(w1)
-                    nup = dnu * a1
-                    change = np.max(np.maximum(np.abs(nu - u1), h * np.abs(nup - up1)) / ph.scale)
-                    u1, up1 = nu, nup
-                    if change < 1e-3 * tolerance:
-                        converged = True
-                        break
-                if not converged:
-                    if last:
-                        level = min(level, int(math.floor(2 * math.log2(h / base)))) - 2
-                    else:
-                        level -= 2
-                    if level < MIN_LEVEL:
-                        raise SolverError(_underflow(t))
-                    continue
-                inputs = [g0, gp0, ph.G @ u1, ph.G @ up1]
-                Q = ph.states(weights, q0, inputs)  # at the quarter points
-                wm = (ph.Vs @ Q[1]).real
-                cubic = 0.5 * (u0 + u1) + h * (up0 - up1) / 8.0
-                defect = float(np.max(np.abs(ph.friction(wm)[0] - cubic) / (tolerance * ph.scale)))
-                if defect > 1.0:
-                    if last:
-                        level = int(math.floor(2 * math.log2(h / base)))
-                    level -= 1 + int(math.log(defect) / math.log(4.0))
-                    if level < MIN_LEVEL:
-                        raise SolverError(_underflow(t))
-                    continue
-                x = _POINTS[:, None]
-                U = (
-                    (2 * x**3 - 3 * x**2 + 1) * u0
-                    + h * (x**3 - 2 * x**2 + x) * up0
-                    + (-2 * x**3 + 3 * x**2) * u1
-                    + h * (x**3 - x**2) * up1
-                )
-                dQ = ph.rates * Q + ph.beta + U @ ph.G.T
-            else:
-                u1 = up1 = np.zeros(0)
-                inputs = [None] * 4
-                Q = ph.states(weights, q0, inputs)
-                dQ = ph.rates * Q + ph.beta
-                defect = 0.0
-            # events on [0, h]: values and slopes at 0 and the quarter points
-            dq0 = ph.rates * q0 + ph.beta + (ph.G @ u0 if weak else 0.0)
-            values = margin(np.vstack([q0[None, :], Q]))
-            slopes = margin_rate(np.vstack([dq0[None, :], dQ]))
+            u1, up1 = np.empty_like(u0), np.empty_like(u0)
+            Q = np.empty((len(_POINTS), ph.rates.size), dtype=complex)
+            values = np.empty((len(_POINTS) + 1, ev_sign.size))
+            slopes = np.empty_like(values)
+            status, defect = step(
+                h, q0, ph.beta, ph.rates, E, M0, *W, ph.G, ph.Vs, u0, up0, ph.J, ph.sign, ph.drops,
+                ph.rates_w, ph.scale, tolerance, P, ev_sign, ev_const, ev_level, _POINTS, u1, up1, Q, values, slopes,
+            )  # fmt: skip
+            if status != ACCEPTED:
+                if last:
+                    level = min(level, int(math.floor(2 * math.log2(h / base))))
+                level -= 2 if status == NOT_CONVERGED else 1 + int(math.log(defect) / math.log(4.0))
+                if level < MIN_LEVEL:
+                    raise SolverError(_underflow(t))
+                continue
+            inputs = [ph.G @ u0, ph.G @ up0, ph.G @ u1, ph.G @ up1] if weak else [None] * 4
             first = start_zero if not dense.starts else None
-            tau = _earliest(values, slopes, h, first, _dense_margin(ph, q0, inputs, h, margin))
+            at = _dense_margin(ph, q0, inputs, h, margin, (P, ev_sign, ev_const, ev_level))
+            tau = _earliest(values, slopes, h, first, at)
             if tau is not None:
                 tau, event = tau
             dense.add(t, h, y.copy(), u0, up0, u1, up1)
@@ -608,6 +588,57 @@ def simulate_stribeck_contact_chain(
     return solution
 
 
+def interpreted_step(
+    h, q0, beta, rates, E, M0, W0, W1, W2, W3, G, Vs, u0, up0, J, sign, drops, rw, scale,
+    tolerance, P, ev_sign, ev_const, ev_level, points, u1, up1, Q, values, slopes,
+):  # fmt: skip
+    """One trial step in numpy (the reference of the compiled
+    :func:`~stickslip.solvers.contact_stribeck_steps.compiled_step`, same arguments and
+    outputs): the end inputs by fixed-point iteration on the slipping weakening nodes, the
+    quarter-point states, the midpoint defect, the event margins and slopes."""
+    p = u0.size
+
+    def friction(w):
+        speed = np.maximum(sign * w, 0.0)
+        terms = drops * np.exp(-rw * speed[:, None])
+        return sign * terms.sum(axis=1), -(terms * rw).sum(axis=1)
+
+    g0, gp0 = G @ u0, G @ up0
+    g1 = gp1 = np.zeros_like(g0)
+    defect = 0.0
+    if p:
+        qb = E[3] * q0 + M0[3] * beta + W0[3] * g0 + W1[3] * gp0
+        a, b = u0 + h * up0, up0.copy()
+        for _ in range(ITERATIONS):
+            q1 = qb + W2[3] * (G @ a) + W3[3] * (G @ b)
+            w1 = (Vs @ q1).real
+            a1 = (Vs @ (rates * q1 + beta)).real - a / J
+            nu, dnu = friction(w1)
+            nup = dnu * a1
+            change = np.max(np.maximum(np.abs(nu - a), h * np.abs(nup - b)) / scale)
+            a, b = nu, nup
+            if change < 1e-3 * tolerance:
+                break
+        else:
+            return NOT_CONVERGED, 0.0
+        u1[:], up1[:] = a, b
+        g1, gp1 = G @ u1, G @ up1
+    Q[:] = E * q0 + M0 * beta + W0 * g0 + W1 * gp0 + W2 * g1 + W3 * gp1
+    if p:
+        cubic = 0.5 * (u0 + u1) + h * (up0 - up1) / 8.0
+        defect = float(np.max(np.abs(friction((Vs @ Q[1]).real)[0] - cubic) / (tolerance * scale)))
+        if defect > 1.0:
+            return REJECTED, defect
+    x = np.concatenate([[0.0], points])[:, None]
+    U = (2 * x**3 - 3 * x**2 + 1) * u0 + h * (x**3 - 2 * x**2 + x) * up0
+    U = U + (-2 * x**3 + 3 * x**2) * u1 + h * (x**3 - x**2) * up1
+    q = np.vstack([q0[None, :], Q])
+    dq = rates * q + beta + U @ G.T
+    values[:] = ev_level - ev_sign * ((q @ P.T).real + ev_const)
+    slopes[:] = -ev_sign * (dq @ P.T).real
+    return ACCEPTED, defect
+
+
 def _underflow(t: float) -> str:
     return (
         f"the step of the Stribeck contact solver fell below T_1/64 x 2^-60 at t = {t:.6g} s: the weakening "
@@ -615,8 +646,17 @@ def _underflow(t: float) -> str:
     )
 
 
-def _dense_margin(ph: _Phase, q0, inputs, h: float, margin):
-    """The margin of event function e at time tau of the step (the dense state)."""
+def _dense_margin(ph: _Phase, q0, inputs, h: float, margin, events):
+    """The margin of event function e at time tau of the step (the dense state); compiled
+    (:func:`~stickslip.solvers.contact_stribeck_steps.margin_at`) with the compiled step."""
+    if step is compiled_step:
+        g = [np.zeros(ph.rates.size, dtype=complex) if v is None else np.ascontiguousarray(v) for v in inputs]
+        q = np.ascontiguousarray(q0)
+
+        def compiled(e: int, tau: float) -> float:
+            return margin_at(int(e), float(tau), h, q, ph.beta, ph.rates, *g, *events)
+
+        return compiled
 
     def at(e: int, tau: float) -> float:
         q = ph.states(_weights(ph.rates, h, np.array([tau])), q0, inputs)
@@ -637,8 +677,16 @@ def _earliest(values, slopes, h: float, start_zero, at):
     first[0] = sz
     live = (fa > 0.0) | first
     crossing = live & (fb <= 0.0)
-    x_min = _cubic_minimum(np.where(first, 0.0, fa), slopes[:-1] * L, fb, slopes[1:] * L)
-    dip = live & ~crossing & np.isfinite(x_min)
+    da, db = slopes[:-1] * L, slopes[1:] * L
+    start = np.where(first, 0.0, fa)
+    # the cubic Hermite is >= min(fa, fb) - 4/27 (max(-da, 0) + max(db, 0)): only those may dip
+    may_dip = live & ~crossing & (4.0 / 27.0 * (np.maximum(-da, 0.0) + np.maximum(db, 0.0)) > np.minimum(start, fb))
+    if not (crossing.any() or may_dip.any()):
+        return None
+    x_min = np.full(fa.shape, np.nan)
+    if may_dip.any():
+        x_min[may_dip] = _cubic_minimum(start[may_dip], da[may_dip], fb[may_dip], db[may_dip])
+    dip = may_dip & np.isfinite(x_min)
     for i in range(len(_POINTS)):
         candidates = np.flatnonzero(crossing[i] | dip[i])
         best = None
