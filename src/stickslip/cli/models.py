@@ -193,6 +193,8 @@ def compare(
         def plus(value, error, scale=1.0):
             if value is None:
                 return "—"
+            if isinstance(value, float) and math.isnan(value):
+                return "undefined (transient only)"
             text = fmt(value / scale)
             if error is None or value == float("inf"):
                 return text
@@ -216,5 +218,15 @@ def compare(
             "damping: pendulum rows use the case's damping model; lumped and distributed put the "
             "pendulum's c on the bit (see README, 'Models')"
         )
+        undefined = [
+            r["label"] for r in rows if isinstance(r["critical_wob_N"], float) and math.isnan(r["critical_wob_N"])
+        ]
+        if undefined:
+            from ..models.regimes import lossless_string
+
+            evidence = lossless_string(built.replace(model="distributed"))
+            if evidence is not None:
+                names = " and ".join(undefined)
+                console().print(f"{names}: critical WOB undefined (transient only): {evidence.reason}")
         for path in written:
             console().print(f"wrote {path}")

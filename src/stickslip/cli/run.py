@@ -205,16 +205,25 @@ def _critical_converged(built, tolerance: float, levels: int, json: bool, quiet:
     (:func:`stickslip.studies.convergence.converge` of
     :func:`~stickslip.studies.convergence.critical_quantity`), one line and the ladder."""
     from ..io.files import json_text
+    from ..models.regimes import lossless_string
     from ..studies.convergence import ONSET_NONE, ONSET_TRANSIENT, critical_quantity
     from ..studies.convergence import converge as run_ladder
 
     with ProgressBar(f"critical WOB {built.name} ({built.model}, converging)", not quiet) as bar:
         result = run_ladder(built, critical_quantity, tolerance=tolerance, max_levels=levels, progress=bar)
     est, onset = result["critical_wob"], result["onset"].value
+    lossless = lossless_string(built) if onset == ONSET_TRANSIENT else None
     if json:
-        typer.echo(json_text({"case": built.name, "rotary_speed_rad_s": built.rotary_speed, **result.to_dict()}))
+        record = {"case": built.name, "rotary_speed_rad_s": built.rotary_speed, **result.to_dict()}
+        if lossless is not None:
+            record["reason"] = "undefined at every level of the ladder (the lossless string's singular limit)"
+        record["lossless"] = None if lossless is None else lossless.to_dict()
+        typer.echo(json_text(record))
         return
-    if onset == ONSET_TRANSIENT:
+    reason = result.reason
+    if lossless is not None:
+        shown, reason = f"undefined (transient only): {lossless.reason}", "undefined at every level of the ladder"
+    elif onset == ONSET_TRANSIENT:
         shown = "undefined: the bit sticks only in transients (no stick-slip cycle at any WOB scanned)"
     elif onset == ONSET_NONE:
         shown = "none up to the search limit"
@@ -225,7 +234,7 @@ def _critical_converged(built, tolerance: float, levels: int, json: bool, quiet:
             f"{est.value / 1e3:.5g} ± {est.error / 1e3:.2g} kN (discretisation ±{est.discretisation_error / 1e3:.2g}, "
             f"method ±{est.method_error / 1e3:.2g})"
         )
-    lines = [f"critical WOB at {built.rotary_speed / RPM:.6g} rpm ({result.model} model): {shown}; {result.reason}"]
+    lines = [f"critical WOB at {built.rotary_speed / RPM:.6g} rpm ({result.model} model): {shown}; {reason}"]
     for level in result.levels:
         wc = level.values.get("critical_wob")
         size = "" if level.elements is None else f"{level.elements} elements ({level.element_length:.4g} m): "
@@ -326,6 +335,7 @@ def critical(
                 "critical_wob_N": None if math.isnan(value) else value,
                 "critical_wob_defined": not math.isnan(value),
                 "transitions": [t.to_dict() for t in found.transitions],
+                "lossless": None if found.lossless is None else found.lossless.to_dict(),
                 "method": "regime scan + bisection of every change (cycle from the case's start, "
                 "steady rotation's linear stability)",
                 "rtol": CRITICAL_RTOL,
@@ -333,7 +343,9 @@ def critical(
             if json:
                 typer.echo(json_text(record))
             else:
-                if math.isnan(value):
+                if found.lossless is not None:
+                    shown = f"undefined (transient only): {found.lossless.reason}"
+                elif math.isnan(value):
                     shown = "undefined: the bit sticks only in transients (no stick-slip cycle at any WOB scanned)"
                 elif math.isinf(value):
                     shown = f"none up to {_power_of_ten(MAX_CRITICAL_WOB)} N"

@@ -32,6 +32,30 @@ scan step (a narrow band) are not seen: give ``wobs`` (or more ``points``) to lo
 The **critical WOB** is the lowest WOB at which a stick-slip cycle (``stick-slip`` or
 ``bistable``) appears; it is undefined (NaN) where sticking occurs only as a transient
 and ``inf`` where no WOB up to the scan's end gives any.
+
+**The lossless string (the singular limit).** :func:`lossless_string` recognises a lumped
+or distributed string whose only damping is the damper at the bit: no along-string damping
+(``[damping] string_ratio = 0``), no mud drag on any section (``viscous_damping``, ``[well]
+mud_viscosity``), the damper placed at the bit -- **and** whose higher modes, computed, lose
+that damping: the decay rates sigma_n = zeta_n omega_n [1/s] of the continuous string's modes
+(:meth:`stickslip.models.distributed.DistributedModel.modal_damping`, the exact modes the
+lumped chain and the wave cells converge to) fall with mode number, sigma_5 below
+:data:`SINGULAR_DECAY_FRACTION` x sigma_2 (the bit is nearly a node of the higher modes,
+so the damper there barely reaches them; a bit end that damps every mode alike -- a
+massless bit on a uniform lossless string, whose reflection loses the same fraction of every
+wave -- is not the singular limit). On such a string stick-slip is a chaotic transient
+that ends in steady rotation after a lifetime that jumps with WOB (issue #10, tang2017
+distributed: 130 s at 660 kN, 738 s at 680 kN, 252 s at 700 kN; modes 2-4 zeta 0.0097 /
+0.0024 / 0.0009, decay times 1/sigma 25 / 56 / 101 s, growing without bound with the mode
+number and so under refinement): the onset of a sustained cycle does not exist as a
+discretisation-independent number (measured on main at 7ef5edf, before this rule: the lumped scan's
+onset 1219 / 2359 / 2504 / 2737 kN at 4 / 8 / 16 / 50 elements, distributed 10 m 2468 kN,
+each a run-length artefact). :func:`wob_transitions` then scans nothing and its
+:attr:`Transitions.critical_wob` is NaN with the evidence (:class:`LosslessString`:
+the modes' damping ratios and decay times) and the change that makes it defined: give the
+string its damping (``[damping] string_ratio`` > 0, default 0.05 at 100 rad/s). The
+lossless run itself (``run``, ``map`` cells, :func:`probe`) stays available. The pendulum has
+its own mode-1 damping and is not affected.
 """
 
 from __future__ import annotations
@@ -54,6 +78,82 @@ from .registry import build_model
 MAX_PROBE_FACTOR = 4
 #: WOBs of the coarse scan of :func:`wob_transitions`.
 SCAN_POINTS = 24
+#: Modes of the continuous string whose damping :func:`lossless_string` looks at (1 .. this).
+SINGULAR_MODES = 5
+#: sigma_5 / sigma_2 below which the bit damper does not reach the higher modes [-] (module doc).
+SINGULAR_DECAY_FRACTION = 0.5
+#: What to change on a lossless string for a defined critical WOB.
+LOSSLESS_FIX = "set [damping] string_ratio > 0 (default 0.05 at 100 rad/s: the along-string damping of a string in mud)"
+
+
+@dataclass(frozen=True)
+class LosslessString:
+    """Evidence that a case is the lossless string's singular limit (module doc): the
+    continuous string's first modes, ``frequencies`` omega_n [rad/s] and ``damping_ratios``
+    zeta_n [-] (table fixed, bit free, the damper at the bit the only loss)."""
+
+    frequencies: tuple[float, ...]
+    damping_ratios: tuple[float, ...]
+
+    @property
+    def decay_rates(self) -> tuple[float, ...]:
+        """sigma_n = zeta_n omega_n [1/s]: the rate at which mode n's free motion dies out."""
+        return tuple(z * w for z, w in zip(self.damping_ratios, self.frequencies))
+
+    @property
+    def decay_times(self) -> tuple[float, ...]:
+        """1 / sigma_n [s]: a disturbance of mode n lives this long (e-fold)."""
+        return tuple(math.inf if s <= 0.0 else 1.0 / s for s in self.decay_rates)
+
+    @property
+    def reason(self) -> str:
+        """Why the critical WOB is undefined, with the evidence and what to change."""
+        zetas = " / ".join(f"{z:.2g}" for z in self.damping_ratios[1:])
+        times = " / ".join(f"{t:.3g}" for t in self.decay_times[1:])
+        last = len(self.damping_ratios)
+        return (
+            "the lossless string (damping.string_ratio = 0, the singular limit): the damper at the bit "
+            f"barely reaches the higher modes (modes 2-{last}: zeta {zetas}, decay times {times} s, "
+            "growing with the mode number and so without bound under refinement); stick-slip is a transient "
+            "whose lifetime jumps with WOB and run length, so the threshold does not converge; " + LOSSLESS_FIX
+        )
+
+    def to_dict(self) -> dict:
+        return {
+            "natural_frequencies_rad_s": list(self.frequencies),
+            "damping_ratios": list(self.damping_ratios),
+            "decay_times_s": list(self.decay_times),
+            "reason": self.reason,
+        }
+
+
+def lossless_string(case: Case, model: str | None = None) -> LosslessString | None:
+    """The evidence that ``case`` under ``model`` (default the case's) is the lossless
+    string's singular limit, or None where it is not (module doc): only the lumped and
+    distributed models of a sectioned string, with no along-string damping, no mud drag,
+    the damper at the bit, and the continuous string's decay rate of mode
+    :data:`SINGULAR_MODES` below :data:`SINGULAR_DECAY_FRACTION` of mode 2's."""
+    name = (model or case.model).strip().lower()
+    if name not in ("lumped", "distributed") or case.string is None or case.chain is not None:
+        return None
+    if case.damping_spec.string_ratio != 0.0 or case.damping_placement != "bit":
+        return None
+    from ..config.well import drag_sections
+    from .distributed import DistributedModel
+
+    if any(s.viscous_damping > 0.0 for s in drag_sections(case)):
+        return None
+    with quiet_physics():
+        continuous = DistributedModel(case.replace(model="distributed"))
+        omegas = continuous.natural_frequencies(SINGULAR_MODES)
+        zetas = continuous.modal_damping(SINGULAR_MODES)
+    found = LosslessString(tuple(float(w) for w in omegas), tuple(float(z) for z in zetas))
+    rates = found.decay_rates
+    if len(rates) < 3 or not all(math.isfinite(r) for r in rates):
+        return None
+    if not rates[-1] < SINGULAR_DECAY_FRACTION * rates[1]:
+        return None  # the bit end damps the higher modes too: not the singular limit
+    return found
 
 
 @dataclass(frozen=True)
@@ -158,11 +258,15 @@ class Transitions:
 
     transitions: tuple[Transition, ...]
     scan: tuple[tuple[float, str], ...] = field(default=())
+    lossless: LosslessString | None = None
 
     @property
     def critical_wob(self) -> float:
         """Lowest WOB [N] at which a stick-slip cycle appears; NaN if sticking is only ever
-        a transient; inf if never."""
+        a transient (the lossless string's singular limit among them: ``lossless``); inf if
+        never."""
+        if self.lossless is not None:
+            return math.nan
         for tr in self.transitions:
             if tr.above in STICK_SLIP_REGIMES and tr.below not in STICK_SLIP_REGIMES:
                 return tr.wob
@@ -178,6 +282,7 @@ class Transitions:
             "critical_wob_N": self.critical_wob,
             "transitions": [t.to_dict() for t in self.transitions],
             "scan": [{"wob_N": w, "regime": r} for w, r in self.scan],
+            "lossless": None if self.lossless is None else self.lossless.to_dict(),
         }
 
 
@@ -221,9 +326,16 @@ def wob_transitions(
 
     ``known``: regimes already probed (WOB [N] -> regime, by :func:`probe` with the same
     ``model`` and ``duration``), e.g. a map's own cells: they are not probed again, so the
-    transitions bracket between exactly the regimes the caller shows."""
+    transitions bracket between exactly the regimes the caller shows.
+
+    On the lossless string's singular limit (:func:`lossless_string`) nothing is scanned:
+    the result has no transitions, its ``lossless`` evidence and a NaN critical WOB (every
+    change a scan could bracket there is a run-length artefact, module doc)."""
     if case.wob_series is not None:
         raise InputError("operation.wob_series", "a series", "a constant WOB (the critical WOB is a constant WOB)")
+    lossless = lossless_string(case, model)
+    if lossless is not None:
+        return Transitions((), (), lossless)
     grid = sorted(float(w) for w in (scan_wobs(case, points) if wobs is None else wobs))
     bisections = math.ceil(math.log2(1.0 / rtol)) + 1
     cache: dict[float, str] = {float(w): r for w, r in (known or {}).items()}

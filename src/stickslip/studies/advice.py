@@ -19,7 +19,13 @@ and says which answer to trust and why:
   discretisation that did not converge, a heavy or light BHA);
 * the **safe WOB** at the operating speed is the lowest critical WOB minus its error
   over the credible models (reference and those that agree), and the **spread** is the
-  range of their critical WOBs.
+  range of their critical WOBs;
+* on the **lossless string** (``[damping] string_ratio = 0``, the singular limit:
+  :func:`stickslip.models.regimes.lossless_string`) the lumped and distributed critical
+  WOBs are undefined (transient only) at every level, so the verdict is that the critical
+  WOB is undefined, with the modal evidence and the change that makes it defined
+  (``string_ratio`` > 0); the pendulum rows keep their numbers (their own mode-1 damping)
+  but do not apply to the string they stand for.
 
 Units SI: N, rad/s, s.
 """
@@ -32,6 +38,7 @@ from dataclasses import asdict, dataclass, field
 from ..config.case import EQUIVALENTS, Case
 from ..errors import InputError, quiet_physics
 from ..models import build_model
+from ..models.regimes import LosslessString, lossless_string
 from ..solvers.progress import Progress, part
 from .convergence import (
     DEFAULT_TOLERANCE,
@@ -82,9 +89,11 @@ class Advice:
     spread: tuple | None
     verdict: str
     notes: list = field(default_factory=list)
+    lossless: LosslessString | None = None
 
     def to_dict(self) -> dict:
         return {
+            "lossless": None if self.lossless is None else self.lossless.to_dict(),
             "case": self.case,
             "wob_N": self.wob,
             "rotary_speed_rad_s": self.rotary_speed,
@@ -178,10 +187,13 @@ def advise(
                 )
         if progress is not None:
             progress((i + 1) / len(variants), 1.0)
-    return _judge(case, raw)
+    strings = [c for _, c in variants if c.model in ("lumped", "distributed")]
+    return _judge(case, raw, lossless_string(strings[0]) if strings else None)
 
 
-def _judge(case: Case, raw: list[ModelAnswer]) -> Advice:
+def _judge(case: Case, raw: list[ModelAnswer], lossless: LosslessString | None = None) -> Advice:
+    """The statuses, safe WOB and verdict of the ladder's answers ``raw`` (module doc);
+    ``lossless``: the evidence that the case's string is the lossless singular limit."""
     by_label = {a.label: a for a in raw}
     reference = None
     for label in ("distributed", "lumped"):
@@ -208,6 +220,8 @@ def _judge(case: Case, raw: list[ModelAnswer]) -> Advice:
             continue
         status, why = _compare(a, reference)
         answers.append(_with(a, status, why))
+    if lossless is not None:
+        answers = [_lossless_row(a, lossless) for a in answers]
     credible = [a for a in answers if a.status in (REFERENCE, AGREES)]
     finite = [a for a in credible if a.critical_wob is not None]
     safe = spread = None
@@ -215,6 +229,8 @@ def _judge(case: Case, raw: list[ModelAnswer]) -> Advice:
         verdict = "no model converged: no trusted answer (see the notes); raise the levels or the tolerance"
         values = [a.critical_wob for a in answers if a.critical_wob is not None]
         spread = (min(values), max(values)) if values else None
+    elif lossless is not None and reference.critical_wob is None and reference.onset == ONSET_TRANSIENT:
+        verdict = f"critical WOB undefined (transient only): {lossless.reason}"
     elif not finite:
         verdict = f"no sustained stick-slip at this speed by the reference: {_no_onset(reference)}"
     else:
@@ -241,7 +257,23 @@ def _judge(case: Case, raw: list[ModelAnswer]) -> Advice:
         spread,
         verdict,
         notes,
+        lossless,
     )
+
+
+def _lossless_row(a: ModelAnswer, lossless: LosslessString) -> ModelAnswer:
+    """A row's reason on the lossless string: the string models' undefined onset, the
+    pendulum's number from a mode-1 damping the string it stands for does not have above mode 1."""
+    if a.model in ("lumped", "distributed") and a.critical_wob is None and a.onset == ONSET_TRANSIENT:
+        return _with(a, a.status, "undefined (transient only): the lossless string's singular limit (see the verdict)")
+    if a.model == "pendulum" and a.critical_wob is not None and a.status == DOES_NOT_APPLY:
+        return _with(
+            a,
+            a.status,
+            f"finds {a.critical_wob / 1e3:.4g} kN from its own mode-1 damping; the string it stands for is "
+            "lossless above mode 1 (the singular limit, see the verdict)",
+        )
+    return a
 
 
 def _with(a: ModelAnswer, status: str, why: str) -> ModelAnswer:

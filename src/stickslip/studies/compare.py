@@ -3,9 +3,10 @@
 Rows: the pendulum with each equivalent (``tang2017``, ``rigid-bha``, ``first-mode``), the
 lumped chain and the distributed string. Each row gives omega_1, the critical WOB
 (exact for the Coulomb pendulum under a prescribed speed, bisection on the simulated
-outcome otherwise), stick-slip yes/no after the transient, mean period, peak bit speed
-and severity from :func:`stickslip.analysis.outcome.summarise` -- the same definitions for every
-model.
+outcome otherwise; NaN where it is undefined, sticking only as a transient: the
+lossless string's singular limit, :func:`stickslip.models.regimes.lossless_string`),
+stick-slip yes/no after the transient, mean period, peak bit speed and severity from
+:func:`stickslip.analysis.outcome.summarise` -- the same definitions for every model.
 """
 
 from __future__ import annotations
@@ -50,8 +51,8 @@ def compare_models(
     (:mod:`stickslip.solvers.progress`): each row an equal share, its runs and bisections
     included.
     """
+    from .convergence import ONSET_TRANSIENT, critical_quantity, refinable, run_quantities
     from .convergence import converge as ladder
-    from .convergence import critical_quantity, refinable, run_quantities
 
     variants = []
     if case.string is not None and case.inertia is None and case.stiffness is None:
@@ -86,13 +87,16 @@ def compare_models(
                 result = model.simulate()
                 wc = None
                 if critical:
-                    onset = ladder(
+                    onsets = ladder(
                         variant,
                         lambda c: critical_quantity(c, min(tolerance / 4.0, 2e-3)),
                         tolerance=tolerance,
                         progress=part(progress, split, stop),
-                    )["critical_wob"]
-                    wc = onset.value if onset.value is not None else float("inf")
+                    )
+                    onset = onsets["critical_wob"]
+                    wc = onset.value
+                    if wc is None:  # NaN: sticking only as a transient; inf: no onset found
+                        wc = float("nan") if onsets["onset"].value == ONSET_TRANSIENT else float("inf")
                     extra["critical_wob_error_N"] = onset.error
                     extra["converged"] = extra["converged"] and onset.converged
             else:
