@@ -129,3 +129,88 @@ def test_tang2017_with_string_damping_has_a_sustained_cycle_that_ignores_run_len
         assert found.cycle.stable
     # doubling the run moves the period by less than the recurrence tolerance (0.2 %)
     assert long.cycle.period == pytest.approx(short.cycle.period, rel=2e-3)
+
+
+# --- the lossless string: the singular limit (models.regimes.lossless_string) ---------------
+
+
+def _tang(model, **changes):
+    return ss.load_case("tang2017").replace(model=model, **changes)
+
+
+@pytest.mark.parametrize("model", ["lumped", "distributed"])
+def test_lossless_string_critical_wob_is_undefined_with_its_modal_evidence(model):
+    """tang2017 with ``string_ratio = 0`` (the damper at the bit only): the critical WOB is
+    undefined (NaN, transient only), nothing is scanned, and the evidence is the continuous
+    string's modal damping. References: issue #10 measured modes 2-4 at zeta
+    0.0097 / 0.0024 / 0.0009 (quoted to two figures: rel 5 %); independently, the lumped
+    chain's own damped modes at 64 elements (complex eigenvalues of the chain,
+    systems.chain, not the Rayleigh estimate on the exact mode shapes the rule uses) agree
+    to 2 % (its discretisation error at mode 5 is ~0.5 % in frequency). On main before the
+    rule the same calls gave numbers: lumped 1219 / 2359 / 2504 / 2737 kN at 4 / 8 / 16 / 50
+    elements, distributed 2468 kN (module doc) -- a regression here falls back to that scan."""
+    from stickslip.models.lumped import LumpedModel
+    from stickslip.models.regimes import LOSSLESS_FIX, lossless_string
+
+    case = _tang(model, string_damping_ratio=0.0)
+    found = wob_transitions(case)
+    assert math.isnan(found.critical_wob)
+    assert found.transitions == () and found.scan == ()
+    assert math.isnan(build_model(case).critical_wob())  # the API the ladders and compare use
+    evidence = found.lossless
+    assert evidence is not None and found.to_dict()["lossless"]["reason"] == evidence.reason
+    assert evidence.damping_ratios[1:4] == pytest.approx([0.0097, 0.0024, 0.0009], rel=0.05)
+    chain_modes = LumpedModel(case.replace(model="lumped", elements=64, element_length=None)).modal_damping(5)
+    assert evidence.damping_ratios == pytest.approx(list(chain_modes), rel=0.02)
+    # the singular limit: the higher modes live longer and longer (decay time 1 / zeta omega)
+    assert list(evidence.decay_times[1:]) == sorted(evidence.decay_times[1:])
+    assert "singular limit" in evidence.reason and LOSSLESS_FIX in evidence.reason
+    if model == "lumped":  # the verdict is the continuous string's, the same at any N
+        assert lossless_string(case.replace(elements=4, element_length=None)) == evidence
+
+
+def test_default_damping_keeps_its_critical_wob():
+    """The same string with the default along-string damping (0.05 at 100 rad/s) is not the
+    singular limit and keeps its number, on coarse grids for speed (the verdict does not
+    depend on the grid; the converged value is pinned in tests/studies/test_model_agreement:
+    rigid BHA 153.9 kN, lumped and distributed). Distributed, rigid BHA, 100 m cells:
+    measured 159.7 kN, within 8 % of 153.9 (the coarse grid's own error, ~4 %, doubled);
+    lumped, discretised BHA, 8 elements: a finite onset in 100-250 kN (measured 152.0 kN)."""
+    from stickslip.models.regimes import lossless_string
+
+    distributed = _tang("distributed", bha="rigid", elements=28, element_length=None)
+    assert lossless_string(distributed) is None
+    assert build_model(distributed).critical_wob() == pytest.approx(153.9e3, rel=0.08)
+    lumped = _tang("lumped", elements=8, element_length=None)
+    assert lossless_string(lumped) is None
+    assert 100e3 < build_model(lumped).critical_wob() < 250e3
+
+
+def test_lossless_rule_needs_a_lossless_string_whose_higher_modes_lose_the_damping():
+    """Not the singular limit: mud drag on the sections (every mode keeps a decay rate of
+    about c_v / (2 rho I_p)); the damper spread along the string (placement 'string': a
+    stiffness-proportional dashpot); the pendulum (its own mode-1 damping); and a uniform
+    lossless string with a massless bit, whose damper loses the same fraction of every wave
+    it reflects: every mode decays at sigma = -ln r c / (2 L), r = (Z - c_b) / (Z + c_b)
+    (closed form of the reflection, round trip 2 L / c), which the modes' decay rates match
+    to 1 % (the rule's first-order estimate differs from the exact reflection by
+    (c_b / Z)^2 / 3 ~ 0.4 % here)."""
+    import dataclasses
+
+    from stickslip.models.distributed import DistributedModel
+    from stickslip.models.regimes import lossless_string
+
+    mud = ss.load_case("tang2017", ["damping.string_ratio=0", "well.mud_viscosity=0.02 Pa*s"])
+    assert lossless_string(mud.replace(model="lumped")) is None
+    assert lossless_string(_tang("lumped", string_damping_ratio=0.0, damping_placement="string")) is None
+    assert lossless_string(_tang("pendulum", string_damping_ratio=0.0)) is None
+    base = _tang("distributed", string_damping_ratio=0.0, bit_inertia=0.0, bit_body_inertia=0.0)
+    pipe = dataclasses.replace(base.string.sections[0], length=3000.0)
+    uniform = base.replace(string=dataclasses.replace(base.string, sections=(pipe,)))
+    assert lossless_string(uniform) is None
+    model = DistributedModel(uniform)
+    c_b, impedance = model.wave_string().bit_damping, pipe.impedance
+    speed = math.sqrt(pipe.shear_modulus / pipe.density)
+    sigma = -math.log((impedance - c_b) / (impedance + c_b)) * speed / (2.0 * pipe.length)
+    rates = model.modal_damping(5) * model.natural_frequencies(5)
+    assert rates == pytest.approx(np.full(5, sigma), rel=0.01)

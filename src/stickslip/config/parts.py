@@ -242,7 +242,9 @@ class DampingSpec:
         100 rad/s (a few per cent on the higher torsional modes, as for a string in mud;
         mode 1 of a long string at ~1-2 rad/s gains only ~0.001). 0 is the exactly lossless
         string between its ends: the singular limit, in which the higher modes ring on and
-        stick-slip can be a chaotic transient rather than a cycle. The pendulum ignores it.
+        stick-slip can be a chaotic transient rather than a cycle; its critical WOB is
+        reported as undefined, transient only (``stickslip.models.regimes.lossless_string``).
+        The pendulum ignores it.
     string_frequency : float
         omega_s [rad/s], > 0, at which the along-string damping ratio is ``string_ratio``.
     """

@@ -36,7 +36,9 @@ and ``inf`` where no WOB up to the scan's end gives any.
 **The lossless string (the singular limit).** :func:`lossless_string` recognises a lumped
 or distributed string whose only damping is the damper at the bit: no along-string damping
 (``[damping] string_ratio = 0``), no mud drag on any section (``viscous_damping``, ``[well]
-mud_viscosity``), the damper placed at the bit -- **and** whose higher modes, computed, lose
+mud_viscosity``), no wall friction along it (a survey with ``contact_friction`` > 0: its
+Coulomb losses on the slipping nodes damp the higher modes), the damper placed at the
+bit -- **and** whose higher modes, computed, lose
 that damping: the decay rates sigma_n = zeta_n omega_n [1/s] of the continuous string's modes
 (:meth:`stickslip.models.distributed.DistributedModel.modal_damping`, the exact modes the
 lumped chain and the wave cells converge to) fall with mode number, sigma_5 below
@@ -131,7 +133,7 @@ def lossless_string(case: Case, model: str | None = None) -> LosslessString | No
     """The evidence that ``case`` under ``model`` (default the case's) is the lossless
     string's singular limit, or None where it is not (module doc): only the lumped and
     distributed models of a sectioned string, with no along-string damping, no mud drag,
-    the damper at the bit, and the continuous string's decay rate of mode
+    no wall contact, the damper at the bit, and the continuous string's decay rate of mode
     :data:`SINGULAR_MODES` below :data:`SINGULAR_DECAY_FRACTION` of mode 2's."""
     name = (model or case.model).strip().lower()
     if name not in ("lumped", "distributed") or case.string is None or case.chain is not None:
@@ -139,12 +141,13 @@ def lossless_string(case: Case, model: str | None = None) -> LosslessString | No
     if case.damping_spec.string_ratio != 0.0 or case.damping_placement != "bit":
         return None
     from ..config.well import drag_sections
-    from .distributed import DistributedModel
 
+    if case.contact_friction > 0.0 and case.survey is not None:
+        return None  # wall friction along the string takes energy from the higher modes
     if any(s.viscous_damping > 0.0 for s in drag_sections(case)):
         return None
     with quiet_physics():
-        continuous = DistributedModel(case.replace(model="distributed"))
+        continuous = build_model(case.replace(model="distributed"))  # the continuous string's exact modes
         omegas = continuous.natural_frequencies(SINGULAR_MODES)
         zetas = continuous.modal_damping(SINGULAR_MODES)
     found = LosslessString(tuple(float(w) for w in omegas), tuple(float(z) for z in zetas))
