@@ -161,6 +161,7 @@ def test_modes_reports_modal_damping_and_labels_the_lossless_string():
     assert out["damping_ratios"] == pytest.approx(list(expected), rel=1e-9)
     lossless = cli("modes", "--model", "lumped", "--elements", "30", "--set", "damping.string_ratio=0")
     assert lossless.returncode == 0 and "lossless" in lossless.stdout
+    assert "critical WOB is undefined (transient only)" in lossless.stdout  # models.regimes.lossless_string
     pendulum = json.loads(cli("modes", "--json").stdout)
     assert pendulum["damping_ratios"] == [0.1]
 

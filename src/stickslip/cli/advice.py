@@ -53,8 +53,8 @@ def converge(
     its discretisation error and the whole ladder."""
     with guard():
         from ..io.files import json_text
+        from ..studies.convergence import ONSET_TRANSIENT, critical_quantity, run_quantities
         from ..studies.convergence import converge as run_ladder
-        from ..studies.convergence import critical_quantity, run_quantities
 
         if what not in WHATS:
             raise InputError("--what", what, "one of " + ", ".join(WHATS))
@@ -91,6 +91,12 @@ def converge(
                 *(fmt(level.values.get(n), digits=7) for n in names),
             )
         console().print(ladder)
+        if what == "critical" and result["onset"].value == ONSET_TRANSIENT:
+            from ..models.regimes import lossless_string
+
+            evidence = lossless_string(built)
+            if evidence is not None:
+                console().print(f"critical WOB undefined (transient only): {evidence.reason}")
 
 
 def advise(

@@ -92,7 +92,13 @@ def modes(
             zeta = "-" if math.isnan(z) else ("overdamped" if math.isinf(z) else f"{z:.4g}")
             table.add_row(str(i), f"{w:.7g}", f"{w / (2 * math.pi):.6g}", f"{2 * math.pi / w:.5g}", zeta)
         if built.model != "pendulum" and built.damping_spec.string_ratio == 0.0:
-            console().print("along-string damping 0: the lossless string (the singular limit)")
+            from ..models.regimes import lossless_string
+
+            undefined = lossless_string(built) is not None
+            console().print(
+                "along-string damping 0: the lossless string (the singular limit)"
+                + ("; its critical WOB is undefined (transient only)" if undefined else "")
+            )
         console().print(table)
         for path in written:
             console().print(f"wrote {path}")
