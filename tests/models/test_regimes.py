@@ -129,3 +129,45 @@ def test_tang2017_with_string_damping_has_a_sustained_cycle_that_ignores_run_len
         assert found.cycle.stable
     # doubling the run moves the period by less than the recurrence tolerance (0.2 %)
     assert long.cycle.period == pytest.approx(short.cycle.period, rel=2e-3)
+
+
+STRIBECK_10 = {
+    "model": "lumped",
+    "bha": "rigid",
+    "elements": 10,
+    "friction_law": "stribeck",
+    "friction_reference_speed": 2.0,
+}
+
+
+def _traced(fn, *args, **kwargs):
+    """(result, peak traced bytes) of fn(*args, **kwargs)."""
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        result = fn(*args, **kwargs)
+        return result, tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def test_probe_solved_for_its_summary_only_is_the_full_records(tang):
+    """tang2017 lumped, 10 elements, rigid BHA, Stribeck bit (v_f = 2 rad/s), 600 s: the
+    probe's run solved for its summary only (the default: its slip steps released as it
+    goes, stickslip.analysis.outcome.streamed) gives the full record's probe field for field
+    -- the summary, the regime and the cycle shot from the run's last break-away (the run
+    keeps its phases' states) -- while its peak memory stays below half the full record's:
+    the full record keeps ~14 kB of slip steps per simulated second (8 MB here;
+    tests/analysis/test_outcome_stream.py), the streamed probe only its phases and the
+    shooting's short runs (measured 4.2 vs 10.6 MB; at 6000 s 5.2 vs 82 MB)."""
+    case = tang.replace(**STRIBECK_10, duration=600.0)
+    probe(case.replace(duration=20.0))  # caches (eigen-decompositions, compiled loop) filled before tracing
+    only, peak_only = _traced(probe, case)
+    full, peak_full = _traced(probe, case, summary_only=False)
+    assert full.cycle is not None and full.cycle.method == "shooting"
+    assert only.summary == full.summary and only.regime == full.regime and only.duration == full.duration
+    assert only.cycle == full.cycle
+    assert np.array_equal(only.cycle.state, full.cycle.state)
+    assert (only.steady.speed, only.steady.growth_rate) == (full.steady.speed, full.steady.growth_rate)
+    assert peak_only < 0.5 * peak_full

@@ -391,3 +391,28 @@ def test_a_bad_critical_tolerance_is_refused_before_work(tang, rtol):
     with pytest.raises(ss.InputError) as info:
         sweep(tang.replace(model="lumped"), "wob=100kN,200kN", critical=True, critical_rtol=rtol)
     assert info.value.field == "critical_rtol"
+
+
+def test_simulated_map_cells_are_the_full_record_probes(tang):
+    """A lumped map's cells are probed with their runs solved for the summary only
+    (stickslip.models.regimes.probe's default: memory bounded in the duration); every
+    stored variable equals the probe of the same point on the full record (no tolerance:
+    the same solver, the same samples). Stribeck bit, 10 elements, rigid BHA, 150 s."""
+    from stickslip.models.regimes import probe
+
+    case = tang.replace(
+        model="lumped", bha="rigid", elements=10, friction_law="stribeck", friction_reference_speed=2.0, duration=150.0
+    )
+    ds = sweep(case, "wob=100kN,200kN", workers=1)
+    assert np.all(ds.status.values == 0)
+    for i, wob in enumerate(ds.wob.values):
+        full = probe(case.replace(wob=float(wob)), summary_only=False)
+        record = full.summary.to_dict()
+        cell = ds.isel(wob=i)
+        assert REGIMES[int(cell.regime)] == full.regime and int(cell.stick_slip) == int(full.stick_slip)
+        assert int(cell.cycles) == full.summary.cycles
+        for name in ("severity", "period", "slip_duration", "stick_duration", "stick_fraction"):
+            expected = np.nan if record[name] is None else record[name]
+            np.testing.assert_equal(float(cell[name]), expected)
+        for name in ("max_bit_speed", "min_bit_speed", "peak_bit_speed", "speed_ratio"):
+            np.testing.assert_equal(float(cell[name]), record[name])

@@ -110,14 +110,26 @@ class BaseModel:
 
     def summary_only(self, duration: float | None = None) -> RunSummary:
         """``summary(simulate(duration))``, the run solved for its summary only where the
-        model can (:func:`~stickslip.analysis.outcome.streamed`: a chain run releases its
-        slip phases' step data as it goes, so memory stays bounded however long the run);
-        the same summary. For studies that need no samples of the run."""
-        if self.case.rotary_speed_series is not None:  # its summary samples the table speed
-            return self.summary(self.simulate(duration))
+        model can (:meth:`summarised_run`); the same summary. For studies that need no
+        samples of the run."""
+        return self.summarised_run(duration)[1]
+
+    def summarised_run(self, duration: float | None = None) -> tuple[object, RunSummary]:
+        """(run, ``summary(run)``) of ``simulate(duration)``, the run solved for its summary
+        only where the model can (:func:`~stickslip.analysis.outcome.streamed`): a chain run
+        (lumped, pendulum off its closed form) releases its slip phases' step data as it
+        goes, so memory stays bounded however long the run, and keeps its phases (times,
+        outcomes and the state at each phase's start: what the return map needs,
+        :func:`stickslip.analysis.cycle.releases`); sampling a released phase is refused. The
+        summary is the full record's. The closed-form pendulum and the distributed string
+        (the characteristics solver keeps its sampled record) and a run under a table-speed
+        series (its summary samples the table speed) return their full run."""
+        if self.case.rotary_speed_series is not None:
+            run = self.simulate(duration)
+            return run, self.summary(run)
         with streamed(self.first_period):
             run = self.simulate(duration)
-        return self.summary(run)
+        return run, self.summary(run)
 
     def steady_chain(self) -> Chain | None:
         """The chain whose linearisation decides the steady rotation's stability (the

@@ -78,14 +78,30 @@ class Probe:
         return self.summary.lifetime
 
 
-def probe(case: Case, model: str | None = None, duration: float | None = None, max_factor: float = MAX_PROBE_FACTOR):
-    """The :class:`Probe` of ``case`` (module doc)."""
+def probe(
+    case: Case,
+    model: str | None = None,
+    duration: float | None = None,
+    max_factor: float = MAX_PROBE_FACTOR,
+    summary_only: bool = True,
+):
+    """The :class:`Probe` of ``case`` (module doc).
+
+    ``summary_only`` (default): each run is solved for its summary only where the model
+    offers it (:meth:`stickslip.models.base.BaseModel.summarised_run`: memory bounded in the
+    duration); the shooting needs only the run's phases (the state at its last
+    break-away, the states at its releases for the multiplier), which such a run keeps, so
+    the probe is the full record's field for field. False: the full record."""
     chosen = build_model(case, model)
     base = duration or case.duration
     run_time = base
+    summarised = getattr(chosen, "summarised_run", None) if summary_only else None
     while True:
-        run = chosen.simulate(run_time)
-        summary = chosen.summary(run)
+        if summarised is not None:
+            run, summary = summarised(run_time)
+        else:
+            run = chosen.simulate(run_time)
+            summary = chosen.summary(run)
         open_ended = summary.regime == "undetermined" or (summary.regime == "transient" and summary.lifetime is None)
         if not open_ended or 2.0 * run_time > max_factor * base * (1 + 1e-12):
             break
