@@ -242,7 +242,9 @@ class DampingSpec:
         100 rad/s (a few per cent on the higher torsional modes, as for a string in mud;
         mode 1 of a long string at ~1-2 rad/s gains only ~0.001). 0 is the exactly lossless
         string between its ends: the singular limit, in which the higher modes ring on and
-        stick-slip can be a chaotic transient rather than a cycle. The pendulum ignores it.
+        stick-slip can be a chaotic transient rather than a cycle; its critical WOB is
+        reported as undefined, transient only (``stickslip.models.regimes.lossless_string``).
+        The pendulum ignores it.
     string_frequency : float
         omega_s [rad/s], > 0, at which the along-string damping ratio is ``string_ratio``.
     """
@@ -352,7 +354,7 @@ class Well:
         stuck at the wall (default: = mu_c, Coulomb with one coefficient).
     contact_stribeck_speed : float, optional
         Stribeck speed v_s [rad/s] > 0 of the wall law mu(w) = mu_c + (mu_c,s - mu_c)
-        exp(-|w| / v_s) (distributed model); None: Coulomb (static mu_c,s, kinetic mu_c).
+        exp(-|w| / v_s) (both models); None: Coulomb (static mu_c,s, kinetic mu_c).
     mud_viscosity : float
         Mud viscosity mu_m [Pa s], >= 0 (Newtonian, laminar): with it every section that
         gives no ``viscous_damping`` gets the Couette drag of the pipe turning in the hole,
