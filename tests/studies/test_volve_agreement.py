@@ -37,7 +37,7 @@ from stickslip.errors import quiet_physics
 from stickslip.models import build_model
 from stickslip.models.regimes import probe
 from stickslip.studies.advice import AGREES, REFERENCE, advise
-from stickslip.studies.convergence import converge
+from stickslip.studies.convergence import converge, critical_quantity
 
 QUANTITIES = ("period", "stick_fraction", "peak_bit_speed")
 #: well inside stick-slip (critical WOB ~131 kN at 100 rpm): a robust period-1 cycle (module doc)
@@ -124,3 +124,20 @@ def test_volve_advise_ladder_lumped_agrees_with_distributed(volve):
         assert row.status in (REFERENCE, AGREES) or row.why, row
     # the operating WOB of the case (100 kN) is below the safe WOB: no stick-slip expected there
     assert advice.wob < distributed.critical_wob - distributed.error
+
+
+@pytest.mark.acceptance
+def test_volve_rigid_bha_critical_wob_agrees_between_lumped_and_distributed(volve):
+    """Rigid BHA, 100 rpm, Coulomb: the lumped critical-WOB ladder (50 -> 100 -> ...
+    elements) and the distributed one (313 -> 626 -> ... cells) converge to 1 % and agree
+    within the sum of their errors (discretisation + bisection 0.2 %). Measured: lumped
+    129.27 / 129.40 / 129.60 kN at N = 50 / 100 / 200, distributed 130.37 / 129.61 kN at
+    10 / 5 m. Before the shot cycle's multiplier was measured by power iteration
+    (analysis.cycle) the lumped N = 100 / 200 rungs gave 143.47 / 142.37 kN: the stable
+    period-1 cycles of 129-143 kN (|lambda| ~ 0.8) were called unstable and the probe
+    called them transient; this test is the guard against that class of disagreement."""
+    case = volve.replace(bha="rigid")
+    lumped = converge(case.replace(model="lumped"), critical_quantity, start=50, max_levels=3)
+    distributed = converge(case.replace(model="distributed"), critical_quantity, start=313, max_levels=3)
+    _agree(lumped, distributed, ("critical_wob",))
+    assert lumped["onset"].value == distributed["onset"].value == 1.0

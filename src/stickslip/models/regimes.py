@@ -33,6 +33,25 @@ The **critical WOB** is the lowest WOB at which a stick-slip cycle (``stick-slip
 ``bistable``) appears; it is undefined (NaN) where sticking occurs only as a transient
 and ``inf`` where no WOB up to the scan's end gives any.
 
+**Why the onset of a cycle, not of any sticking** (decided on volve-f5, rigid BHA, 100 rpm,
+where the lumped ladder once reported a 129-143 kN "transient" band). The critical WOB is
+the WOB above which a string at constant WOB and speed keeps sticking. Sticking from a
+release that dies out (the string returns to steady rotation) is not that: between 128.8
+and 129.4 kN the sticking of both models stops after ~50 s (last release 49.5 s in 480 s
+runs: lumped 100 and 200 elements, distributed 10 m cells alike), and from ~129.4 kN both
+settle on the same stable period-1 cycle (4.49-4.54 s over 129-143 kN, stick fraction
+0.08-0.11; 480 s runs repeat it to 1 ms). The band was not chaotic sticking: the shot
+cycles there contract by |lambda| ~ 0.8, and a 6-return fit of the multiplier had taken a
+perturbation's start-up growth for instability (fixed in :mod:`stickslip.analysis.cycle`:
+power iteration). An unstable shot cycle still makes the run ``transient``: it has not
+reached its attractor. Sustained aperiodic sticking would be stick-slip to a driller, but a
+finite run cannot tell it from a long chaotic transient (the lossless string's, below, dies
+after 130-740 s), so aperiodic sticking at the probe's cap is ``transient`` with lifetime >
+duration: :func:`wob_transitions` lists it (never hidden), and it does not set the onset.
+On volve-f5 such a band lies above the onset (182-184 kN, lumped 100 elements: a period-6
+cycle of 29.07 s that settles only after the probe's 240 s; a 960 s lumped run and a 480 s
+distributed run end on it).
+
 **The lossless string (the singular limit).** :func:`lossless_string` recognises a lumped
 or distributed string whose only damping is the damper at the bit: no along-string damping
 (``[damping] string_ratio = 0``), no mud drag on any section (``viscous_damping``, ``[well]
