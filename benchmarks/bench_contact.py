@@ -88,7 +88,7 @@ def stribeck(duration: float, repeat: int) -> None:
     print("| N | contact nodes | events | ours [s] | real-time factor | baseline rtol | baseline [s] |", end="")
     print(" event error [s] | ratio |")
     print("|---|---|---|---|---|---|---|---|---|")
-    for n in (6,):
+    for n in (6, 20):
         case = load_case("volve-f5-survey").replace(
             model="lumped", elements=n, bha="rigid", wob=3e5, contact_static_friction=0.3, contact_stribeck_speed=speed
         )

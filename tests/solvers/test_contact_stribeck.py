@@ -167,6 +167,21 @@ def test_compiled_step_equals_the_interpreted_source():
     assert np.max(np.abs(compiled.states(t) - interpreted.states(t))) < 1e-9
 
 
+def test_evicted_phases_are_rebuilt_to_the_same_numbers(monkeypatch):
+    """Only the most recently used modes' decompositions are kept (bounded memory); with
+    room for one, every phase met again or sampled is rebuilt from its mode: the same run."""
+    from stickslip.solvers import contact_stribeck
+
+    contact = ContactFriction((0, 1), (100.0, 200.0), (150.0, 260.0))
+    kept = simulate_stribeck_contact_chain(CHAIN, BIT, contact, 8.0, 0.5)
+    monkeypatch.setattr(contact_stribeck, "KEPT_STUCK_SETS", 1)
+    rebuilt = simulate_stribeck_contact_chain(CHAIN, BIT, contact, 8.0, 0.5)
+    assert len({ph.mode for ph in rebuilt.phases}) > 2
+    assert np.array_equal(_events(kept), _events(rebuilt))
+    t = np.linspace(0.0, 8.0, 801)
+    assert np.max(np.abs(kept.states(t) - rebuilt.states(t))) < 1e-12
+
+
 def test_refusals():
     chain = Chain((60.0, 40.0), (300.0, 500.0), (4.0, 4.0), (0.0, 30.0), rotary_speed=4.0)
     tanh = BitFriction(FrictionLaw("tanh", 0.8, 0.5), 2500.0)

@@ -276,8 +276,9 @@ class _Dense:
 
     keep = None
 
-    def __init__(self, phase: _Phase):
-        self.phase = phase
+    def __init__(self, mode: tuple, rebuild):
+        self.mode = mode
+        self.rebuild = rebuild  # mode -> its _Phase (kept or rebuilt)
         self.starts: list = []
         self.lengths: list = []
         self.states: list = []
@@ -291,7 +292,7 @@ class _Dense:
 
     def __call__(self, t):
         t = np.asarray(t, dtype=float)
-        ph = self.phase
+        ph = self.rebuild(self.mode)
         out = np.empty((ph.V.shape[0], t.size))
         which = np.clip(np.searchsorted(self.starts, t, side="right") - 1, 0, len(self.starts) - 1)
         for i in np.unique(which):
@@ -388,6 +389,7 @@ def simulate_stribeck_contact_chain(
     N = chain.state_size
     reaction_rows = np.array([np.where(np.arange(N) == m + n, 0.0, J[n] * A0[m + n, :]) for n in free])
     reaction_consts = np.array([float(J[n] * b0[m + n]) for n in free])
+    identity = np.eye(N)
     at_rest = law.at_rest()
     limits = law.limits
     stuck_sets: OrderedDict = OrderedDict()
@@ -405,17 +407,24 @@ def simulate_stribeck_contact_chain(
                 b[m + n] -= s * tk / J[n]
         return A, b
 
+    kept_phases: OrderedDict = OrderedDict()
+
     def phase_of(mode) -> _Phase:
-        key = tuple(s == 0 for s in mode)
-        A, b = matrices(mode)
-        stuck = stuck_sets.get(key)
-        if stuck is None:
-            stuck = _StuckSet(A)
-        stuck_sets[key] = stuck
-        stuck_sets.move_to_end(key)
-        while len(stuck_sets) > KEPT_STUCK_SETS:
-            stuck_sets.popitem(last=False)
-        return _Phase(stuck, b, chain, law, mode, J)
+        """The mode's phase data: the :data:`KEPT_STUCK_SETS` most recently used modes and
+        stuck sets are kept (a run meets hundreds; an evicted one is rebuilt, to the same
+        numbers, when met again or sampled), so the memory is bounded whatever the duration."""
+        mode = tuple(mode)
+        found = kept_phases.get(mode)
+        if found is None:
+            key = tuple(s == 0 for s in mode)
+            A, b = matrices(mode)
+            stuck = stuck_sets.get(key)
+            if stuck is None:
+                stuck = _StuckSet(A)
+            _keep(stuck_sets, key, stuck)
+            found = _Phase(stuck, b, chain, law, mode, J)
+        _keep(kept_phases, mode, found)
+        return found
 
     def derivative(mode, y):
         """y' in ``mode`` with every slipping node's whole friction."""
@@ -469,31 +478,34 @@ def simulate_stribeck_contact_chain(
                         mode[k], changed = s, True
         ph = phase_of(mode)
         # event functions: margin = level - sign (row . y + const), positive while nothing happens
-        ev_rows, ev_sign, ev_const, ev_level, ev_owner = [], [], [], [], []
+        ev_rows, ev_row, ev_sign, ev_const, ev_level, ev_owner = [], [], [], [], [], []
         for k, (n, s) in enumerate(zip(free, mode)):
             if s != 0:
-                ev_rows.append(np.eye(N)[m + n])
+                ev_rows.append(identity[m + n])
+                ev_row.append(len(ev_rows) - 1)
                 ev_sign.append(-float(s))
                 ev_const.append(0.0)
                 ev_level.append(0.0)
                 ev_owner.append(k)
             else:
+                ev_rows.append(reaction_rows[k])
                 for direction in (1.0, -1.0):
-                    ev_rows.append(reaction_rows[k])
+                    ev_row.append(len(ev_rows) - 1)
                     ev_sign.append(direction)
                     ev_const.append(reaction_consts[k])
                     ev_level.append(limits[k] * (1 + LIMIT_RTOL) + 1e-300)
                     ev_owner.append(k)
+        ev_row = np.array(ev_row, dtype=np.int64)
         ev_sign = np.array(ev_sign)
         ev_const = np.array(ev_const)
         ev_level = np.array(ev_level)
-        P = np.ascontiguousarray(np.array(ev_rows).reshape(len(ev_rows), N) @ ph.V)  # (events, n)
+        P = np.ascontiguousarray(np.array(ev_rows).reshape(len(ev_rows), N) @ ph.V)  # (friction nodes, n)
 
-        def margin(q, sign=ev_sign, const=ev_const, lev=ev_level, P=P):
-            return lev - sign * ((q @ P.T).real + const)
+        def margin(q, sign=ev_sign, const=ev_const, lev=ev_level, P=P, row=ev_row):
+            return lev - sign * ((q @ P.T).real[:, row] + const)
 
         start_zero = margin(ph.modal(y)[None, :])[0] == 0.0
-        dense = _Dense(ph)
+        dense = _Dense(ph.mode, phase_of)
         key = tuple(mode)
         bit_mode = mode[-1]
         kind = "stick" if bit_mode == 0 else "slip"
@@ -509,6 +521,7 @@ def simulate_stribeck_contact_chain(
         else:
             u0 = up0 = np.zeros(0)
         event = None
+        previous = None  # (u, u', h) at the start of the last accepted step of this phase
         while True:
             steps += 1
             if steps > max_steps:
@@ -522,13 +535,14 @@ def simulate_stribeck_contact_chain(
             else:
                 weights = ph.stuck.constants(h, level)
             E, M0, W = weights
-            u1, up1 = np.empty_like(u0), np.empty_like(u0)
+            u1, up1 = _guess(u0, up0, h, previous)
             Q = np.empty((len(_POINTS), ph.rates.size), dtype=complex)
             values = np.empty((len(_POINTS) + 1, ev_sign.size))
             slopes = np.empty_like(values)
             status, defect = step(
                 h, q0, ph.beta, ph.rates, E, M0, *W, ph.G, ph.Vs, u0, up0, ph.J, ph.sign, ph.drops,
-                ph.rates_w, ph.scale, tolerance, P, ev_sign, ev_const, ev_level, _POINTS, u1, up1, Q, values, slopes,
+                ph.rates_w, ph.scale, tolerance, P, ev_row, ev_sign, ev_const, ev_level, _POINTS,
+                u1, up1, Q, values, slopes,
             )  # fmt: skip
             if status != ACCEPTED:
                 if last:
@@ -539,7 +553,7 @@ def simulate_stribeck_contact_chain(
                 continue
             inputs = [ph.G @ u0, ph.G @ up0, ph.G @ u1, ph.G @ up1] if weak else [None] * 4
             first = start_zero if not dense.starts else None
-            at = _dense_margin(ph, q0, inputs, h, margin, (P, ev_sign, ev_const, ev_level))
+            at = _dense_margin(ph, q0, inputs, h, margin, (P, ev_row, ev_sign, ev_const, ev_level))
             tau = _earliest(values, slopes, h, first, at)
             if tau is not None:
                 tau, event = tau
@@ -554,6 +568,7 @@ def simulate_stribeck_contact_chain(
             for r in ph.zero_rows:
                 y[r] = 0.0
             q0 = Q[-1]
+            previous = (u0, up0, h)
             u0, up0 = u1, up1
             t = t + h
             if defect < 1.0 / 8.0 and level < MAX_LEVEL and not last:
@@ -590,7 +605,7 @@ def simulate_stribeck_contact_chain(
 
 def interpreted_step(
     h, q0, beta, rates, E, M0, W0, W1, W2, W3, G, Vs, u0, up0, J, sign, drops, rw, scale,
-    tolerance, P, ev_sign, ev_const, ev_level, points, u1, up1, Q, values, slopes,
+    tolerance, P, ev_row, ev_sign, ev_const, ev_level, points, u1, up1, Q, values, slopes,
 ):  # fmt: skip
     """One trial step in numpy (the reference of the compiled
     :func:`~stickslip.solvers.contact_stribeck_steps.compiled_step`, same arguments and
@@ -608,7 +623,7 @@ def interpreted_step(
     defect = 0.0
     if p:
         qb = E[3] * q0 + M0[3] * beta + W0[3] * g0 + W1[3] * gp0
-        a, b = u0 + h * up0, up0.copy()
+        a, b = u1.copy(), up1.copy()  # the first guess
         for _ in range(ITERATIONS):
             q1 = qb + W2[3] * (G @ a) + W3[3] * (G @ b)
             w1 = (Vs @ q1).real
@@ -634,9 +649,31 @@ def interpreted_step(
     U = U + (-2 * x**3 + 3 * x**2) * u1 + h * (x**3 - x**2) * up1
     q = np.vstack([q0[None, :], Q])
     dq = rates * q + beta + U @ G.T
-    values[:] = ev_level - ev_sign * ((q @ P.T).real + ev_const)
-    slopes[:] = -ev_sign * (dq @ P.T).real
+    values[:] = ev_level - ev_sign * ((q @ P.T).real[:, ev_row] + ev_const)
+    slopes[:] = -ev_sign * (dq @ P.T).real[:, ev_row]
     return ACCEPTED, defect
+
+
+def _guess(u0, up0, h: float, previous):
+    """First guess of the end inputs (u1, u1') of a step of length h: the previous step's
+    cubic Hermite extrapolated (its error is the scheme's, so the fixed point starts near
+    its solution) when that step is at least half as long, else u0 + h u0', u0'."""
+    if previous is None or previous[2] * 2.0 < h or u0.size == 0:
+        return u0 + h * up0, up0.copy()
+    ua, upa, ha = previous
+    x = 1.0 + h / ha
+    x2, x3 = x * x, x * x * x
+    u = (2 * x3 - 3 * x2 + 1) * ua + ha * (x3 - 2 * x2 + x) * upa + (-2 * x3 + 3 * x2) * u0 + ha * (x3 - x2) * up0
+    du = (6 * x2 - 6 * x) * ua + ha * (3 * x2 - 4 * x + 1) * upa + (-6 * x2 + 6 * x) * u0 + ha * (3 * x2 - 2 * x) * up0
+    return u, du / ha
+
+
+def _keep(cache: OrderedDict, key, value) -> None:
+    """Put ``key`` last (most recent) in ``cache``, dropping the oldest beyond :data:`KEPT_STUCK_SETS`."""
+    cache[key] = value
+    cache.move_to_end(key)
+    while len(cache) > KEPT_STUCK_SETS:
+        cache.popitem(last=False)
 
 
 def _underflow(t: float) -> str:

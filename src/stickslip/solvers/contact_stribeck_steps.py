@@ -54,13 +54,17 @@ def _apply(G, u, out):
 @njit(cache=True)
 def compiled_step(
     h, q0, beta, rates, E, M0, W0, W1, W2, W3, G, Vs, u0, up0, J, sign, drops, rw, scale,
-    tolerance, P, ev_sign, ev_const, ev_level, points, u1, up1, Q, values, slopes,
+    tolerance, P, ev_row, ev_sign, ev_const, ev_level, points, u1, up1, Q, values, slopes,
 ):  # fmt: skip
-    """One trial step (module doc); fills u1, up1, Q (quarter points x modes), values and
-    slopes (0 and the quarter points x events); returns (status, defect)."""
+    """One trial step (module doc); u1, up1 hold the first guess of the end inputs and are
+    overwritten with the solution; fills Q (quarter points x modes), values and slopes (0
+    and the quarter points x events); returns (status, defect)."""
     n = q0.size
     p = u0.size
-    ne = P.shape[0]
+    ne = ev_row.size
+    nr = P.shape[0]
+    row_value = np.empty(nr)
+    row_slope = np.empty(nr)
     g0 = np.empty(n, dtype=np.complex128)
     gp0 = np.empty(n, dtype=np.complex128)
     g1 = np.zeros(n, dtype=np.complex128)
@@ -72,10 +76,7 @@ def compiled_step(
         qb = np.empty(n, dtype=np.complex128)
         for k in range(n):
             qb[k] = E[3, k] * q0[k] + M0[3, k] * beta[k] + W0[3, k] * g0[k] + W1[3, k] * gp0[k]
-        for i in range(p):
-            u1[i] = u0[i] + h * up0[i]
-            up1[i] = up0[i]
-        q1 = np.empty(n, dtype=np.complex128)
+        q1 = np.empty(n, dtype=np.complex128)  # u1, up1 come in as the first guess
         w1 = np.empty(p)
         a1 = np.empty(p)
         nu = np.empty(p)
@@ -150,19 +151,22 @@ def compiled_step(
         for k in range(n):
             q[k] = q0[k] if r == 0 else Q[r - 1, k]
             dq[k] = rates[k] * q[k] + beta[k] + gx[k]
-        for e in range(ne):
+        for j in range(nr):  # each friction node's quantity once (a stuck node has two margins)
             sv = 0j
             sd = 0j
             for k in range(n):
-                sv += P[e, k] * q[k]
-                sd += P[e, k] * dq[k]
-            values[r, e] = ev_level[e] - ev_sign[e] * (sv.real + ev_const[e])
-            slopes[r, e] = -ev_sign[e] * sd.real
+                sv += P[j, k] * q[k]
+                sd += P[j, k] * dq[k]
+            row_value[j] = sv.real
+            row_slope[j] = sd.real
+        for e in range(ne):
+            values[r, e] = ev_level[e] - ev_sign[e] * (row_value[ev_row[e]] + ev_const[e])
+            slopes[r, e] = -ev_sign[e] * row_slope[ev_row[e]]
     return ACCEPTED, defect
 
 
 @njit(cache=True)
-def margin_at(e, tau, h, q0, beta, rates, g0, gp0, g1, gp1, P, ev_sign, ev_const, ev_level):
+def margin_at(e, tau, h, q0, beta, rates, g0, gp0, g1, gp1, P, ev_row, ev_sign, ev_const, ev_level):
     """Margin of event function e at time tau of a step of length h: the dense state under
     the step's cubic input (g: the inputs' modal forcings G u), as
     :func:`stickslip.solvers.contact_stribeck._dense_margin`."""
@@ -179,7 +183,7 @@ def margin_at(e, tau, h, q0, beta, rates, g0, gp0, g1, gp1, P, ev_sign, ev_const
             np.exp(z) * q0[k] + m0 * beta[k] + (2 * m3 - 3 * m2 + m0) * g0[k] + h * (m3 - 2 * m2 + m1) * gp0[k]
             + (-2 * m3 + 3 * m2) * g1[k] + h * (m3 - m2) * gp1[k]
         )  # fmt: skip
-        acc += P[e, k] * q
+        acc += P[ev_row[e], k] * q
     return ev_level[e] - ev_sign[e] * (acc.real + ev_const[e])
 
 
