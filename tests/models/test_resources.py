@@ -146,8 +146,13 @@ def test_direct_closed_form_call_is_bounded():
     p = BASE.pendulum()
     with pytest.raises(SolverError, match="max_phases"):
         closed_form.simulate(p, 1e308, max_phases=1000)
+    # the cycle repeats: the phases a run needs are known after one cycle, and a run that
+    # needs more than max_phases is refused then (1e308 s ran 2 000 000 phases, ~10 s CPU)
+    with pytest.raises(SolverError, match=r"repeats every 4\.316\d* s in 2 phases"):
+        closed_form.simulate(p, 1e308)
+    # 1e6 s (about 4.6e5 phases, under max_phases) runs until the deadline stops it
     with deadline(0.0), pytest.raises(DeadlineError, match="max-time"):
-        closed_form.simulate(p, 1e7)
+        closed_form.simulate(p, 1e6)
 
 
 def test_cli_max_time_and_allow_large():

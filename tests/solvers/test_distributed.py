@@ -104,11 +104,12 @@ def test_the_bit_body_on_a_damped_string_converges():
 
 
 def test_period_and_peak_converge_when_cells_do_not_fit():
-    """Sections of 2793.75 m and 206.25 m: whole numbers of 0.625 m cells (the reference)
+    """Sections of 2793.75 m and 206.25 m: whole numbers of 1.25 m cells (the reference)
     but not of 40, 10 or 2.5 m cells, which round each section by up to half a cell. The
     error of the stick-slip period and peak then follows the length rounding dL (about
     1.4e-3 s per metre here) and vanishes with it: the scheme has no other error of that
-    size (rigid BHA on a trapezoidal bit, second order in dt)."""
+    size (rigid BHA on a trapezoidal bit, second order in dt: the 1.25 m reference and 0.625 m
+    cells, both fitting, differ by 7e-7 s in period and 2e-6 rad/s in peak, measured)."""
     from stickslip.physics.geometry import DrillString
 
     case = load_case(
@@ -127,7 +128,7 @@ def test_period_and_peak_converge_when_cells_do_not_fit():
         s = model.summary(run)
         return breaks[-1] - breaks[-2], s.max_bit_speed, abs(model.wave_string().length_errors[0])
 
-    ref_period, ref_peak, ref_dl = outcome(0.625)
+    ref_period, ref_peak, ref_dl = outcome(1.25)
     assert ref_dl < 1e-9
     for cell in (40.0, 10.0, 2.5):
         period, peak, dl = outcome(cell)

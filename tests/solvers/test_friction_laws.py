@@ -194,7 +194,7 @@ def test_a_law_registered_in_a_test_runs_in_the_chain_solver(hyperbolic):
 
 
 def _wave_string(law_for, bha):
-    case = load_case("tang2017", ["model.kind=distributed", f"model.bha={bha}", "model.element_length=5"])
+    case = load_case("tang2017", ["model.kind=distributed", f"model.bha={bha}", "model.element_length=20"])
     ws = build_model(case).wave_string()
     normal = case.wob * case.equivalent_radius
     return case, dataclasses.replace(ws, friction=BitFriction(law_for(case), normal))

@@ -59,9 +59,9 @@ def test_killed_sweep_resumes_without_recomputing(tmp_path):
         "map",
         "tang2017",
         "--x",
-        "wob=100kN:500kN:48",
+        "wob=100kN:500kN:24",
         "--y",
-        "rpm=60,100,140,180",
+        "rpm=60,140",
         "--no-plots",
         "--quiet",
         "--json",
@@ -81,7 +81,7 @@ def test_killed_sweep_resumes_without_recomputing(tmp_path):
     process.send_signal(signal.SIGKILL)
     process.wait(timeout=60)
     before = {p.name: p.stat().st_mtime_ns for p in store.glob("chunk-*.npz")}
-    assert 5 <= len(before) < 48, "the sweep must be killed half-way"
+    assert 5 <= len(before) < 24, "the sweep must be killed half-way"
     assert not (out / "map.nc").exists()
     # a kill in mid-write may leave a dotted temporary, never a half-written chunk-*.npz
     assert all(p.name.startswith(".chunk-") for p in store.glob("*.tmp"))

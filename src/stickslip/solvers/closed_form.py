@@ -323,6 +323,7 @@ def simulate(
     t, x, v = 0.0, initial_state.relative_angle, initial_state.bit_speed
     released = initial_state.bit_speed == 0.0 and initial_state.relative_angle == pendulum.break_away_angle()
     memo: dict[tuple[float, float, int], tuple[float | None, bool, float]] = {}  # slip phases from rest
+    seen: dict[tuple[float, float, int], tuple[float, int]] = {}  # (t, phases) where each began
     zero_run = 0
     while t < duration:
         if len(phases) & 4095 == 4095:
@@ -363,11 +364,21 @@ def simulate(
         cached = memo.get(key)
         if cached is not None and (cached[0] is not None and cached[0] <= duration - t):
             tau, proved, x_stop = cached
+            if key in seen:  # the cycle repeats exactly: the phases the run needs are known now
+                t0, n0 = seen.pop(key)
+                needed = len(phases) + (duration - t) / (t - t0) * (len(phases) - n0)
+                if needed > max_phases:
+                    raise SolverError(
+                        f"more than max_phases = {max_phases} phases before t = {duration} s "
+                        f"(the cycle repeats every {t - t0:.6g} s in {len(phases) - n0} phases: "
+                        f"about {needed:.3g} phases); increase max_phases or shorten the duration"
+                    )
         else:
             tau, proved = _first_stop(pendulum, z0, dz0, duration - t)
             x_stop = x_eq + float(pendulum.oscillator.response(z0, dz0, tau)[0]) if tau is not None else math.nan
             if v == 0.0 and tau is not None:
                 memo[key] = (tau, proved, x_stop)
+                seen[key] = (t, len(phases))
         if tau is None:
             phases.append(Phase("slip", t, duration, x, v, direction, "settles" if proved else "horizon"))
             break
