@@ -129,3 +129,36 @@ def test_stream_merges_sub_sticks_as_the_summary_does(micro):
     assert streamed_summary == summarise(run, 10.0, first_period=4.0)
     assert streamed_summary.regime == "stick-slip"
     assert len(stream.peaks) >= streamed_summary.cycles - 3
+
+
+def test_distributed_run_solved_for_its_summary_only_keeps_a_bounded_rolling_record():
+    """The distributed string (tang2017, rigid BHA, 200 kN, 50 m cells): solved for its
+    summary only, the characteristics run keeps its recorded series in a rolling buffer
+    released behind what the summary stream still needs; the summary equals the full
+    record's field for field (the same records, interpolated between the same two
+    points), the kept tail samples as the full record (bit speed exactly; the angles,
+    integrated from the released span's carried integral, to round-off), earlier times are
+    refused, and a run 4 times longer keeps no more than the stream's bound: the next window
+    chunk (8192 grid steps of T_1 / 400), one compiled-loop call (4096 wave steps) and the
+    phases not yet ended (two cycles)."""
+    case = load_case("tang2017", ["model.kind=distributed", "model.bha=rigid", "operation.wob=200 kN"])
+    case = case.replace(elements=None, element_length=50.0)
+    model = build_model(case)
+    full_run = model.simulate(600.0)
+    full = model.summary(full_run)
+    assert full.regime == "stick-slip" and full.recurrence is not None
+    run, only = model.summarised_run(600.0)
+    assert only == full
+    assert run.released and run.time[0] > 0.5 * 600.0
+    t = np.linspace(run.time[0], 600.0, 2001)
+    kept, reference = run.sample(t), full_run.sample(t)
+    np.testing.assert_array_equal(kept["bit_speed"], reference["bit_speed"])
+    for key in ("bit_angle", "table_angle", "relative_angle"):
+        np.testing.assert_allclose(kept[key], reference[key], rtol=1e-12, atol=1e-9)
+    with pytest.raises(SolverError, match="summary only"):
+        run.sample([run.time[0] - 1.0])
+    long_run, long = model.summarised_run(2400.0)
+    assert long.regime == "stick-slip" and long.period == pytest.approx(full.period, rel=2e-3)
+    spacing = float(long_run.time[1] - long_run.time[0])
+    span = 8192 * model.first_period / 400.0 + 4096 * model.wave_string().time_step + 2.0 * long.period
+    assert long_run.time.size * spacing <= span

@@ -120,10 +120,12 @@ class BaseModel:
         (lumped, pendulum off its closed form) releases its slip phases' step data as it
         goes, so memory stays bounded however long the run, and keeps its phases (times,
         outcomes and the state at each phase's start: what the return map needs,
-        :func:`stickslip.analysis.cycle.releases`); sampling a released phase is refused. The
-        summary is the full record's. The closed-form pendulum and the distributed string
-        (the characteristics solver keeps its sampled record) and a run under a table-speed
-        series (its summary samples the table speed) return their full run."""
+        :func:`stickslip.analysis.cycle.releases`); the distributed string keeps its
+        recorded series in a rolling buffer released behind the summary's needs
+        (:mod:`stickslip.solvers.characteristics`); sampling released data is refused. The
+        summary is the full record's. The closed-form pendulum, a smooth (never sticking)
+        law and a run under a table-speed series (its summary samples the table speed)
+        return their full run."""
         if self.case.rotary_speed_series is not None:
             run = self.simulate(duration)
             return run, self.summary(run)

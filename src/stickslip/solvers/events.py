@@ -228,7 +228,9 @@ _STREAM: contextvars.ContextVar = contextvars.ContextVar("stickslip_summary_stre
 @contextlib.contextmanager
 def streaming(factory):
     """Solve the chain runs inside the block for their summary only: each run of
-    :func:`simulate_chain` gets ``stream = factory(solution)``, whose ``consume(solution)``
+    :func:`simulate_chain` (and of the distributed string, whose recorded series are kept
+    in a rolling buffer: :mod:`stickslip.solvers.characteristics`) gets
+    ``stream = factory(solution)``, whose ``consume(solution)``
     is called after each phase and returns the time [s] before which the run's samples are
     no longer needed; the step data of the integrated phases that end before it are
     released (:class:`ReleasedSamples`), so the run's memory is bounded independently of its
@@ -240,6 +242,13 @@ def streaming(factory):
         yield
     finally:
         _STREAM.reset(token)
+
+
+def summary_stream_factory():
+    """The stream factory of the enclosing :func:`streaming` block (None outside one): the
+    other solvers that can solve a run for its summary only (the distributed string's,
+    :mod:`stickslip.solvers.characteristics`) ask it here."""
+    return _STREAM.get()
 
 
 def _release(solution: ChainSolution, stream) -> None:
