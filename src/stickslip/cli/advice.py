@@ -53,12 +53,12 @@ def converge(
     its discretisation error and the whole ladder."""
     with guard():
         from ..io.files import json_text
+        from ..studies.convergence import ONSET_TRANSIENT, critical_quantity, run_quantities
         from ..studies.convergence import converge as run_ladder
-        from ..studies.convergence import critical_quantity, run_quantities
 
         if what not in WHATS:
             raise InputError("--what", what, "one of " + ", ".join(WHATS))
-        built = build_case(case, wob, rpm, duration=duration, model=model, elements=elements, sets=set_)
+        built = build_case(case, wob=wob, rpm=rpm, duration=duration, model=model, elements=elements, sets=set_)
         evaluate = run_quantities if what == "run" else critical_quantity
         with ProgressBar(f"converge {built.name}", not quiet) as bar:
             result = run_ladder(built, evaluate, tolerance=tolerance, max_levels=levels, progress=bar)
@@ -91,6 +91,12 @@ def converge(
                 *(fmt(level.values.get(n), digits=7) for n in names),
             )
         console().print(ladder)
+        if what == "critical" and result["onset"].value == ONSET_TRANSIENT:
+            from ..models.regimes import lossless_string
+
+            evidence = lossless_string(built)
+            if evidence is not None:
+                console().print(f"critical WOB undefined (transient only): {evidence.reason}")
 
 
 def advise(
@@ -114,7 +120,7 @@ def advise(
         from ..io.files import json_text
         from ..studies.advice import advise as climb
 
-        built = build_case(case, wob, rpm, duration=duration, sets=set_)
+        built = build_case(case, wob=wob, rpm=rpm, duration=duration, sets=set_)
         chosen = None if models is None else tuple(m for m in models.split(",") if m.strip())
         with ProgressBar(f"advise {built.name}", not quiet) as bar:
             advice = climb(built, tolerance=tolerance, max_levels=levels, models=chosen, progress=bar)

@@ -92,7 +92,13 @@ def modes(
             zeta = "-" if math.isnan(z) else ("overdamped" if math.isinf(z) else f"{z:.4g}")
             table.add_row(str(i), f"{w:.7g}", f"{w / (2 * math.pi):.6g}", f"{2 * math.pi / w:.5g}", zeta)
         if built.model != "pendulum" and built.damping_spec.string_ratio == 0.0:
-            console().print("along-string damping 0: the lossless string (the singular limit)")
+            from ..models.regimes import lossless_string
+
+            undefined = lossless_string(built) is not None
+            console().print(
+                "along-string damping 0: the lossless string (the singular limit)"
+                + ("; its critical WOB is undefined (transient only)" if undefined else "")
+            )
         console().print(table)
         for path in written:
             console().print(f"wrote {path}")
@@ -135,9 +141,9 @@ def compare(
 
         built = build_case(
             case,
-            wob,
-            rpm,
-            damping_ratio,
+            wob=wob,
+            rpm=rpm,
+            damping_ratio=damping_ratio,
             duration=duration,
             elements=elements,
             element_length=element_length,
@@ -193,6 +199,8 @@ def compare(
         def plus(value, error, scale=1.0):
             if value is None:
                 return "—"
+            if isinstance(value, float) and math.isnan(value):
+                return "undefined (transient only)"
             text = fmt(value / scale)
             if error is None or value == float("inf"):
                 return text
@@ -216,5 +224,15 @@ def compare(
             "damping: pendulum rows use the case's damping model; lumped and distributed put the "
             "pendulum's c on the bit (see README, 'Models')"
         )
+        undefined = [
+            r["label"] for r in rows if isinstance(r["critical_wob_N"], float) and math.isnan(r["critical_wob_N"])
+        ]
+        if undefined:
+            from ..models.regimes import lossless_string
+
+            evidence = lossless_string(built.replace(model="distributed"))
+            if evidence is not None:
+                names = " and ".join(undefined)
+                console().print(f"{names}: critical WOB undefined (transient only): {evidence.reason}")
         for path in written:
             console().print(f"wrote {path}")
