@@ -3,7 +3,8 @@
 The Volve 15/9-F-5 string in its hole (``volve-f5-survey``) as a lumped chain (N elements
 over the drill pipe, the BHA rigid on the bit), 100 rpm, 300 kN: stick-slip with the lower
 string sticking against the wall (contact events). Ours: :mod:`stickslip.solvers.contact`
-(exact, events to ~1e-13 s). Baseline: :func:`stickslip.testing.contacts.integrate_contacts`
+(exact, events to ~1e-13 s; each repeat cold, its decompositions not kept from the last).
+Baseline: :func:`stickslip.testing.contacts.integrate_contacts`
 (DOP853 with terminal events per friction node, the same physics written node by node) at
 rtol 1e-8; its event times are compared with ours (event error = the largest time
 difference of matching events, when the event counts agree). CPU time (process_time),
@@ -34,7 +35,7 @@ from stickslip.config.casefile import load_case  # noqa: E402
 from stickslip.errors import PhysicsWarning  # noqa: E402
 from stickslip.models import bit_friction, build_model  # noqa: E402
 from stickslip.models.contact import contact_release_state, wall_contact  # noqa: E402
-from stickslip.solvers.contact import simulate_contact_chain  # noqa: E402
+from stickslip.solvers.contact import clear_kept, simulate_contact_chain  # noqa: E402
 from stickslip.solvers.contact_stribeck import simulate_stribeck_contact_chain, stribeck_nodes  # noqa: E402
 from stickslip.testing.contacts import integrate_contacts  # noqa: E402
 from timing import best_cpu as cpu  # noqa: E402
@@ -62,7 +63,9 @@ def main() -> None:
         nodes = (*contact.nodes, chain.bit)
         kinetic = (*contact.kinetic, float(friction.kinetic_torque(1.0)) + contact.bit_kinetic)
         limits = (*contact.static, friction.break_away_torque + contact.bit_static)
-        ours_t, ours = cpu(lambda: simulate_contact_chain(chain, friction, contact, duration, y0), args.repeat)
+        ours_t, ours = cpu(
+            lambda: cold(lambda: simulate_contact_chain(chain, friction, contact, duration, y0)), args.repeat
+        )
         ours_events = np.array([ph.end for ph in ours.phases if ph.outcome != "horizon"])
         for rtol in (1e-8,):  # tighter: minutes per run (1e-10 did not finish in 15 min)
             base_t, base = cpu(
@@ -75,8 +78,31 @@ def main() -> None:
                 f"| {n} | {len(contact.nodes)} | {ours_events.size} | {ours_t:.2f} | {duration / ours_t:.1f}x | "
                 f"{rtol:g} | {base_t:.2f} | {error:.1e} | {base_t / ours_t:.1f}x |"
             )
+    shipped(duration, args.repeat)
     stribeck(duration, args.repeat)
     distributed(duration, args.repeat)
+
+
+def shipped(duration: float, repeat: int) -> None:
+    """The case as shipped (discretised BHA, 49 wall-contact nodes): ours alone, cold, and its
+    real-time factor (solve_ivp with an event per node on 100 states does not finish in
+    minutes at rtol 1e-8, so no baseline here)."""
+    case = load_case("volve-f5-survey").replace(model="lumped", wob=3e5)
+    model = build_model(case)
+    chain = model.chain()
+    contact = wall_contact(model)
+    friction = bit_friction(case)
+    y0 = contact_release_state(chain, friction, contact)
+    simulate_contact_chain(chain, friction, contact, 0.5, y0)  # compile outside the timing
+    t, run = cpu(lambda: cold(lambda: simulate_contact_chain(chain, friction, contact, duration, y0)), repeat)
+    print()
+    print(f"## many-contact solver, volve-f5-survey as shipped (300 kN, {duration:g} s simulated, one core)")
+    print("| nodes | contact nodes | phases | ours [s] | real-time factor | per phase [ms] |")
+    print("|---|---|---|---|---|---|")
+    print(
+        f"| {chain.size} | {len(contact.nodes)} | {len(run.phases)} | {t:.2f} | {duration / t:.1f}x | "
+        f"{1e3 * t / len(run.phases):.2f} |"
+    )
 
 
 def stribeck(duration: float, repeat: int) -> None:
@@ -118,6 +144,14 @@ def stribeck(duration: float, repeat: int) -> None:
                 f"| {n} | {len(contact.nodes)} | {ours_events.size} | {ours_t:.2f} | {duration / ours_t:.1f}x | "
                 f"{rtol:g} | {base_t:.2f} | {error:.1e} | {base_t / ours_t:.1f}x |"
             )
+
+
+def cold(run):
+    """``run()`` with the process-wide decompositions and the last run forgotten
+    (solvers.contact.clear_kept), so each repeat times what one run costs on its own, not
+    one after another of the same chain."""
+    clear_kept()
+    return run()
 
 
 def distributed(duration: float, repeat: int) -> None:

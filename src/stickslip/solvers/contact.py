@@ -222,6 +222,14 @@ class _Modes:
 _LAST_RUN: dict = {}
 
 
+def clear_kept() -> None:
+    """Forget the last run and every kept decomposition (benchmarks time the cold cost)."""
+    from .stuck_sets import clear_blocks
+
+    _LAST_RUN.clear()
+    clear_blocks()
+
+
 def _keep(cache: OrderedDict, key, value, most: int) -> None:
     """Put ``key`` last (most recent) in ``cache``, dropping the oldest beyond ``most``."""
     cache[key] = value

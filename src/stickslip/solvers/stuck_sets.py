@@ -97,41 +97,33 @@ def _block(A0: np.ndarray, key: bytes, index: np.ndarray):
     return found
 
 
-_NEIGHBOURS: OrderedDict = OrderedDict()
+_PATTERNS: OrderedDict = OrderedDict()
 
 
-def _neighbours(A0: np.ndarray, key: bytes) -> list:
-    """Each state entry's couplings in A0 (i, j where A0[i, j] or A0[j, i] is non-zero), kept
-    for the last few matrices."""
-    found = _NEIGHBOURS.get(key)
+def _pattern(A0: np.ndarray, key: bytes):
+    """The symmetric coupling pattern of A0 as a sparse matrix, kept for the last few matrices."""
+    from scipy.sparse import csr_matrix
+
+    found = _PATTERNS.get(key)
     if found is None:
-        pattern = (A0 != 0.0) | (A0 != 0.0).T
-        found = [np.flatnonzero(row).tolist() for row in pattern]
-        _NEIGHBOURS[key] = found
-        while len(_NEIGHBOURS) > 8:
-            _NEIGHBOURS.popitem(last=False)
+        found = csr_matrix((A0 != 0.0) | (A0 != 0.0).T)
+        _PATTERNS[key] = found
+        while len(_PATTERNS) > 8:
+            _PATTERNS.popitem(last=False)
     return found
 
 
 def components(A0: np.ndarray, free: np.ndarray, key: bytes | None = None) -> list[np.ndarray]:
     """The connected components (sorted state indices) of the coupling graph of
-    A0[free, free] (entries i, j coupled where A0[i, j] or A0[j, i] is non-zero), by
-    breadth-first search; ``key``: :func:`matrix_key` of A0."""
-    near = _neighbours(A0, matrix_key(A0) if key is None else key)
-    left = set(int(i) for i in free)
-    found = []
-    while left:
-        start = min(left)
-        left.discard(start)
-        part, todo = [start], [start]
-        while todo:
-            for j in near[todo.pop()]:
-                if j in left:
-                    left.discard(j)
-                    part.append(j)
-                    todo.append(j)
-        found.append(np.array(sorted(part), dtype=int))
-    return found
+    A0[free, free] (entries i, j coupled where A0[i, j] or A0[j, i] is non-zero);
+    ``key``: :func:`matrix_key` of A0."""
+    from scipy.sparse.csgraph import connected_components
+
+    sub = _pattern(A0, matrix_key(A0) if key is None else key)[free][:, free]
+    count, labels = connected_components(sub, directed=False)
+    order = np.argsort(labels, kind="stable")
+    bounds = np.searchsorted(labels[order], np.arange(count + 1))
+    return [free[order[bounds[c] : bounds[c + 1]]] for c in range(count)]
 
 
 def decompose_held(A0: np.ndarray, key: bytes, angles, speeds):
