@@ -185,6 +185,7 @@ class _StuckSet:
         self.A = A
         self.flow = AffineFlow(A, np.zeros(A.shape[0]))
         self.levels: dict = {}
+        self.pairs = _pairs(self.flow.rates, self.flow.vectors)
 
     def constants(self, h: float, level=None):
         found = None if level is None else self.levels.get(level)
@@ -541,7 +542,7 @@ def simulate_stribeck_contact_chain(
             slopes = np.empty_like(values)
             status, defect = step(
                 h, q0, ph.beta, ph.rates, E, M0, *W, ph.G, ph.Vs, u0, up0, ph.J, ph.sign, ph.drops,
-                ph.rates_w, ph.scale, tolerance, P, ev_row, ev_sign, ev_const, ev_level, _POINTS,
+                ph.rates_w, ph.scale, tolerance, P, ev_row, ev_sign, ev_const, ev_level, _POINTS, *ph.stuck.pairs,
                 u1, up1, Q, values, slopes,
             )  # fmt: skip
             if status != ACCEPTED:
@@ -551,15 +552,15 @@ def simulate_stribeck_contact_chain(
                 if level < MIN_LEVEL:
                     raise SolverError(_underflow(t))
                 continue
-            inputs = [ph.G @ u0, ph.G @ up0, ph.G @ u1, ph.G @ up1] if weak else [None] * 4
             first = start_zero if not dense.starts else None
+            inputs = _Inputs(ph, (u0, up0, u1, up1))  # G u of the step's inputs, formed when needed
             at = _dense_margin(ph, q0, inputs, h, margin, (P, ev_row, ev_sign, ev_const, ev_level))
             tau = _earliest(values, slopes, h, first, at)
             if tau is not None:
                 tau, event = tau
             dense.add(t, h, y.copy(), u0, up0, u1, up1)
             if tau is not None:
-                qe = ph.states(_weights(ph.rates, h, np.array([tau])), q0, inputs)[0]
+                qe = ph.states(_weights(ph.rates, h, np.array([tau])), q0, inputs.vectors())[0]
                 y = (ph.V @ qe).real
                 t = t + tau
                 event = ev_owner[event]
@@ -605,12 +606,13 @@ def simulate_stribeck_contact_chain(
 
 def interpreted_step(
     h, q0, beta, rates, E, M0, W0, W1, W2, W3, G, Vs, u0, up0, J, sign, drops, rw, scale,
-    tolerance, P, ev_row, ev_sign, ev_const, ev_level, points, u1, up1, Q, values, slopes,
+    tolerance, P, ev_row, ev_sign, ev_const, ev_level, points, keep, weight, partner, u1, up1, Q, values, slopes,
 ):  # fmt: skip
     """One trial step in numpy (the reference of the compiled
     :func:`~stickslip.solvers.contact_stribeck_steps.compiled_step`, same arguments and
     outputs): the end inputs by fixed-point iteration on the slipping weakening nodes, the
-    quarter-point states, the midpoint defect, the event margins and slopes."""
+    quarter-point states, the midpoint defect, the event margins and slopes (every mode:
+    ``keep``, ``weight``, ``partner`` of the compiled step's conjugate pairs are not used)."""
     p = u0.size
 
     def friction(w):
@@ -654,6 +656,30 @@ def interpreted_step(
     return ACCEPTED, defect
 
 
+def _pairs(rates, vectors):
+    """(keep, weight, partner) of :func:`~stickslip.solvers.contact_stribeck_steps.compiled_step`:
+    one mode of each complex-conjugate pair (weight 2, its partner's index) and every real
+    mode (weight 1), when the decomposition pairs exactly (LAPACK's conjugate eigenvectors of
+    a real matrix); otherwise every mode with weight 1."""
+    n = rates.size
+    every = (np.arange(n, dtype=np.int64), np.ones(n), np.full(n, -1, dtype=np.int64))
+    keep, weight, partner = [], np.ones(n), np.full(n, -1, dtype=np.int64)
+    taken = np.zeros(n, dtype=bool)
+    for k in range(n):
+        if taken[k]:
+            continue
+        keep.append(k)
+        if rates[k].imag == 0.0:
+            if np.any(vectors[:, k].imag != 0.0):
+                return every
+            continue
+        j = k + 1
+        if j >= n or rates[j] != np.conj(rates[k]) or not np.array_equal(vectors[:, j], np.conj(vectors[:, k])):
+            return every
+        weight[k], partner[k], taken[j] = 2.0, j, True
+    return np.array(keep, dtype=np.int64), weight, partner
+
+
 def _guess(u0, up0, h: float, previous):
     """First guess of the end inputs (u1, u1') of a step of length h: the previous step's
     cubic Hermite extrapolated (its error is the scheme's, so the fixed point starts near
@@ -687,19 +713,33 @@ def _dense_margin(ph: _Phase, q0, inputs, h: float, margin, events):
     """The margin of event function e at time tau of the step (the dense state); compiled
     (:func:`~stickslip.solvers.contact_stribeck_steps.margin_at`) with the compiled step."""
     if step is compiled_step:
-        g = [np.zeros(ph.rates.size, dtype=complex) if v is None else np.ascontiguousarray(v) for v in inputs]
         q = np.ascontiguousarray(q0)
 
         def compiled(e: int, tau: float) -> float:
+            g = [np.zeros(ph.rates.size, dtype=complex) if v is None else v for v in inputs.vectors()]
             return margin_at(int(e), float(tau), h, q, ph.beta, ph.rates, *g, *events)
 
         return compiled
 
     def at(e: int, tau: float) -> float:
-        q = ph.states(_weights(ph.rates, h, np.array([tau])), q0, inputs)
+        q = ph.states(_weights(ph.rates, h, np.array([tau])), q0, inputs.vectors())
         return float(margin(q)[0, e])
 
     return at
+
+
+class _Inputs:
+    """The modal forcings G u of a step's inputs (u0, u0', u1, u1'), formed on first use
+    (only a step with an event candidate needs them); None for each without weakening."""
+
+    def __init__(self, ph: _Phase, values):
+        self.ph, self.values, self.formed = ph, values, None
+
+    def vectors(self) -> list:
+        if self.formed is None:
+            weak = self.ph.weak.size > 0
+            self.formed = [np.ascontiguousarray(self.ph.G @ v) if weak else None for v in self.values]
+        return self.formed
 
 
 def _earliest(values, slopes, h: float, start_zero, at):

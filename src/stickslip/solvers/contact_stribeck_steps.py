@@ -42,9 +42,11 @@ def _friction(w, sign, drops, rw, u, du):
 
 
 @njit(cache=True)
-def _apply(G, u, out):
-    n, p = G.shape
-    for k in range(n):
+def _apply(G, u, keep, out):
+    """out[k] = (G u)[k] for the kept modes k."""
+    p = G.shape[1]
+    for kk in range(keep.size):
+        k = keep[kk]
         acc = 0j
         for i in range(p):
             acc += G[k, i] * u[i]
@@ -54,47 +56,53 @@ def _apply(G, u, out):
 @njit(cache=True)
 def compiled_step(
     h, q0, beta, rates, E, M0, W0, W1, W2, W3, G, Vs, u0, up0, J, sign, drops, rw, scale,
-    tolerance, P, ev_row, ev_sign, ev_const, ev_level, points, u1, up1, Q, values, slopes,
+    tolerance, P, ev_row, ev_sign, ev_const, ev_level, points, keep, weight, partner, u1, up1, Q, values, slopes,
 ):  # fmt: skip
     """One trial step (module doc); u1, up1 hold the first guess of the end inputs and are
     overwritten with the solution; fills Q (quarter points x modes), values and slopes (0
-    and the quarter points x events); returns (status, defect)."""
+    and the quarter points x events); returns (status, defect). Only the modes ``keep`` are
+    computed, each real quantity taking ``weight`` x its real part (2 for one of a complex
+    conjugate pair, whose ``partner`` is filled with the conjugate in Q: the state is real)."""
     n = q0.size
     p = u0.size
     ne = ev_row.size
     nr = P.shape[0]
+    nk = keep.size
     row_value = np.empty(nr)
     row_slope = np.empty(nr)
-    g0 = np.empty(n, dtype=np.complex128)
-    gp0 = np.empty(n, dtype=np.complex128)
+    g0 = np.zeros(n, dtype=np.complex128)
+    gp0 = np.zeros(n, dtype=np.complex128)
     g1 = np.zeros(n, dtype=np.complex128)
     gp1 = np.zeros(n, dtype=np.complex128)
-    _apply(G, u0, g0)
-    _apply(G, up0, gp0)
+    _apply(G, u0, keep, g0)
+    _apply(G, up0, keep, gp0)
     defect = 0.0
     if p > 0:
-        qb = np.empty(n, dtype=np.complex128)
-        for k in range(n):
+        qb = np.zeros(n, dtype=np.complex128)
+        for kk in range(nk):
+            k = keep[kk]
             qb[k] = E[3, k] * q0[k] + M0[3, k] * beta[k] + W0[3, k] * g0[k] + W1[3, k] * gp0[k]
-        q1 = np.empty(n, dtype=np.complex128)  # u1, up1 come in as the first guess
+        q1 = np.zeros(n, dtype=np.complex128)  # u1, up1 come in as the first guess
         w1 = np.empty(p)
         a1 = np.empty(p)
         nu = np.empty(p)
         dnu = np.empty(p)
         converged = False
         for _ in range(ITERATIONS):
-            _apply(G, u1, g1)
-            _apply(G, up1, gp1)
-            for k in range(n):
+            _apply(G, u1, keep, g1)
+            _apply(G, up1, keep, gp1)
+            for kk in range(nk):
+                k = keep[kk]
                 q1[k] = qb[k] + W2[3, k] * g1[k] + W3[3, k] * gp1[k]
             for i in range(p):
-                sw = 0j
-                sa = 0j
-                for k in range(n):
-                    sw += Vs[i, k] * q1[k]
-                    sa += Vs[i, k] * (rates[k] * q1[k] + beta[k])
-                w1[i] = sw.real
-                a1[i] = sa.real - u1[i] / J[i]
+                sw = 0.0
+                sa = 0.0
+                for kk in range(nk):
+                    k = keep[kk]
+                    sw += weight[k] * (Vs[i, k] * q1[k]).real
+                    sa += weight[k] * (Vs[i, k] * (rates[k] * q1[k] + beta[k])).real
+                w1[i] = sw
+                a1[i] = sa - u1[i] / J[i]
             _friction(w1, sign, drops, rw, nu, dnu)
             change = 0.0
             for i in range(p):
@@ -109,21 +117,25 @@ def compiled_step(
                 break
         if not converged:
             return NOT_CONVERGED, 0.0
-        _apply(G, u1, g1)
-        _apply(G, up1, gp1)
+        _apply(G, u1, keep, g1)
+        _apply(G, up1, keep, gp1)
     for r in range(4):
-        for k in range(n):
+        for kk in range(nk):
+            k = keep[kk]
             Q[r, k] = (
                 E[r, k] * q0[k] + M0[r, k] * beta[k] + W0[r, k] * g0[k] + W1[r, k] * gp0[k] + W2[r, k] * g1[k]
                 + W3[r, k] * gp1[k]
             )  # fmt: skip
+            if partner[k] >= 0:
+                Q[r, partner[k]] = np.conj(Q[r, k])
     if p > 0:
         wm = np.empty(p)
         for i in range(p):
-            s = 0j
-            for k in range(n):
-                s += Vs[i, k] * Q[1, k]
-            wm[i] = s.real
+            sw = 0.0
+            for kk in range(nk):
+                k = keep[kk]
+                sw += weight[k] * (Vs[i, k] * Q[1, k]).real
+            wm[i] = sw
         um = np.empty(p)
         dum = np.empty(p)
         _friction(wm, sign, drops, rw, um, dum)
@@ -135,9 +147,9 @@ def compiled_step(
         if defect > 1.0:
             return REJECTED, defect
     ux = np.empty(p)
-    gx = np.empty(n, dtype=np.complex128)
-    q = np.empty(n, dtype=np.complex128)
-    dq = np.empty(n, dtype=np.complex128)
+    gx = np.zeros(n, dtype=np.complex128)
+    q = np.zeros(n, dtype=np.complex128)
+    dq = np.zeros(n, dtype=np.complex128)
     for r in range(5):
         x = 0.0 if r == 0 else points[r - 1]
         x2 = x * x
@@ -147,18 +159,20 @@ def compiled_step(
                 (2 * x3 - 3 * x2 + 1) * u0[i] + h * (x3 - 2 * x2 + x) * up0[i] + (-2 * x3 + 3 * x2) * u1[i]
                 + h * (x3 - x2) * up1[i]
             )  # fmt: skip
-        _apply(G, ux, gx)
-        for k in range(n):
+        _apply(G, ux, keep, gx)
+        for kk in range(nk):
+            k = keep[kk]
             q[k] = q0[k] if r == 0 else Q[r - 1, k]
             dq[k] = rates[k] * q[k] + beta[k] + gx[k]
         for j in range(nr):  # each friction node's quantity once (a stuck node has two margins)
-            sv = 0j
-            sd = 0j
-            for k in range(n):
-                sv += P[j, k] * q[k]
-                sd += P[j, k] * dq[k]
-            row_value[j] = sv.real
-            row_slope[j] = sd.real
+            sv = 0.0
+            sd = 0.0
+            for kk in range(nk):
+                k = keep[kk]
+                sv += weight[k] * (P[j, k] * q[k]).real
+                sd += weight[k] * (P[j, k] * dq[k]).real
+            row_value[j] = sv
+            row_slope[j] = sd
         for e in range(ne):
             values[r, e] = ev_level[e] - ev_sign[e] * (row_value[ev_row[e]] + ev_const[e])
             slopes[r, e] = -ev_sign[e] * row_slope[ev_row[e]]
