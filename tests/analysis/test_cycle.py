@@ -107,10 +107,11 @@ def test_probe_reports_the_shot_cycle_independent_of_the_run_length(tang):
 # ratio 0.02 ... 1.0): the cycle is period-1 (one break-away interval, 5.214 s) at 0.5 and
 # 0.7 and period-2 (alternating intervals) from 0.3 down; continuing the shot period-1 fixed
 # point down from 0.5 (each shot started from the previous fixed point), its multiplier
-# grows through 1 near 0.40 -- a period doubling -- and reaches 3.4 at 0.1 and ~12 at 0.06;
-# below ~0.055 neither Broyden nor a finite-difference Newton from the 0.06 point converges,
-# so at the default 5 % (where the stable cycle is the period-2 of the probe test above) no
-# period-1 fixed point was found and the test is made at 10 %.
+# passes -1 near 0.40 -- a period doubling -- and is -3.45 at 0.1, then -5.55 / -9.14 /
+# -42.1 / -70.5 at 0.08 / 0.07 / 0.06 / 0.059 (finite-difference Jacobians): it diverges,
+# and from 0.058 down neither Broyden nor a finite-difference Newton converges, so at the
+# default 5 % (where the stable cycle is the period-2 of the probe test above) no period-1
+# fixed point was found and the test is made at 10 %.
 PERIOD_DOUBLED = {"model": "lumped", "bha": "rigid", "wob": 160e3, "string_damping_ratio": 0.1}
 
 
