@@ -185,6 +185,7 @@ class _StuckSet:
         self.A = A
         self.flow = AffineFlow(A, np.zeros(A.shape[0]))
         self.levels: dict = {}
+        self.pairs = _pairs(self.flow.rates, self.flow.vectors)
 
     def constants(self, h: float, level=None):
         found = None if level is None else self.levels.get(level)
@@ -276,8 +277,9 @@ class _Dense:
 
     keep = None
 
-    def __init__(self, phase: _Phase):
-        self.phase = phase
+    def __init__(self, mode: tuple, rebuild):
+        self.mode = mode
+        self.rebuild = rebuild  # mode -> its _Phase (kept or rebuilt)
         self.starts: list = []
         self.lengths: list = []
         self.states: list = []
@@ -291,7 +293,7 @@ class _Dense:
 
     def __call__(self, t):
         t = np.asarray(t, dtype=float)
-        ph = self.phase
+        ph = self.rebuild(self.mode)
         out = np.empty((ph.V.shape[0], t.size))
         which = np.clip(np.searchsorted(self.starts, t, side="right") - 1, 0, len(self.starts) - 1)
         for i in np.unique(which):
@@ -388,6 +390,7 @@ def simulate_stribeck_contact_chain(
     N = chain.state_size
     reaction_rows = np.array([np.where(np.arange(N) == m + n, 0.0, J[n] * A0[m + n, :]) for n in free])
     reaction_consts = np.array([float(J[n] * b0[m + n]) for n in free])
+    identity = np.eye(N)
     at_rest = law.at_rest()
     limits = law.limits
     stuck_sets: OrderedDict = OrderedDict()
@@ -405,17 +408,24 @@ def simulate_stribeck_contact_chain(
                 b[m + n] -= s * tk / J[n]
         return A, b
 
+    kept_phases: OrderedDict = OrderedDict()
+
     def phase_of(mode) -> _Phase:
-        key = tuple(s == 0 for s in mode)
-        A, b = matrices(mode)
-        stuck = stuck_sets.get(key)
-        if stuck is None:
-            stuck = _StuckSet(A)
-        stuck_sets[key] = stuck
-        stuck_sets.move_to_end(key)
-        while len(stuck_sets) > KEPT_STUCK_SETS:
-            stuck_sets.popitem(last=False)
-        return _Phase(stuck, b, chain, law, mode, J)
+        """The mode's phase data: the :data:`KEPT_STUCK_SETS` most recently used modes and
+        stuck sets are kept (a run meets hundreds; an evicted one is rebuilt, to the same
+        numbers, when met again or sampled), so the memory is bounded whatever the duration."""
+        mode = tuple(mode)
+        found = kept_phases.get(mode)
+        if found is None:
+            key = tuple(s == 0 for s in mode)
+            A, b = matrices(mode)
+            stuck = stuck_sets.get(key)
+            if stuck is None:
+                stuck = _StuckSet(A)
+            _keep(stuck_sets, key, stuck)
+            found = _Phase(stuck, b, chain, law, mode, J)
+        _keep(kept_phases, mode, found)
+        return found
 
     def derivative(mode, y):
         """y' in ``mode`` with every slipping node's whole friction."""
@@ -469,31 +479,34 @@ def simulate_stribeck_contact_chain(
                         mode[k], changed = s, True
         ph = phase_of(mode)
         # event functions: margin = level - sign (row . y + const), positive while nothing happens
-        ev_rows, ev_sign, ev_const, ev_level, ev_owner = [], [], [], [], []
+        ev_rows, ev_row, ev_sign, ev_const, ev_level, ev_owner = [], [], [], [], [], []
         for k, (n, s) in enumerate(zip(free, mode)):
             if s != 0:
-                ev_rows.append(np.eye(N)[m + n])
+                ev_rows.append(identity[m + n])
+                ev_row.append(len(ev_rows) - 1)
                 ev_sign.append(-float(s))
                 ev_const.append(0.0)
                 ev_level.append(0.0)
                 ev_owner.append(k)
             else:
+                ev_rows.append(reaction_rows[k])
                 for direction in (1.0, -1.0):
-                    ev_rows.append(reaction_rows[k])
+                    ev_row.append(len(ev_rows) - 1)
                     ev_sign.append(direction)
                     ev_const.append(reaction_consts[k])
                     ev_level.append(limits[k] * (1 + LIMIT_RTOL) + 1e-300)
                     ev_owner.append(k)
+        ev_row = np.array(ev_row, dtype=np.int64)
         ev_sign = np.array(ev_sign)
         ev_const = np.array(ev_const)
         ev_level = np.array(ev_level)
-        P = np.ascontiguousarray(np.array(ev_rows).reshape(len(ev_rows), N) @ ph.V)  # (events, n)
+        P = np.ascontiguousarray(np.array(ev_rows).reshape(len(ev_rows), N) @ ph.V)  # (friction nodes, n)
 
-        def margin(q, sign=ev_sign, const=ev_const, lev=ev_level, P=P):
-            return lev - sign * ((q @ P.T).real + const)
+        def margin(q, sign=ev_sign, const=ev_const, lev=ev_level, P=P, row=ev_row):
+            return lev - sign * ((q @ P.T).real[:, row] + const)
 
         start_zero = margin(ph.modal(y)[None, :])[0] == 0.0
-        dense = _Dense(ph)
+        dense = _Dense(ph.mode, phase_of)
         key = tuple(mode)
         bit_mode = mode[-1]
         kind = "stick" if bit_mode == 0 else "slip"
@@ -509,6 +522,7 @@ def simulate_stribeck_contact_chain(
         else:
             u0 = up0 = np.zeros(0)
         event = None
+        previous = None  # (u, u', h) at the start of the last accepted step of this phase
         while True:
             steps += 1
             if steps > max_steps:
@@ -522,13 +536,14 @@ def simulate_stribeck_contact_chain(
             else:
                 weights = ph.stuck.constants(h, level)
             E, M0, W = weights
-            u1, up1 = np.empty_like(u0), np.empty_like(u0)
+            u1, up1 = _guess(u0, up0, h, previous)
             Q = np.empty((len(_POINTS), ph.rates.size), dtype=complex)
             values = np.empty((len(_POINTS) + 1, ev_sign.size))
             slopes = np.empty_like(values)
             status, defect = step(
                 h, q0, ph.beta, ph.rates, E, M0, *W, ph.G, ph.Vs, u0, up0, ph.J, ph.sign, ph.drops,
-                ph.rates_w, ph.scale, tolerance, P, ev_sign, ev_const, ev_level, _POINTS, u1, up1, Q, values, slopes,
+                ph.rates_w, ph.scale, tolerance, P, ev_row, ev_sign, ev_const, ev_level, _POINTS, *ph.stuck.pairs,
+                u1, up1, Q, values, slopes,
             )  # fmt: skip
             if status != ACCEPTED:
                 if last:
@@ -537,15 +552,15 @@ def simulate_stribeck_contact_chain(
                 if level < MIN_LEVEL:
                     raise SolverError(_underflow(t))
                 continue
-            inputs = [ph.G @ u0, ph.G @ up0, ph.G @ u1, ph.G @ up1] if weak else [None] * 4
             first = start_zero if not dense.starts else None
-            at = _dense_margin(ph, q0, inputs, h, margin, (P, ev_sign, ev_const, ev_level))
+            inputs = _Inputs(ph, (u0, up0, u1, up1))  # G u of the step's inputs, formed when needed
+            at = _dense_margin(ph, q0, inputs, h, margin, (P, ev_row, ev_sign, ev_const, ev_level))
             tau = _earliest(values, slopes, h, first, at)
             if tau is not None:
                 tau, event = tau
             dense.add(t, h, y.copy(), u0, up0, u1, up1)
             if tau is not None:
-                qe = ph.states(_weights(ph.rates, h, np.array([tau])), q0, inputs)[0]
+                qe = ph.states(_weights(ph.rates, h, np.array([tau])), q0, inputs.vectors())[0]
                 y = (ph.V @ qe).real
                 t = t + tau
                 event = ev_owner[event]
@@ -554,6 +569,7 @@ def simulate_stribeck_contact_chain(
             for r in ph.zero_rows:
                 y[r] = 0.0
             q0 = Q[-1]
+            previous = (u0, up0, h)
             u0, up0 = u1, up1
             t = t + h
             if defect < 1.0 / 8.0 and level < MAX_LEVEL and not last:
@@ -590,12 +606,13 @@ def simulate_stribeck_contact_chain(
 
 def interpreted_step(
     h, q0, beta, rates, E, M0, W0, W1, W2, W3, G, Vs, u0, up0, J, sign, drops, rw, scale,
-    tolerance, P, ev_sign, ev_const, ev_level, points, u1, up1, Q, values, slopes,
+    tolerance, P, ev_row, ev_sign, ev_const, ev_level, points, keep, weight, partner, u1, up1, Q, values, slopes,
 ):  # fmt: skip
     """One trial step in numpy (the reference of the compiled
     :func:`~stickslip.solvers.contact_stribeck_steps.compiled_step`, same arguments and
     outputs): the end inputs by fixed-point iteration on the slipping weakening nodes, the
-    quarter-point states, the midpoint defect, the event margins and slopes."""
+    quarter-point states, the midpoint defect, the event margins and slopes (every mode:
+    ``keep``, ``weight``, ``partner`` of the compiled step's conjugate pairs are not used)."""
     p = u0.size
 
     def friction(w):
@@ -608,7 +625,7 @@ def interpreted_step(
     defect = 0.0
     if p:
         qb = E[3] * q0 + M0[3] * beta + W0[3] * g0 + W1[3] * gp0
-        a, b = u0 + h * up0, up0.copy()
+        a, b = u1.copy(), up1.copy()  # the first guess
         for _ in range(ITERATIONS):
             q1 = qb + W2[3] * (G @ a) + W3[3] * (G @ b)
             w1 = (Vs @ q1).real
@@ -634,9 +651,55 @@ def interpreted_step(
     U = U + (-2 * x**3 + 3 * x**2) * u1 + h * (x**3 - x**2) * up1
     q = np.vstack([q0[None, :], Q])
     dq = rates * q + beta + U @ G.T
-    values[:] = ev_level - ev_sign * ((q @ P.T).real + ev_const)
-    slopes[:] = -ev_sign * (dq @ P.T).real
+    values[:] = ev_level - ev_sign * ((q @ P.T).real[:, ev_row] + ev_const)
+    slopes[:] = -ev_sign * (dq @ P.T).real[:, ev_row]
     return ACCEPTED, defect
+
+
+def _pairs(rates, vectors):
+    """(keep, weight, partner) of :func:`~stickslip.solvers.contact_stribeck_steps.compiled_step`:
+    one mode of each complex-conjugate pair (weight 2, its partner's index) and every real
+    mode (weight 1), when the decomposition pairs exactly (LAPACK's conjugate eigenvectors of
+    a real matrix); otherwise every mode with weight 1."""
+    n = rates.size
+    every = (np.arange(n, dtype=np.int64), np.ones(n), np.full(n, -1, dtype=np.int64))
+    keep, weight, partner = [], np.ones(n), np.full(n, -1, dtype=np.int64)
+    taken = np.zeros(n, dtype=bool)
+    for k in range(n):
+        if taken[k]:
+            continue
+        keep.append(k)
+        if rates[k].imag == 0.0:
+            if np.any(vectors[:, k].imag != 0.0):
+                return every
+            continue
+        j = k + 1
+        if j >= n or rates[j] != np.conj(rates[k]) or not np.array_equal(vectors[:, j], np.conj(vectors[:, k])):
+            return every
+        weight[k], partner[k], taken[j] = 2.0, j, True
+    return np.array(keep, dtype=np.int64), weight, partner
+
+
+def _guess(u0, up0, h: float, previous):
+    """First guess of the end inputs (u1, u1') of a step of length h: the previous step's
+    cubic Hermite extrapolated (its error is the scheme's, so the fixed point starts near
+    its solution) when that step is at least half as long, else u0 + h u0', u0'."""
+    if previous is None or previous[2] * 2.0 < h or u0.size == 0:
+        return u0 + h * up0, up0.copy()
+    ua, upa, ha = previous
+    x = 1.0 + h / ha
+    x2, x3 = x * x, x * x * x
+    u = (2 * x3 - 3 * x2 + 1) * ua + ha * (x3 - 2 * x2 + x) * upa + (-2 * x3 + 3 * x2) * u0 + ha * (x3 - x2) * up0
+    du = (6 * x2 - 6 * x) * ua + ha * (3 * x2 - 4 * x + 1) * upa + (-6 * x2 + 6 * x) * u0 + ha * (3 * x2 - 2 * x) * up0
+    return u, du / ha
+
+
+def _keep(cache: OrderedDict, key, value) -> None:
+    """Put ``key`` last (most recent) in ``cache``, dropping the oldest beyond :data:`KEPT_STUCK_SETS`."""
+    cache[key] = value
+    cache.move_to_end(key)
+    while len(cache) > KEPT_STUCK_SETS:
+        cache.popitem(last=False)
 
 
 def _underflow(t: float) -> str:
@@ -650,19 +713,33 @@ def _dense_margin(ph: _Phase, q0, inputs, h: float, margin, events):
     """The margin of event function e at time tau of the step (the dense state); compiled
     (:func:`~stickslip.solvers.contact_stribeck_steps.margin_at`) with the compiled step."""
     if step is compiled_step:
-        g = [np.zeros(ph.rates.size, dtype=complex) if v is None else np.ascontiguousarray(v) for v in inputs]
         q = np.ascontiguousarray(q0)
 
         def compiled(e: int, tau: float) -> float:
+            g = [np.zeros(ph.rates.size, dtype=complex) if v is None else v for v in inputs.vectors()]
             return margin_at(int(e), float(tau), h, q, ph.beta, ph.rates, *g, *events)
 
         return compiled
 
     def at(e: int, tau: float) -> float:
-        q = ph.states(_weights(ph.rates, h, np.array([tau])), q0, inputs)
+        q = ph.states(_weights(ph.rates, h, np.array([tau])), q0, inputs.vectors())
         return float(margin(q)[0, e])
 
     return at
+
+
+class _Inputs:
+    """The modal forcings G u of a step's inputs (u0, u0', u1, u1'), formed on first use
+    (only a step with an event candidate needs them); None for each without weakening."""
+
+    def __init__(self, ph: _Phase, values):
+        self.ph, self.values, self.formed = ph, values, None
+
+    def vectors(self) -> list:
+        if self.formed is None:
+            weak = self.ph.weak.size > 0
+            self.formed = [np.ascontiguousarray(self.ph.G @ v) if weak else None for v in self.values]
+        return self.formed
 
 
 def _earliest(values, slopes, h: float, start_zero, at):
