@@ -168,9 +168,9 @@ def test_period_one_cycle_is_an_unstable_fixed_point(period_doubled, period_one)
     # the multiplier's sign: the Jacobian of the return map by central differences on the
     # section's coordinates (h = 1e-7 of the scale; 1e-6 and 1e-8 give the same eigenvalue
     # to 5 digits) has a real dominant eigenvalue below -1 -- a flip: the period doubling
-    # that made the stable period-2 cycle; its modulus agrees with the shot's estimate
-    # from a perturbed run's geometric growth (measured 3.4479 vs 3.4492; 1 %: a fit over 6
-    # returns)
+    # that made the stable period-2 cycle; its modulus agrees with the shot's estimate by
+    # power iteration on the same map (measured 3.44792 vs 3.4479; 1e-3 allows for the
+    # iteration's subdominant remainder, |lambda_2 / lambda| = 0.24 a return)
     section = _Section(chain, friction.break_away_torque)
     q = section.reduce(one.state)
     h = 1e-7 * scale
@@ -187,7 +187,7 @@ def test_period_one_cycle_is_an_unstable_fixed_point(period_doubled, period_one)
     eigenvalues = np.linalg.eigvals(jacobian)
     dominant = eigenvalues[np.argmax(np.abs(eigenvalues))]
     assert abs(dominant.imag) < 1e-9 and dominant.real < -1.0
-    assert abs(dominant) == pytest.approx(one.multiplier, rel=0.01)
+    assert abs(dominant) == pytest.approx(one.multiplier, rel=1e-3)
 
 
 def test_probe_of_a_run_lingering_near_the_unstable_cycle_is_transient(tang, period_one, monkeypatch):
