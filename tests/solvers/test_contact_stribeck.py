@@ -256,3 +256,28 @@ def test_the_lumped_ladder_approaches_the_distributed_stribeck_wall():
     assert s40 < s20 and d40 < d20
     assert s40 < 0.1 and d40 < 0.25
     assert 0.2 < np.max(wave.wall_stuck) < 1.0  # part of the string sticks at the wall
+
+
+def test_release_state_is_steady_under_the_stribeck_wall():
+    """The release start with a Stribeck wall: every string node's acceleration is zero at
+    t = 0 with each wall torque the law's at the node's own speed (written here from the
+    friction-free chain matrices and the wall law mu_c + (mu_c,s - mu_c) exp(-|w| / v_s))."""
+    from stickslip.models import bit_friction
+    from stickslip.models.contact import contact_release_state, wall_contact
+
+    case = ss.load_case("volve-f5-survey").replace(
+        model="lumped", elements=10, bha="rigid", wob=3e5, contact_static_friction=0.3, contact_stribeck_speed=0.5
+    )
+    model = build_model(case)
+    chain, contact = model.chain(), wall_contact(model)
+    y0 = contact_release_state(chain, bit_friction(case), contact, 0.5)
+    A, b = chain.matrices("slip", 0, 0.0)
+    m = chain.size
+    J = chain.node_inertias()
+    accel = (A @ y0 + b)[m : 2 * m]
+    for node, kinetic, static in zip(contact.nodes, contact.kinetic, contact.static):
+        speed = y0[m + node]
+        assert speed > 0.0
+        accel[node] -= (kinetic + (static - kinetic) * np.exp(-speed / 0.5)) / J[node]
+    torque_scale = max(contact.static) / np.min(J)
+    assert np.max(np.abs(accel[: chain.bit])) < 1e-9 * torque_scale
