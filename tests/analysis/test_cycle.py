@@ -107,10 +107,11 @@ def test_probe_reports_the_shot_cycle_independent_of_the_run_length(tang):
 # ratio 0.02 ... 1.0): the cycle is period-1 (one break-away interval, 5.214 s) at 0.5 and
 # 0.7 and period-2 (alternating intervals) from 0.3 down; continuing the shot period-1 fixed
 # point down from 0.5 (each shot started from the previous fixed point), its multiplier
-# grows through 1 near 0.40 -- a period doubling -- and reaches 3.4 at 0.1 and ~12 at 0.06;
-# below ~0.055 neither Broyden nor a finite-difference Newton from the 0.06 point converges,
-# so at the default 5 % (where the stable cycle is the period-2 of the probe test above) no
-# period-1 fixed point was found and the test is made at 10 %.
+# passes -1 near 0.40 -- a period doubling -- and is -3.45 at 0.1, then -5.55 / -9.14 /
+# -42.1 / -70.5 at 0.08 / 0.07 / 0.06 / 0.059 (finite-difference Jacobians): it diverges,
+# and from 0.058 down neither Broyden nor a finite-difference Newton converges, so at the
+# default 5 % (where the stable cycle is the period-2 of the probe test above) no period-1
+# fixed point was found and the test is made at 10 %.
 PERIOD_DOUBLED = {"model": "lumped", "bha": "rigid", "wob": 160e3, "string_damping_ratio": 0.1}
 
 
@@ -167,9 +168,9 @@ def test_period_one_cycle_is_an_unstable_fixed_point(period_doubled, period_one)
     # the multiplier's sign: the Jacobian of the return map by central differences on the
     # section's coordinates (h = 1e-7 of the scale; 1e-6 and 1e-8 give the same eigenvalue
     # to 5 digits) has a real dominant eigenvalue below -1 -- a flip: the period doubling
-    # that made the stable period-2 cycle; its modulus agrees with the shot's estimate
-    # from a perturbed run's geometric growth (measured 3.4479 vs 3.4492; 1 %: a fit over 6
-    # returns)
+    # that made the stable period-2 cycle; its modulus agrees with the shot's estimate by
+    # power iteration on the same map (measured 3.44792 vs 3.4479; 1e-3 allows for the
+    # iteration's subdominant remainder, |lambda_2 / lambda| = 0.24 a return)
     section = _Section(chain, friction.break_away_torque)
     q = section.reduce(one.state)
     h = 1e-7 * scale
@@ -186,7 +187,7 @@ def test_period_one_cycle_is_an_unstable_fixed_point(period_doubled, period_one)
     eigenvalues = np.linalg.eigvals(jacobian)
     dominant = eigenvalues[np.argmax(np.abs(eigenvalues))]
     assert abs(dominant.imag) < 1e-9 and dominant.real < -1.0
-    assert abs(dominant) == pytest.approx(one.multiplier, rel=0.01)
+    assert abs(dominant) == pytest.approx(one.multiplier, rel=1e-3)
 
 
 def test_probe_of_a_run_lingering_near_the_unstable_cycle_is_transient(tang, period_one, monkeypatch):
