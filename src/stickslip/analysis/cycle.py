@@ -258,6 +258,9 @@ SHOOT_TOL = 1e-8
 SHOOT_ITERATIONS = 40
 #: Returns of the power iteration that measures a shot fixed point's multiplier (_perturbed_multiplier).
 MULTIPLIER_RETURNS = 24
+#: Fewest returns of that power iteration; it stops early (every 4 returns from here) once its
+#: estimate moved by less than 2 % over the last 4.
+MULTIPLIER_MIN_RETURNS = 12
 
 
 class _Section:
@@ -445,10 +448,12 @@ def _perturbed_multiplier(chain, friction, section, q, image, p, period, scale, 
     """|lambda| of the fixed point ``q`` (``image`` = P(q)) by power iteration on the
     return map linearised about it (:func:`shoot_cycle`): a perturbation d of 1e-6
     ``scale`` (first in a fixed pseudo-random direction) is mapped, d' = P(q + d) - P(q),
-    and scaled back to 1e-6 ``scale``, MULTIPLIER_RETURNS times; |lambda| is the geometric
-    mean of the growths |d'| / |d| over the second half. Renormalising keeps every step in
-    the linear range (an unstable cycle's perturbation does not saturate, a stable one's
-    does not sink into the shooting's residual), and the first half lets the perturbation
+    and scaled back to 1e-6 ``scale``, up to MULTIPLIER_RETURNS times; |lambda| is the
+    geometric mean of the growths |d'| / |d| over the second half (stopping from
+    MULTIPLIER_MIN_RETURNS returns on once that estimate moves by less than 2 % in 4
+    returns). Renormalising keeps every step in the linear range (an unstable cycle's
+    perturbation does not saturate, a stable one's does not sink into the shooting's
+    residual), and the first half lets the perturbation
     turn onto the dominant eigenvector: a string's return map is far from normal, and a
     perturbation off that eigenvector can grow over the first returns of a cycle that
     contracts by |lambda| ~ 0.8 (volve-f5, rigid BHA, 100 elements, 140 kN: a 6-return fit
@@ -468,5 +473,13 @@ def _perturbed_multiplier(chain, friction, section, q, image, p, period, scale, 
             return 0.0, len(growths) + 1
         growths.append(math.log(norm / size))
         d = moved * (size / norm)
+        k = len(growths)
+        if k >= MULTIPLIER_MIN_RETURNS and k % 4 == 0 and abs(_tail_mean(growths) - _tail_mean(growths[:-4])) <= 0.02:
+            break  # the estimate moved by less than 2 % over the last 4 returns
+    return float(min(math.exp(_tail_mean(growths)), 1e6)), len(growths)
+
+
+def _tail_mean(growths: list[float]) -> float:
+    """Mean of the second half of the log growths (:func:`_perturbed_multiplier`)."""
     tail = growths[len(growths) // 2 :]
-    return float(min(math.exp(sum(tail) / len(tail)), 1e6)), len(growths)
+    return sum(tail) / len(tail)
