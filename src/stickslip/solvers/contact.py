@@ -262,27 +262,24 @@ def _first_event(flow: AffineFlow, y, mode, rows, consts, levels, horizon: float
     flow's full set of rates (a zero amplitude is skipped by the compiled search)."""
     from . import root_steps
 
-    owner, sign, index = [], [], []
-    for k, s in enumerate(mode):
-        for direction in (1.0, -1.0) if s == 0 else (1.0,):
-            owner.append(k)
-            sign.append(direction)
-            index.append(k)
-    sign = np.array(sign)
-    stuck = np.array([mode[k] == 0 for k in owner])
+    stuck_nodes = np.asarray(mode) == 0
+    index = np.repeat(np.arange(len(mode)), np.where(stuck_nodes, 2, 1))  # a stuck node: +R - L, -R - L
+    sign = np.ones(index.size)
+    sign[np.flatnonzero(np.diff(index) == 0) + 1] = -1.0
+    owner = index
+    stuck = stuck_nodes[index]
     level = np.where(stuck, levels[index], 0.0)
     columns, values = rows[0][index], rows[1][index]  # a node's speed, or the few springs on it
     _constant, linear, moving = flow.modal(y)
-    weights = np.einsum("fk,fkn->fn", values, flow.vectors[columns])
     g0 = sign * (consts[index] + (values * y[columns]).sum(1)) - level
-    a1 = sign * (weights @ linear).real
-    a2 = np.zeros_like(g0) if flow.drift is None else sign * (weights @ flow.quadratic).real
-    found, tau = root_steps.first_event_of(
-        float(horizon), float(step), ~stuck, float(flow.condition), ROOT_XTOL, g0, a1, a2,
-        np.ascontiguousarray(weights, dtype=np.complex128), np.ascontiguousarray(moving, dtype=np.complex128),
+    quadratic = np.zeros(flow.rates.size, dtype=complex) if flow.drift is None else flow.quadratic
+    found, tau = root_steps.first_event_rows(
+        float(horizon), float(step), ~stuck, float(flow.condition), ROOT_XTOL, g0, columns, values,
+        np.ascontiguousarray(flow.vectors, dtype=np.complex128), np.ascontiguousarray(linear, dtype=np.complex128),
+        np.ascontiguousarray(quadratic, dtype=np.complex128), np.ascontiguousarray(moving, dtype=np.complex128),
         np.ascontiguousarray(flow.rates, dtype=np.complex128), sign,
     )  # fmt: skip
-    return (owner[found], float(tau)) if found >= 0 else (None, float(horizon))
+    return (int(owner[found]), float(tau)) if found >= 0 else (None, float(horizon))
 
 
 def simulate_contact_chain(

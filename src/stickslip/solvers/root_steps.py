@@ -404,3 +404,34 @@ def first_event_of(horizon, step, skip, condition, xtol, g0, a1, a2, weights, mo
         s_par[f, 0], s_par[f, 1], s_par[f, 2], s_par[f, 3] = s_g0, 2.0 * a2[f], 0.0, s_g0 - s_total
         c_par[f, 0], c_par[f, 1], c_par[f, 2], c_par[f, 3] = c_g0, 0.0, 0.0, c_g0 - c_total
     return first_event(horizon, step, skip, noise, xtol, g_par, amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates)
+
+
+@njit(cache=True)
+def first_event_rows(
+    horizon, step, skip, condition, xtol, g0, columns, values, vectors, linear, quadratic, moving, rates, sign
+):
+    """:func:`first_event_of` for functions given as sparse rows of the state: g_i(t) =
+    sign_i (values_i . y(t)[columns_i]) - level_i with y(t) = vectors w(t) (``linear``,
+    ``quadratic``, ``moving``: the modal solution's coefficients, :meth:`AffineFlow.modal`;
+    ``g0`` the start values with the levels taken off), on the modes' ``rates``."""
+    count_f, width = columns.shape
+    n = vectors.shape[1]
+    weights = np.zeros((count_f, n), dtype=np.complex128)
+    a1 = np.empty(count_f)
+    a2 = np.empty(count_f)
+    for f in range(count_f):
+        for k in range(width):
+            v = values[f, k]
+            if v == 0.0:
+                continue
+            row = columns[f, k]
+            for j in range(n):
+                weights[f, j] += v * vectors[row, j]
+        s1 = 0.0
+        s2 = 0.0
+        for j in range(n):
+            s1 += (weights[f, j] * linear[j]).real
+            s2 += (weights[f, j] * quadratic[j]).real
+        a1[f] = sign[f] * s1
+        a2[f] = sign[f] * s2
+    return first_event_of(horizon, step, skip, condition, xtol, g0, a1, a2, weights, moving, rates, sign)

@@ -35,6 +35,7 @@ import math
 from collections import OrderedDict
 
 import numpy as np
+from numba import njit
 
 #: Bytes of block decompositions kept in the process (least recently used dropped first).
 KEPT_BYTES = 64 * 2**20
@@ -101,29 +102,60 @@ _PATTERNS: OrderedDict = OrderedDict()
 
 
 def _pattern(A0: np.ndarray, key: bytes):
-    """The symmetric coupling pattern of A0 as a sparse matrix, kept for the last few matrices."""
-    from scipy.sparse import csr_matrix
-
+    """(indptr, indices) of the symmetric coupling pattern of A0 (compressed rows), kept for
+    the last few matrices."""
     found = _PATTERNS.get(key)
     if found is None:
-        found = csr_matrix((A0 != 0.0) | (A0 != 0.0).T)
+        pattern = (A0 != 0.0) | (A0 != 0.0).T
+        counts = pattern.sum(1)
+        indptr = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+        indices = np.nonzero(pattern)[1].astype(np.int64)  # row-major: each row's columns in order
+        found = (indptr, indices)
         _PATTERNS[key] = found
         while len(_PATTERNS) > 8:
             _PATTERNS.popitem(last=False)
     return found
 
 
+@njit(cache=True)
+def _labels(indptr, indices, free):
+    """Component label of every free entry (breadth-first search on the compressed pattern;
+    -1 for held entries), labels numbered in order of each component's smallest entry."""
+    n = free.size
+    labels = np.full(n, -1, dtype=np.int64)
+    queue = np.empty(n, dtype=np.int64)
+    count = 0
+    for start in range(n):
+        if not free[start] or labels[start] >= 0:
+            continue
+        labels[start] = count
+        head, tail = 0, 1
+        queue[0] = start
+        while head < tail:
+            i = queue[head]
+            head += 1
+            for p in range(indptr[i], indptr[i + 1]):
+                j = indices[p]
+                if free[j] and labels[j] < 0:
+                    labels[j] = count
+                    queue[tail] = j
+                    tail += 1
+        count += 1
+    return labels
+
+
 def components(A0: np.ndarray, free: np.ndarray, key: bytes | None = None) -> list[np.ndarray]:
     """The connected components (sorted state indices) of the coupling graph of
     A0[free, free] (entries i, j coupled where A0[i, j] or A0[j, i] is non-zero);
     ``key``: :func:`matrix_key` of A0."""
-    from scipy.sparse.csgraph import connected_components
-
-    sub = _pattern(A0, matrix_key(A0) if key is None else key)[free][:, free]
-    count, labels = connected_components(sub, directed=False)
-    order = np.argsort(labels, kind="stable")
-    bounds = np.searchsorted(labels[order], np.arange(count + 1))
-    return [free[order[bounds[c] : bounds[c + 1]]] for c in range(count)]
+    indptr, indices = _pattern(A0, matrix_key(A0) if key is None else key)
+    mask = np.zeros(A0.shape[0], dtype=np.bool_)
+    mask[free] = True
+    labels = _labels(indptr, indices, mask)
+    entries = np.flatnonzero(labels >= 0)
+    order = entries[np.argsort(labels[entries], kind="stable")]
+    bounds = np.searchsorted(labels[order], np.arange(labels.max() + 2))
+    return [order[bounds[c] : bounds[c + 1]] for c in range(labels.max() + 1)]
 
 
 def decompose_held(A0: np.ndarray, key: bytes, angles, speeds):
