@@ -225,10 +225,10 @@ def _search(g: ExpSum, a: float, b: float, ga: float, gb: float, slope: ExpSum, 
     """
     from . import root_steps
 
-    par, amp, _abs, rates = g.packed
+    par, amp, absolute, rates = g.packed
     found, root = root_steps.search(
         float(a), float(b), float(ga), float(gb), float(g.noise), ROOT_XTOL, par, amp, *slope.packed[:3],
-        *curvature.packed[:3], rates,
+        *curvature.packed[:3], rates, absolute, False,
     )  # fmt: skip
     return float(root) if found else None
 
@@ -238,10 +238,11 @@ def _search_from_zero(g: ExpSum, a: float, b: float, slope: ExpSum, curvature: E
     move away from the starting zero until g is clear of round-off, then search normally."""
     from . import root_steps
 
-    par, amp, _abs, rates = g.packed
+    par, amp, absolute, rates = g.packed
     found, root = root_steps.search_from_zero(
-        float(a), float(b), float(g.noise), ROOT_XTOL, par, amp, *slope.packed[:3], *curvature.packed[:3], rates
-    )
+        float(a), float(b), float(g.noise), ROOT_XTOL, par, amp, *slope.packed[:3], *curvature.packed[:3], rates,
+        absolute, False,
+    )  # fmt: skip
     return float(root) if found else None
 
 
@@ -360,6 +361,22 @@ class AffineFlow:
             self.ramp = np.where(self.zero, 0.0, -beta1 / safe)  # c1 (module doc)
             self.fixed = np.where(self.zero, 0.0, (self.ramp - self.beta) / safe)  # c0
             self.quadratic = np.where(self.zero, 0.5 * beta1, 0.0)
+
+    @classmethod
+    def from_modes(cls, matrix, offset, rates, vectors, inverse, condition: float) -> AffineFlow:
+        """The flow of y' = A y + b from an eigen-decomposition of A computed elsewhere
+        (``rates``, ``vectors``, their ``inverse`` and its 1-norm ``condition`` number;
+        :mod:`stickslip.solvers.stuck_sets` builds it from the free blocks of a chain)."""
+        flow = object.__new__(cls)
+        flow.matrix = np.asarray(matrix, dtype=float)
+        flow.rates = rates
+        flow.vectors = vectors
+        flow.inverse = inverse
+        flow.condition = float(condition)
+        scale = max(1.0, float(np.max(np.abs(rates)))) if rates.size else 1.0
+        flow.zero = np.abs(rates) < 1e-12 * scale
+        flow._force(offset, None)
+        return flow
 
     @classmethod
     def cached(cls, matrix, offset) -> AffineFlow:
