@@ -220,6 +220,8 @@ class _Modes:
 #: event in the very last scan interval before the shorter horizon is the one exception, found
 #: there on an interval cut at the horizon: the same event to the root tolerance).
 _LAST_RUN: dict = {}
+#: A run with more phases is not kept (its phases' states: ~1 kB each at Volve's 50 nodes).
+KEPT_RUN_PHASES = 20_000
 
 
 def clear_kept() -> None:
@@ -425,5 +427,6 @@ def simulate_contact_chain(
     if progress is not None:
         progress(duration, duration)
     _LAST_RUN.clear()
-    _LAST_RUN[signature] = solution
+    if len(solution.phases) <= KEPT_RUN_PHASES:
+        _LAST_RUN[signature] = solution
     return solution
