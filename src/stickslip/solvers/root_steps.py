@@ -287,9 +287,10 @@ def first_event(horizon, step, skip, noise, xtol, g_par, g_amp, s_par, s_amp, s_
     once for all the functions. The grid starts fine and doubles, 0, h0, 2 h0, 4 h0, ...,
     ``step`` (h0 = step / 2^GEOMETRIC), then goes on in steps of ``step``: a phase's event
     is typically a small fraction of the first period (many contact nodes), where one
-    ``step`` interval would be bisected for every function. In the interval of a root, the
-    functions after it are searched only up to that root (a later function wins only with a
-    root at or before it). No root is missed whatever the grid (the bounds decide)."""
+    ``step`` interval would be bisected for every function. In each interval the functions
+    that change sign are searched first, then those the bounds do not clear, each only up to
+    the earliest root found so far (of equal roots the later function's wins). No root is
+    missed whatever the grid (the bounds decide)."""
     count_f = g_par.shape[0]
     if horizon <= 0.0 or count_f == 0:
         return -1, horizon
@@ -297,10 +298,12 @@ def first_event(horizon, step, skip, noise, xtol, g_par, g_amp, s_par, s_amp, s_
     step = min(step, horizon)
     er_a, ei_a, ex_a = np.empty(n), np.empty(n), np.empty(n)
     er_b, ei_b, ex_b = np.empty(n), np.empty(n), np.empty(n)
-    ex_c, ex_d = np.empty(n), np.empty(n)
     g_abs = np.abs(g_amp)
     ga = np.empty(count_f)
     da = np.empty(count_f)
+    gb_all = np.empty(count_f)
+    db_all = np.empty(count_f)
+    state = np.zeros(count_f, dtype=np.int64)  # 0 cleared, 1 crossing, 2 to be searched
     _at(rates, 0.0, er_a, ei_a, ex_a)
     for f in range(count_f):
         ga[f] = _value_at(g_par[f, 0], g_par[f, 1], g_par[f, 2], g_amp[f], er_a, ei_a, 0.0)
@@ -317,44 +320,54 @@ def first_event(horizon, step, skip, noise, xtol, g_par, g_amp, s_par, s_amp, s_
         _at(rates, b, er_b, ei_b, ex_b)
         event = -1
         best = b
+        # pass 1: every function's end values; which cross zero, which the bounds do not clear
         for f in range(count_f):
             gp, sp, cp = g_par[f], s_par[f], c_par[f]
-            if event < 0:
-                end = b
-                gb = _value_at(gp[0], gp[1], gp[2], g_amp[f], er_b, ei_b, b)
-                db = _value_at(sp[0], sp[1], sp[2], s_amp[f], er_b, ei_b, b)
-            else:  # only up to the root found in this interval
-                end = best
-                gb = value(gp[0], gp[1], gp[2], g_amp[f], rates, end)
-                db = value(sp[0], sp[1], sp[2], s_amp[f], rates, end)
-            found = False
-            root = 0.0
+            gb = _value_at(gp[0], gp[1], gp[2], g_amp[f], er_b, ei_b, b)
+            db = _value_at(sp[0], sp[1], sp[2], s_amp[f], er_b, ei_b, b)
+            gb_all[f], db_all[f] = gb, db
             if a == 0.0 and skip[f] and gp[0] == 0.0:
-                found, root = search_from_zero(
-                    a, end, noise[f], xtol, gp, g_amp[f], sp, s_amp[f], s_abs[f], cp, c_amp[f], c_abs[f], rates,
-                    g_abs[f], True,
-                )  # fmt: skip
+                state[f] = 2  # starts on its zero: searched from it
+                continue
+            quiet = max(abs(ga[f]), abs(gb)) <= noise[f]
+            crossing = ga[f] * gb < 0 or (gb == 0 and ga[f] != 0)
+            if crossing:
+                state[f] = 1
+            elif quiet:
+                state[f] = 0
+            elif max(abs(ga[f]), abs(gb)) > variation(
+                a, b, gp[1], gp[2], g_abs[f], s_abs[f], rates, ex_a, ex_b
+            ) or _cleared_on(a, b, ga[f], gb, da[f], db, sp, s_abs[f], cp, c_abs[f], rates, ex_a, ex_b):
+                state[f] = 0
             else:
-                quiet = max(abs(ga[f]), abs(gb)) <= noise[f]
-                crossing = ga[f] * gb < 0 or (gb == 0 and ga[f] != 0)
-                if crossing or quiet:
-                    clear = quiet
-                elif event < 0:
-                    clear = max(abs(ga[f]), abs(gb)) > variation(
-                        a, end, gp[1], gp[2], g_abs[f], s_abs[f], rates, ex_a, ex_b
-                    ) or _cleared_on(a, end, ga[f], gb, da[f], db, sp, s_abs[f], cp, c_abs[f], rates, ex_a, ex_b)
+                state[f] = 2
+        # pass 2: the crossing functions first (each has a root in the interval), in order,
+        # then the uncleared ones, each only up to the earliest root found so far
+        for sweep in (1, 2):
+            for f in range(count_f):
+                if state[f] != sweep:
+                    continue
+                gp, sp, cp = g_par[f], s_par[f], c_par[f]
+                if best < b:  # only up to the root found in this interval
+                    end = best
+                    gb = value(gp[0], gp[1], gp[2], g_amp[f], rates, end)
                 else:
-                    clear = _varies_less(a, end, ga[f], gb, gp, g_abs[f], s_abs[f], rates, ex_c, ex_d) or cleared(
-                        a, end, ga[f], gb, da[f], db, sp, s_amp[f], s_abs[f], cp, c_amp[f], c_abs[f], rates
-                    )
-                if crossing or not clear:
+                    end = b
+                    gb = gb_all[f]
+                if a == 0.0 and skip[f] and gp[0] == 0.0:
+                    found, root = search_from_zero(
+                        a, end, noise[f], xtol, gp, g_amp[f], sp, s_amp[f], s_abs[f], cp, c_amp[f], c_abs[f], rates,
+                        g_abs[f], True,
+                    )  # fmt: skip
+                else:
                     found, root = search(
                         a, end, ga[f], gb, noise[f], xtol, gp, g_amp[f], sp, s_amp[f], s_abs[f], cp, c_amp[f],
                         c_abs[f], rates, g_abs[f], True,
                     )  # fmt: skip
-            if found and root <= best:
-                best, event = root, f
-            ga[f], da[f] = gb, db
+                if found and (root < best or (root == best and f > event)):
+                    best, event = root, f
+        for f in range(count_f):
+            ga[f], da[f] = gb_all[f], db_all[f]
         if event >= 0:
             return event, best
         a = b
