@@ -200,3 +200,22 @@ def test_volve_case_summary_reports_the_depth_and_the_numbers():
     assert summary["hookload_running_in_N"] < summary["hookload_rotating_off_bottom_N"]
     vertical = case_torque_and_drag(ss.load_case("volve-f5")).summary()
     assert vertical["survey_td_m"] is None and vertical["surface_torque_rotating_off_bottom_Nm"] == 0.0
+
+
+def test_refined_grid_is_the_gap_by_gap_linspace():
+    """refine_grid (vectorised) against the gap-by-gap np.linspace it replaced (an independent
+    evaluation of the same definition): equal to the last bit on random depth sets, with
+    gaps shorter and longer than the element length."""
+    from stickslip.physics.torque_drag import refine_grid
+
+    rng = np.random.default_rng(7)
+    for _ in range(50):
+        sets = [np.sort(rng.uniform(0.0, 3000.0, rng.integers(1, 40))) for _ in range(rng.integers(1, 4))]
+        length = float(rng.uniform(0.5, 200.0))
+        points = np.unique(np.concatenate(sets))
+        expected = [points[:1]]
+        for a, b in zip(points[:-1], points[1:]):
+            parts = max(1, math.ceil((b - a) / length - 1e-9))
+            expected.append(np.linspace(a, b, parts + 1)[1:])
+        assert np.array_equal(refine_grid(*sets, max_length=length), np.concatenate(expected))
+    assert np.array_equal(refine_grid(np.array([5.0]), max_length=1.0), np.array([5.0]))

@@ -278,8 +278,14 @@ def refine_grid(*boundaries, max_length: float) -> np.ndarray:
     """The union of several sets of depths [m], then cut so no element is longer than
     ``max_length`` (equal parts within each gap)."""
     points = np.unique(np.concatenate([np.asarray(b, dtype=float).ravel() for b in boundaries]))
-    out = [points[:1]]
-    for a, b in zip(points[:-1], points[1:]):
-        parts = max(1, math.ceil((b - a) / max_length - 1e-9))
-        out.append(np.linspace(a, b, parts + 1)[1:])
-    return np.concatenate(out)
+    if points.size < 2:
+        return points
+    a, b = points[:-1], points[1:]
+    parts = np.maximum(1, np.ceil((b - a) / max_length - 1e-9)).astype(int)
+    # each gap as np.linspace(a, b, parts + 1)[1:] computes it (k * step + a, the end exactly
+    # b), for all gaps at once
+    gap = np.repeat(np.arange(a.size), parts)
+    k = np.arange(gap.size) - np.repeat(np.cumsum(parts) - parts, parts) + 1
+    inner = k * ((b - a) / parts)[gap] + a[gap]
+    inner[np.cumsum(parts) - 1] = b
+    return np.concatenate([points[:1], inner])
