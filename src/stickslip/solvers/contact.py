@@ -125,15 +125,20 @@ class ContactSolution(ChainSolution):
     def _states(self, t: np.ndarray, index: np.ndarray) -> np.ndarray:
         out = np.empty((t.size, self.chain.state_size))
         m = self.chain.size
-        nodes = (*self.contact.nodes, self.chain.bit)
-        for k in np.unique(index):
+        speeds = m + np.array((*self.contact.nodes, self.chain.bit))
+        # each phase's times, in their order: one sort, then a slice per phase (not a mask
+        # over all the times per phase)
+        order = np.argsort(index, kind="stable")
+        ordered = index[order]
+        ks, firsts = np.unique(ordered, return_index=True)
+        lasts = np.append(firsts[1:], ordered.size)
+        for k, a, b in zip(ks.tolist(), firsts.tolist(), lasts.tolist()):
             ph = self.phases[k]
-            mask = index == k
+            rows = order[a:b]
             flow = self.flows[ph.mode] if self.modes is None else self.modes.flow(ph.mode)
-            out[mask] = flow.state(ph.state, t[mask] - ph.start)
-            for node, s in zip(nodes, ph.mode):
-                if s == 0:
-                    out[mask, m + node] = 0.0
+            stuck = speeds[np.asarray(ph.mode) == 0]
+            out[rows] = flow.state(ph.state, t[rows] - ph.start)
+            out[np.ix_(rows, stuck)] = 0.0
         return out
 
     def sample(self, t) -> dict[str, np.ndarray]:
@@ -252,36 +257,61 @@ def _sparse_rows(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return columns, values
 
 
-def _first_event(flow: AffineFlow, y, mode, rows, consts, levels, horizon: float, step: float):
+class _EventSetup:
+    """What :func:`_first_event` needs of a mode that does not change from phase to phase:
+    which rows of the event functions (a slipping node's speed; a stuck node's reaction
+    minus its limit and minus the reaction minus its limit), their signs, levels and constant
+    terms, and the flow's modal arrays as the compiled search takes them; built once per mode
+    and kept by the run next to its flow (rebuilt if the flow was recomputed)."""
+
+    __slots__ = ("flow", "owner", "sign", "skip", "level", "consts", "columns", "values", "vectors", "rates", "quad")
+
+    def __init__(self, flow: AffineFlow, mode, event_rows, reaction_consts: np.ndarray, limits: np.ndarray):
+        self.flow = flow
+        mode = np.asarray(mode)
+        nodes = mode.size
+        stuck_nodes = mode == 0
+        pick = np.where(stuck_nodes, nodes + np.arange(nodes), np.arange(nodes))
+        rows = (event_rows[0][pick], event_rows[1][pick])
+        consts = np.where(stuck_nodes, reaction_consts, 0.0)
+        levels = np.where(stuck_nodes, limits * (1 + LIMIT_RTOL) + 1e-300, -1.0)
+        index = np.repeat(np.arange(nodes), np.where(stuck_nodes, 2, 1))  # a stuck node: +R - L, -R - L
+        sign = np.ones(index.size)
+        sign[np.flatnonzero(np.diff(index) == 0) + 1] = -1.0
+        stuck = stuck_nodes[index]
+        self.owner = index
+        self.sign = sign
+        self.skip = ~stuck
+        self.level = np.where(stuck, levels[index], 0.0)
+        self.consts = consts[index]
+        self.columns, self.values = rows[0][index], rows[1][index]  # a node's speed, or the few springs on it
+        self.vectors = np.ascontiguousarray(flow.vectors, dtype=np.complex128)
+        self.rates = np.ascontiguousarray(flow.rates, dtype=np.complex128)
+        quadratic = np.zeros(flow.rates.size, dtype=complex) if flow.drift is None else flow.quadratic
+        self.quad = np.ascontiguousarray(quadratic, dtype=np.complex128)
+
+
+def _first_event(flow: AffineFlow, setup: _EventSetup, y, modal, horizon: float, step: float):
     """(friction node, time) of the phase's first event, or (None, horizon) if none by
     ``horizon``: the earliest first root (the rigorous scan of
     :func:`stickslip.solvers.root_steps.first_event`, all nodes in lock step, compiled) of
     each node's event functions (ties: the later node): a slipping
     node's speed (its start zero skipped), a stuck node's reaction minus its limit and
-    minus the reaction minus its limit (``levels``). The functions are those of
-    :meth:`~stickslip.solvers.linear.AffineFlow.functional` with
+    minus the reaction minus its limit (``setup``, :class:`_EventSetup`). The functions are
+    those of :meth:`~stickslip.solvers.linear.AffineFlow.functional` with
     :meth:`~stickslip.solvers.linear.ExpSum.shifted`, built for all nodes at once on the
-    flow's full set of rates (a zero amplitude is skipped by the compiled search)."""
+    flow's full set of rates (a zero amplitude is skipped by the compiled search); ``modal``:
+    :meth:`~stickslip.solvers.linear.AffineFlow.modal` of ``y``."""
     from . import root_steps
 
-    stuck_nodes = np.asarray(mode) == 0
-    index = np.repeat(np.arange(len(mode)), np.where(stuck_nodes, 2, 1))  # a stuck node: +R - L, -R - L
-    sign = np.ones(index.size)
-    sign[np.flatnonzero(np.diff(index) == 0) + 1] = -1.0
-    owner = index
-    stuck = stuck_nodes[index]
-    level = np.where(stuck, levels[index], 0.0)
-    columns, values = rows[0][index], rows[1][index]  # a node's speed, or the few springs on it
-    _constant, linear, moving = flow.modal(y)
-    g0 = sign * (consts[index] + (values * y[columns]).sum(1)) - level
-    quadratic = np.zeros(flow.rates.size, dtype=complex) if flow.drift is None else flow.quadratic
+    _constant, linear, moving = modal
+    g0 = setup.sign * (setup.consts + (setup.values * y[setup.columns]).sum(1)) - setup.level
     found, tau = root_steps.first_event_rows(
-        float(horizon), float(step), ~stuck, float(flow.condition), ROOT_XTOL, g0, columns, values,
-        np.ascontiguousarray(flow.vectors, dtype=np.complex128), np.ascontiguousarray(linear, dtype=np.complex128),
-        np.ascontiguousarray(quadratic, dtype=np.complex128), np.ascontiguousarray(moving, dtype=np.complex128),
-        np.ascontiguousarray(flow.rates, dtype=np.complex128), sign,
+        float(horizon), float(step), setup.skip, float(flow.condition), ROOT_XTOL, g0, setup.columns, setup.values,
+        setup.vectors, np.ascontiguousarray(linear, dtype=np.complex128), setup.quad,
+        np.ascontiguousarray(moving, dtype=np.complex128), setup.rates, setup.sign,
     )  # fmt: skip
-    return (int(owner[found]), float(tau)) if found >= 0 else (None, float(horizon))
+    return (int(setup.owner[found]), float(tau)) if found >= 0 else (None, float(horizon))
 
 
 def simulate_contact_chain(
@@ -352,6 +382,14 @@ def simulate_contact_chain(
     omega = chain.natural_frequencies(1)[0][0]
     step = 2.0 * math.pi / omega / 16.0
 
+    reaction_matrix = np.array(reaction_rows)
+    reaction_offsets = np.array(reaction_consts)
+    speed_index = np.array([m + n for n in nodes])
+    # a stuck node whose reaction is this far inside its limit sticks (rest_direction's band
+    # is LIMIT_RTOL): only the others are decided one by one
+    surely_held = limits * (1 - 1e-8)
+    setups: OrderedDict = OrderedDict()
+
     def reaction(k, state) -> float:
         return float(reaction_rows[k] @ state + reaction_consts[k])
 
@@ -387,29 +425,31 @@ def simulate_contact_chain(
         changed = True
         while changed:
             changed = False
-            for k, n in enumerate(nodes):
-                if mode[k] == 0:
-                    y[m + n] = 0.0
-                    s = rest_direction(k, y, mode)
-                    if s:
-                        mode[k], changed = s, True
+            held = np.array(mode) == 0
+            if not held.any():
+                break
+            y[speed_index[held]] = 0.0
+            near = held & ~(np.abs(reaction_matrix @ y + reaction_offsets) < surely_held)
+            for k in np.flatnonzero(near).tolist():
+                s = rest_direction(k, y, mode)
+                if s:
+                    mode[k], changed = s, True
         key = tuple(mode)
         flow = modes.flow(key)
+        setup = setups.get(key)
+        if setup is None or setup.flow is not flow:
+            setup = _EventSetup(flow, key, event_rows, reaction_offsets, limits)
+        _keep(setups, key, setup, 2 * KEPT_STUCK_SETS)
         horizon = duration - t
-        level_list = [
-            -1.0 if mode[k] else limits[k] * (1 + LIMIT_RTOL) + 1e-300 for k in range(len(nodes))
-        ]  # -1 marks a speed (its zero); else the threshold of |reaction|
-        pick = [k if mode[k] else len(nodes) + k for k in range(len(nodes))]
-        rows = (event_rows[0][pick], event_rows[1][pick])
-        consts = np.array([0.0 if mode[k] else reaction_consts[k] for k in range(len(nodes))])
-        event, horizon = _first_event(flow, y, mode, rows, consts, np.array(level_list), horizon, step)
+        coefficients = flow.modal(y)
+        event, horizon = _first_event(flow, setup, y, coefficients, horizon, step)
         bit_mode = mode[-1]
         kind = "stick" if bit_mode == 0 else "slip"
         start_state = y.copy()
         if event is None:
             solution.phases.append(ContactPhase(kind, t, duration, start_state, bit_mode, "horizon", mode=key))
             break
-        y = flow.state(y, horizon)
+        y = flow.state(y, horizon, coefficients=coefficients)
         end = t + horizon
         k = event
         if mode[k] == 0:  # break-away

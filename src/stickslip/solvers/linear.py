@@ -413,10 +413,11 @@ class AffineFlow:
         moving = np.where(self.zero, 0.0, w0 - self.fixed)
         return constant, linear, moving
 
-    def state(self, y0, t, columns=None):
+    def state(self, y0, t, columns=None, coefficients=None):
         """y(t) for t (scalar or 1-D array) from y(0) = y0; shape (len(t), n) or (n,);
-        with ``columns`` (indices) only those entries of y."""
-        constant, linear, moving = self.modal(y0)
+        with ``columns`` (indices) only those entries of y; ``coefficients``: :meth:`modal`
+        of y0 where the caller has it already."""
+        constant, linear, moving = self.modal(y0) if coefficients is None else coefficients
         t = np.asarray(t, dtype=float)
         w = constant + np.multiply.outer(t, linear) + _exp_outer(t, self.rates) * moving
         if self.drift is not None:
