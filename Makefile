@@ -31,7 +31,8 @@ explore: $(STAMP)
 		tests/studies/test_maps.py tests/physics/test_oscillator.py tests/testing/test_solver_vs_ivp.py
 
 # the fault-and-fuzz campaign: 10^4 random CLI/API cases with fresh draws (SEED=N repeats one),
-# counts of tracebacks, hangs and invariant violations printed at the end (tests/fuzz)
+# counts of tracebacks, hangs, invariant violations and cases past the memory allowance
+# (each case runs under RLIMIT_AS) printed at the end (tests/fuzz)
 fuzz: $(STAMP)
 	STICKSLIP_FUZZ_CLI=2000 STICKSLIP_FUZZ_PENDULUM=4000 STICKSLIP_FUZZ_API=4000 \
 		$(BIN)/python -m pytest -q -p no:cacheprovider --hypothesis-profile=dev \

@@ -11,7 +11,8 @@ def pytest_terminal_summary(terminalreporter):
     write(
         f"fuzz: {COUNTS['cases']} cases (CLI {COUNTS['cases cli']}, pendulum {COUNTS['cases pendulum']}, "
         f"API {COUNTS['cases api']}): {COUNTS['traceback']} tracebacks (undocumented exceptions), "
-        f"{COUNTS['hang']} hangs, {COUNTS['violation']} invariant violations"
+        f"{COUNTS['hang']} hangs, {COUNTS['violation']} invariant violations, "
+        f"{COUNTS['memory']} past the memory allowance"
     )
     for line in EXAMPLES:
         write(f"  {line}")

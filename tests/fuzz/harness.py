@@ -11,7 +11,13 @@ Outcomes of a case:
 * ``hang``: it ran past :data:`DEADLINE` seconds of wall time (the CLI calls carry
   ``--max-time``, so only a computation that never reports progress can get there);
 * ``violation``: it ran but broke an invariant (non-finite samples or JSON, phases that
-  do not tile the run, a moving stuck bit, a verdict against the regime rules).
+  do not tile the run, a moving stuck bit, a verdict against the regime rules);
+* ``memory``: it needed more memory than the resource estimates allow a run
+  (:func:`stickslip.models.resources.limits`): every case runs under an address-space
+  limit (RLIMIT_AS) of the process's size at its start plus that allowance
+  (:func:`memory_cap`), so a case that outgrows its estimate fails by name (a MemoryError,
+  or the CLI's "out of memory" line) instead of growing until the kernel kills the whole
+  session (one full fuzz run was OOM-killed at 24 GB with the case unknown, stop 18).
 
 :data:`COUNTS` gathers them per session; ``tests/fuzz/conftest.py`` prints them.
 """
@@ -22,6 +28,7 @@ import contextlib
 import io
 import json
 import math
+import resource
 import sys
 import time
 import warnings
@@ -50,6 +57,40 @@ class Violation(AssertionError):
     """An invariant broken by a run that finished."""
 
 
+def _address_space() -> int:
+    """This process's virtual size [bytes] (VmSize of /proc/self/status; 0 if unknown)."""
+    try:
+        with open("/proc/self/status") as status:
+            for line in status:
+                if line.startswith("VmSize:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return 0
+
+
+@contextlib.contextmanager
+def memory_cap():
+    """Run the block under RLIMIT_AS = the process's size now + the memory a run may be
+    estimated to need (module doc); the soft limit is restored afterwards. Where the
+    process's size cannot be read, the block runs uncapped."""
+    from stickslip.models.resources import limits
+
+    size = _address_space()
+    soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+    if not size:
+        yield
+        return
+    cap = size + int(limits()[0])
+    if hard != resource.RLIM_INFINITY:
+        cap = min(cap, hard)
+    resource.setrlimit(resource.RLIMIT_AS, (cap, hard))
+    try:
+        yield
+    finally:
+        resource.setrlimit(resource.RLIMIT_AS, (soft, hard))
+
+
 def run_cli(arguments: list[str]) -> tuple[int, str, str, float]:
     """Run ``stickslip ARGUMENTS`` in this process: (exit code, stdout, stderr, seconds)."""
     from stickslip.cli.app import main
@@ -72,12 +113,17 @@ def run_cli(arguments: list[str]) -> tuple[int, str, str, float]:
 def classify_cli(arguments: list[str]) -> tuple[str, str]:
     """(outcome, detail) of one CLI case (module doc)."""
     try:
-        code, stdout, stderr, seconds = run_cli(arguments)
+        with memory_cap():
+            code, stdout, stderr, seconds = run_cli(arguments)
+    except MemoryError:
+        return "memory", f"{arguments!r}: MemoryError past the estimates' allowance"
     except Exception as exc:  # noqa: BLE001 -- escaped main(): an undocumented exception
         return "traceback", f"{arguments!r}: {type(exc).__name__}: {exc}"
     shown = f"{arguments!r} -> {code}: {stderr.strip()[-300:]}"
     if seconds > DEADLINE:
         return "hang", f"{shown} ({seconds:.0f} s)"
+    if "out of memory" in stderr:  # the CLI's one line for a MemoryError: past the allowance
+        return "memory", shown
     if "Traceback" in stderr or code not in (0, 1, 2):
         return "traceback", shown
     lines = [line for line in stderr.strip().splitlines() if line.strip()]
@@ -140,9 +186,11 @@ def classify_api(call) -> tuple[str, str]:
     """(outcome, detail) of ``call()``: documented errors are ``ok``."""
     start = time.perf_counter()
     try:
-        with warnings.catch_warnings():
+        with memory_cap(), warnings.catch_warnings():
             warnings.simplefilter("ignore")
             call()
+    except MemoryError:
+        return "memory", f"{getattr(call, 'label', call)}: MemoryError past the estimates' allowance"
     except Violation as exc:
         return "violation", f"{getattr(call, 'label', call)}: {exc}"
     except (InputError, SolverError):
