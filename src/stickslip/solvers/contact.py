@@ -314,6 +314,25 @@ def _first_event(flow: AffineFlow, setup: _EventSetup, y, modal, horizon: float,
     return (int(setup.owner[found]), float(tau)) if found >= 0 else (None, float(horizon))
 
 
+def slip_direction(torque: float, limit: float, at_rest: float, mode, k: int, rate) -> int:
+    """Direction in which friction node ``k``, at rest under the string's ``torque`` [N m]
+    on it, slips (0: it sticks) -- the rest rule of every many-contact solver. Clearly
+    inside its static ``limit`` it sticks, clearly past it it slips; at the limit (within
+    LIMIT_RTOL) it slips where the torque keeps growing with the node held
+    (``rate(held)``: d torque / dt [N m/s] with ``mode`` but node k stuck) or where it
+    exceeds the node's friction at rest ``at_rest`` (the node then accelerates from rest)."""
+    if torque == 0.0 or abs(torque) < limit * (1 - LIMIT_RTOL):
+        return 0
+    s = 1 if torque > 0 else -1
+    if abs(torque) > limit * (1 + LIMIT_RTOL):
+        return s
+    held = list(mode)
+    held[k] = 0
+    growing = s * rate(held) > 0.0
+    accelerates = abs(torque) - at_rest > 1e-12 * max(limit, 1.0)
+    return s if (growing or accelerates) else 0
+
+
 def simulate_contact_chain(
     chain: Chain,
     friction: BitFriction,
@@ -395,19 +414,12 @@ def simulate_contact_chain(
 
     def rest_direction(k, state, mode) -> int:
         """Direction in which friction node k, at rest in ``state``, slips (0: it sticks)."""
-        torque = reaction(k, state)
-        limit = limits[k]
-        if torque == 0.0 or abs(torque) < limit * (1 - LIMIT_RTOL):
-            return 0
-        s = 1 if torque > 0 else -1
-        if abs(torque) > limit * (1 + LIMIT_RTOL):
-            return s
-        held = list(mode)
-        held[k] = 0
-        A, b = modes.matrices(held)
-        growing = s * float(reaction_rows[k] @ (A @ state + b)) > 0.0
-        accelerates = abs(torque) - kinetic[k] > 1e-12 * max(limit, 1.0)
-        return s if (growing or accelerates) else 0
+
+        def rate(held):  # d(reaction)/dt with the node held
+            A, b = modes.matrices(held)
+            return float(reaction_rows[k] @ (A @ state + b))
+
+        return slip_direction(reaction(k, state), limits[k], kinetic[k], mode, k, rate)
 
     mode = [0 if y[m + n] == 0.0 else (1 if y[m + n] > 0 else -1) for n in nodes]
     t = 0.0

@@ -76,7 +76,7 @@ from scipy.optimize import brentq
 
 from ..errors import InputError, SolverError, require_positive
 from ..systems.chain import Chain
-from .contact import LIMIT_RTOL, ContactFriction, ContactPhase, ContactSolution
+from .contact import LIMIT_RTOL, ContactFriction, ContactPhase, ContactSolution, slip_direction
 from .contact_stribeck_steps import (
     ACCEPTED,
     ITERATIONS,
@@ -441,18 +441,9 @@ def simulate_stribeck_contact_chain(
 
     def rest_direction(k, y, mode) -> int:
         """Direction in which friction node k, at rest in ``y``, slips (0: it sticks)."""
-        torque = reaction(k, y)
-        limit = limits[k]
-        if torque == 0.0 or abs(torque) < limit * (1 - LIMIT_RTOL):
-            return 0
-        s = 1 if torque > 0 else -1
-        if abs(torque) > limit * (1 + LIMIT_RTOL):
-            return s
-        held = list(mode)
-        held[k] = 0
-        growing = s * float(reaction_rows[k] @ derivative(held, y)) > 0.0
-        accelerates = abs(torque) - at_rest[k] > 1e-12 * max(limit, 1.0)
-        return s if (growing or accelerates) else 0
+        return slip_direction(
+            reaction(k, y), limits[k], at_rest[k], mode, k, lambda held: float(reaction_rows[k] @ derivative(held, y))
+        )
 
     y = np.zeros(N) if initial_state is None else chain.full_state(initial_state)
     if y.shape != (N,):
