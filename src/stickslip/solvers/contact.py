@@ -314,6 +314,17 @@ def _first_event(flow: AffineFlow, setup: _EventSetup, y, modal, horizon: float,
     return (int(setup.owner[found]), float(tau)) if found >= 0 else (None, float(horizon))
 
 
+def check_contact_setup(chain, contact: ContactFriction) -> None:
+    """What every many-contact solver refuses (InputError): a torque-limited top drive,
+    and a contact node that is the bit, the table or not a node of ``chain``."""
+    if chain.top.is_dof and chain.controller.torque_limit is not None:
+        raise InputError("top.torque_limit", chain.controller.torque_limit, "none with contact friction (not yet)")
+    m = chain.size
+    bad = [n for n in contact.nodes if n == chain.bit or n == chain.table or not 0 <= n < m]
+    if bad:
+        raise InputError("contact nodes", bad, f"string nodes other than the bit and the table (0..{m - 1})")
+
+
 def slip_direction(torque: float, limit: float, at_rest: float, mode, k: int, rate) -> int:
     """Direction in which friction node ``k``, at rest under the string's ``torque`` [N m]
     on it, slips (0: it sticks) -- the rest rule of every many-contact solver. Clearly
@@ -372,12 +383,8 @@ def simulate_contact_chain(
         raise InputError(
             "friction.law", law.name, "coulomb with contact friction (speed-dependent bit laws: not yet with contacts)"
         )
-    if chain.top.is_dof and chain.controller.torque_limit is not None:
-        raise InputError("top.torque_limit", chain.controller.torque_limit, "none with contact friction (not yet)")
+    check_contact_setup(chain, contact)
     m = chain.size
-    bad = [n for n in contact.nodes if n == chain.bit or n == chain.table or not 0 <= n < m]
-    if bad:
-        raise InputError("contact nodes", bad, f"string nodes other than the bit and the table (0..{m - 1})")
     progress = current(progress)
     nodes = (*contact.nodes, chain.bit)
     kinetic = np.array([*contact.kinetic, float(friction.kinetic_torque(1.0)) + contact.bit_kinetic])

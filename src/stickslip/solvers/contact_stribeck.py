@@ -76,7 +76,7 @@ from scipy.optimize import brentq
 
 from ..errors import InputError, SolverError, require_positive
 from ..systems.chain import Chain
-from .contact import LIMIT_RTOL, ContactFriction, ContactPhase, ContactSolution, slip_direction
+from .contact import LIMIT_RTOL, ContactFriction, ContactPhase, ContactSolution, check_contact_setup, slip_direction
 from .contact_stribeck_steps import (
     ACCEPTED,
     ITERATIONS,
@@ -375,12 +375,8 @@ def simulate_stribeck_contact_chain(
     """
     duration = require_positive("duration", duration)
     tolerance = require_positive("tolerance", tolerance)
-    if chain.top.is_dof and chain.controller.torque_limit is not None:
-        raise InputError("top.torque_limit", chain.controller.torque_limit, "none with contact friction (not yet)")
+    check_contact_setup(chain, contact)
     m = chain.size
-    bad = [n for n in contact.nodes if n == chain.bit or n == chain.table or not 0 <= n < m]
-    if bad:
-        raise InputError("contact nodes", bad, f"string nodes other than the bit and the table (0..{m - 1})")
     law = stribeck_nodes(friction, contact, stribeck_speed)
     progress = current(progress)
     K = len(law.nodes)
