@@ -281,3 +281,23 @@ def test_release_state_is_steady_under_the_stribeck_wall():
         accel[node] -= (kinetic + (static - kinetic) * np.exp(-speed / 0.5)) / J[node]
     torque_scale = max(contact.static) / np.min(J)
     assert np.max(np.abs(accel[: chain.bit])) < 1e-9 * torque_scale
+
+
+def test_event_bracket_is_checked_with_the_dense_margin():
+    """The quarter-point values and the dense margin are two evaluations of one margin and
+    may disagree in the last bits near a zero: `critical volve-f5-survey --model lumped`
+    with a Stribeck wall stopped with brentq's "f(a) and f(b) must have different signs".
+    The bracket is now checked with the dense margin: positive at the far end by round-off
+    -> the event at the far end; already non-positive at the near end -> the event there."""
+    from stickslip.solvers.contact_stribeck import _earliest
+
+    values = np.array([[1.0], [0.75], [0.5], [0.25], [0.0]])  # margin at 0 and the quarter points
+    slopes = np.full_like(values, -1.0)
+    # dense margin +1e-17 above the values: positive at tau = 1 where the values give 0
+    assert _earliest(values, slopes, 1.0, None, lambda e, tau: 1.0 - tau + 1e-17) == (1.0, 0)
+    # dense margin already negative at the bracket's near end (0.75)
+    values[-1] = -0.25
+    assert _earliest(values, slopes, 1.0, None, lambda e, tau: 0.74 - tau) == (0.75, 0)
+    # consistent evaluations: the root itself, by brentq
+    tau, e = _earliest(values, slopes, 1.0, None, lambda e, tau: 1.0 - 1.25 * tau)
+    assert e == 0 and abs(tau - 0.8) < 1e-12

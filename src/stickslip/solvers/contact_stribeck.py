@@ -768,7 +768,15 @@ def _earliest(values, slopes, h: float, start_zero, at):
                 tb = tm
             if best is not None and ta >= best[0]:
                 continue
-            root = brentq(lambda s, e=e: at(e, s), ta, tb, xtol=EVENT_XTOL, rtol=4 * np.finfo(float).eps)
+            # the quarter-point values and the dense margin are two evaluations of one margin:
+            # near a zero they can disagree in the last bits, so the bracket is checked with
+            # the dense margin itself (brentq needs a sign change)
+            if at(e, ta) <= 0.0:
+                root = ta  # already at or past zero where the values said positive: the event is here
+            elif at(e, tb) > 0.0:
+                root = tb  # the values put the zero by tb; the dense margin is positive by round-off
+            else:
+                root = brentq(lambda s, e=e: at(e, s), ta, tb, xtol=EVENT_XTOL, rtol=4 * np.finfo(float).eps)
             if at(e, root) > 0.0:  # land on the far side: the event has happened at the state kept
                 root = min(tb, root + EVENT_XTOL)
                 if at(e, root) > 0.0:
