@@ -21,7 +21,7 @@ from stickslip.solvers.contact import ContactFriction, simulate_contact_chain
 from stickslip.solvers.contact_stribeck import simulate_stribeck_contact_chain
 from stickslip.solvers.events import BitFriction
 from stickslip.systems.chain import Chain
-from stickslip.testing.contacts import integrate_contacts
+from stickslip.testing.contacts import integrate_contacts, stick_episodes
 
 CHAIN = Chain((40.0, 30.0, 50.0), (300.0, 500.0, 400.0), (4.0,) * 3, (0.0, 0.0, 8.0), rotary_speed=4.0)
 BIT = BitFriction(FrictionLaw("coulomb", 0.8, 0.5), 2000.0)
@@ -213,21 +213,6 @@ def test_the_lumped_model_runs_a_stribeck_wall():
     assert run.stuck_nodes(t)[:, :-1].any()  # string nodes stuck at the wall at times
 
 
-def _stick_episodes(phases) -> np.ndarray:
-    """(start, end) of each stick interval of the bit [s], consecutive stick phases merged
-    (the many-contact solvers split the bit's phases at every wall event)."""
-    out: list[list[float]] = []
-    for p in phases:
-        if p.kind != "stick":
-            continue
-        if out and abs(out[-1][1] - p.start) < 1e-9:
-            out[-1][1] = p.end
-        else:
-            out.append([p.start, p.end])
-    episodes = np.array(out)
-    return episodes[episodes[:, 1] > episodes[:, 0]]
-
-
 def test_the_lumped_ladder_approaches_the_distributed_stribeck_wall():
     """volve-f5-survey, rigid BHA, 200 kN, 100 rpm, Stribeck wall mu_c = 0.25, mu_c,s = 0.3,
     v_s = 0.5 rad/s, in both models (independent methods: the wave lattice with junction
@@ -243,11 +228,11 @@ def test_the_lumped_ladder_approaches_the_distributed_stribeck_wall():
         duration=17.0, wob=2e5, bha="rigid", contact_static_friction=0.3, contact_stribeck_speed=0.5
     )
     wave = build_model(base.replace(model="distributed", element_length=5.0)).simulate()
-    a = _stick_episodes(wave.phases)
+    a = stick_episodes(wave.phases)
     assert len(a) >= 3
     differences = []
     for elements in (20, 40):
-        b = _stick_episodes(build_model(base.replace(model="lumped", elements=elements)).simulate().phases)
+        b = stick_episodes(build_model(base.replace(model="lumped", elements=elements)).simulate().phases)
         assert len(b) == len(a)
         start = np.max(np.abs(a[:, 0] - b[:, 0]))
         length = np.max(np.abs((a[:-1, 1] - a[:-1, 0]) - (b[:-1, 1] - b[:-1, 0])))

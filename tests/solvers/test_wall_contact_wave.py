@@ -25,6 +25,7 @@ from stickslip.physics.friction.stribeck import StribeckLaw
 from stickslip.physics.geometry import Section
 from stickslip.solvers.characteristics import WaveString
 from stickslip.solvers.events import BitFriction
+from stickslip.testing.contacts import stick_episodes
 
 PIPE = Section("pipe", 1000.0, 0.127, 0.1086)
 GJ = PIPE.shear_modulus * PIPE.polar_moment_of_area
@@ -178,21 +179,6 @@ def test_compiled_wall_loop_equals_the_interpreted_source():
     assert np.max(np.abs(compiled.wall_stuck - interpreted.wall_stuck)) < 1e-12
 
 
-def _stick_episodes(phases) -> np.ndarray:
-    """(start, end) of each stick interval of the bit [s], consecutive stick phases merged
-    (the lumped many-contact solver splits the bit's phases at every wall event)."""
-    out: list[list[float]] = []
-    for p in phases:
-        if p.kind != "stick":
-            continue
-        if out and abs(out[-1][1] - p.start) < 1e-9:
-            out[-1][1] = p.end
-        else:
-            out.append([p.start, p.end])
-    episodes = np.array(out)
-    return episodes[episodes[:, 1] > episodes[:, 0]]
-
-
 def test_distributed_wall_contact_agrees_with_the_lumped_exact_solver():
     """Volve 15/9-F-5 in its hole, rigid BHA, 200 kN, 100 rpm: the distributed model at 2.5 m
     cells and the lumped exact many-contact solver at 40 elements (independent methods: the
@@ -205,7 +191,7 @@ def test_distributed_wall_contact_agrees_with_the_lumped_exact_solver():
     base = ss.load_case("volve-f5-survey").replace(duration=25.0, wob=2e5, bha="rigid")
     wave = build_model(base.replace(model="distributed", element_length=2.5)).simulate()
     chain = build_model(base.replace(model="lumped", elements=40)).simulate()
-    a, b = _stick_episodes(wave.phases), _stick_episodes(chain.phases)
+    a, b = stick_episodes(wave.phases), stick_episodes(chain.phases)
     assert len(a) == len(b) >= 5
     assert np.max(np.abs(a[:, 0] - b[:, 0])) < 0.06
     assert np.max(np.abs((a[:-1, 1] - a[:-1, 0]) - (b[:-1, 1] - b[:-1, 0]))) < 0.06

@@ -161,3 +161,20 @@ def integrate_contacts(
             mode[j] = 0 if abs(r) < limits[j] * (1 - 1e-12) else (1 if r > 0 else -1)
             events.append((t, j, "stop"))
     return {"events": events, "final_state": y}
+
+
+def stick_episodes(phases) -> np.ndarray:
+    """(start, end) [s] of each stick interval of the bit in a run's ``phases``,
+    consecutive stick phases merged (the many-contact solvers split the bit's phases at
+    every wall event), zero-length ones dropped: the stick intervals to compare between
+    models whose phase boundaries differ."""
+    out: list[list[float]] = []
+    for p in phases:
+        if p.kind != "stick":
+            continue
+        if out and abs(out[-1][1] - p.start) < 1e-9:
+            out[-1][1] = p.end
+        else:
+            out.append([p.start, p.end])
+    episodes = np.array(out)
+    return episodes[episodes[:, 1] > episodes[:, 0]]
