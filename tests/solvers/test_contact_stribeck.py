@@ -286,3 +286,26 @@ def test_event_bracket_is_checked_with_the_dense_margin():
     # consistent evaluations: the root itself, by brentq
     tau, e = _earliest(values, slopes, 1.0, None, lambda e, tau: 1.0 - 1.25 * tau)
     assert e == 0 and abs(tau - 0.8) < 1e-12
+
+
+def test_an_event_on_a_rounding_plateau_is_taken_at_its_zero():
+    """Near a zero the dense margin is a sum of terms far larger than itself and is flat
+    within its rounding over more than EVENT_XTOL (on volve-f5-survey's shipped chain:
+    +2.3e-9 N m over 2.5e-13 s about a break-away, terms of 3e7 N m). brentq stopped on the
+    positive side of such a plateau; the old rule (one step of EVENT_XTOL, then the
+    bracket's far end) took the step's end: that break-away came 4.4e-5 s late (found by
+    comparing two runs of the case). _far_side steps on, doubling, to the plateau's far
+    side: here a plateau of +1e-9 over [0.6, 0.6 + 1e-12] (10 EVENT_XTOL), the margin
+    0.6 - tau elsewhere; the event must be past 0.6 + 1e-12 (margin <= 0) by at most the
+    last doubling (< 2e-12), not at the far end 0.75."""
+    from stickslip.solvers.contact_stribeck import EVENT_XTOL, _far_side
+
+    def margin(e, tau):
+        return 1e-9 if 0.6 <= tau <= 0.6 + 1e-12 else 0.6 - tau
+
+    assert margin(0, 0.6 + EVENT_XTOL) > 0.0  # the old rule's single step stays on the plateau
+    tau = _far_side(margin, 0, 0.6, 0.75)
+    assert margin(0, tau) <= 0.0
+    assert 0.6 + 1e-12 < tau < 0.6 + 3e-12
+    assert _far_side(margin, 0, 0.7, 0.75) == 0.7  # already past: kept
+    assert _far_side(lambda e, tau: 1.0, 0, 0.7, 0.75) == 0.75  # positive throughout: the far end

@@ -777,15 +777,27 @@ def _earliest(values, slopes, h: float, start_zero, at):
                 root = tb  # the values put the zero by tb; the dense margin is positive by round-off
             else:
                 root = brentq(lambda s, e=e: at(e, s), ta, tb, xtol=EVENT_XTOL, rtol=4 * np.finfo(float).eps)
-            if at(e, root) > 0.0:  # land on the far side: the event has happened at the state kept
-                root = min(tb, root + EVENT_XTOL)
-                if at(e, root) > 0.0:
-                    root = tb
+            root = _far_side(at, e, root, tb)
             if best is None or root < best[0]:
                 best = (root, e)
         if best is not None:
             return best
     return None
+
+
+def _far_side(at, e: int, root: float, tb: float) -> float:
+    """The first of root, root + EVENT_XTOL, root + 2 EVENT_XTOL, root + 4 EVENT_XTOL, ...
+    (at most tb) where the margin ``at(e, .)`` is <= 0: the event is taken on the far side
+    of its zero, so it has happened at the state kept. Near a zero the margin is a sum of
+    terms far larger than itself, flat within its rounding over more than EVENT_XTOL (on
+    volve-f5-survey: 2.3e-9 N m over 2.5e-13 s, terms of 3e7 N m), so a single step of
+    EVENT_XTOL can stay on the near side; the doubling leaves it within about twice the
+    width of that rounding plateau (taking tb there put one break-away 4.4e-5 s late)."""
+    step = EVENT_XTOL
+    while root < tb and at(e, root) > 0.0:
+        root = min(tb, root + step)
+        step *= 2.0
+    return root
 
 
 def _positive_start(at, e: int, tb: float):
