@@ -79,9 +79,15 @@ from ..systems.chain import Chain
 from .contact import LIMIT_RTOL, ContactFriction, ContactPhase, ContactSolution, check_contact_setup, slip_direction
 from .contact_stribeck_steps import (
     ACCEPTED,
+    CANDIDATE,
+    HORIZON,
     ITERATIONS,
+    NEED_LEVEL,
     NOT_CONVERGED,
     REJECTED,
+    TOO_MANY,
+    UNDERFLOW,
+    advance,
     compiled_step,
     margin_at,
     step_weights,
@@ -91,6 +97,7 @@ from .linear import AffineFlow
 from .modal import phi_functions
 from .phases import phase_index
 from .progress import Progress, current
+from .stuck_sets import decompose_held, matrix_key
 
 _FACTORIAL = (1.0, 1.0, 2.0, 6.0)
 #: Longest step: T_1/64 x 2^(MAX_LEVEL/2) = T_1/16.
@@ -179,13 +186,33 @@ def stribeck_nodes(friction: BitFriction, contact: ContactFriction, stribeck_spe
 
 class _StuckSet:
     """The eigen-decomposition of the phase matrix of one set of stuck nodes, with the step
-    constants of each level computed on first use."""
+    constants of each level computed on first use. The decomposition is that of the Coulomb
+    solver (:func:`stickslip.solvers.stuck_sets.decompose_held`, from the free stretches of
+    the chain, kept across runs), or of the whole matrix where that does not apply."""
 
-    def __init__(self, A):
+    def __init__(self, A, parts=None):
         self.A = A
-        self.flow = AffineFlow(A, np.zeros(A.shape[0]))
+        zero = np.zeros(A.shape[0])
+        self.flow = AffineFlow(A, zero) if parts is None else AffineFlow.from_modes(A, zero, *parts)
         self.levels: dict = {}
         self.pairs = _pairs(self.flow.rates, self.flow.vectors)
+        # the levels' constants as the compiled loop takes them: table[slot_of[level - MIN_LEVEL]]
+        self.table = np.empty((0, 6, len(_POINTS), A.shape[0]), dtype=complex)
+        self.slot_of = np.full(MAX_LEVEL - MIN_LEVEL + 1, -1, dtype=np.int64)
+        self.used = 0
+
+    def add_level(self, level: int, h: float) -> None:
+        """Put the constants of ``level`` (step h) in :attr:`table`."""
+        E, M0, W = self.constants(h, level)
+        used = self.used
+        if used == self.table.shape[0]:  # room for twice as many levels
+            table = np.empty((max(4, 2 * used), *self.table.shape[1:]), dtype=complex)
+            table[:used] = self.table[:used]
+            self.table = table
+        for i, part in enumerate((E, M0, *W)):
+            self.table[used, i] = part
+        self.slot_of[level - MIN_LEVEL] = used
+        self.used = used + 1
 
     def constants(self, h: float, level=None):
         found = None if level is None else self.levels.get(level)
@@ -194,6 +221,47 @@ class _StuckSet:
             if level is not None:
                 self.levels[level] = found
         return found
+
+
+#: Stuck sets kept across runs, by (all-free matrix, base step, stuck nodes): the runs of one
+#: critical-WOB bisection or sweep meet the same sets (their matrices do not depend on the WOB
+#: or the friction torques), least recently used dropped beyond :data:`KEPT_STUCK_SETS`.
+_STUCK_SETS: OrderedDict = OrderedDict()
+
+
+def clear_kept() -> None:
+    """Forget the stuck sets kept across runs (and the Coulomb solver's kept decompositions)."""
+    from .contact import clear_kept as clear_coulomb
+
+    _STUCK_SETS.clear()
+    clear_coulomb()
+
+
+def _event_setup(ph, mode, m: int, free, reaction_columns, reaction_consts, limits):
+    """The event functions of a mode (module doc), margin = level - sign (row . y + const),
+    positive while nothing happens: (P, row, sign, const, level, owner), P the rows in the
+    mode's modal basis (one per friction node: its speed if slipping, its reaction if stuck,
+    which gives two margins: the reaction against +- its limit)."""
+    rows, ev_row, ev_sign, ev_const, ev_level, ev_owner = [], [], [], [], [], []
+    for k, (n, s) in enumerate(zip(free, mode)):
+        if s != 0:
+            rows.append(ph.V[m + n])
+            ev_row.append(len(rows) - 1)
+            ev_sign.append(-float(s))
+            ev_const.append(0.0)
+            ev_level.append(0.0)
+            ev_owner.append(k)
+        else:
+            columns, values = reaction_columns[k]
+            rows.append(values @ ph.V[columns])
+            for direction in (1.0, -1.0):
+                ev_row.append(len(rows) - 1)
+                ev_sign.append(direction)
+                ev_const.append(reaction_consts[k])
+                ev_level.append(limits[k] * (1 + LIMIT_RTOL) + 1e-300)
+                ev_owner.append(k)
+    P = np.ascontiguousarray(np.array(rows).reshape(len(rows), ph.V.shape[1]), dtype=complex)
+    return (P, np.array(ev_row, dtype=np.int64), np.array(ev_sign), np.array(ev_const), np.array(ev_level), ev_owner)
 
 
 def _weights(rates, h: float, tau):
@@ -246,6 +314,7 @@ class _Phase:
         self.beta = np.ascontiguousarray(self.beta, dtype=complex)
         self.rates = np.ascontiguousarray(self.rates, dtype=complex)
         self.zero_rows = [m + law_node(law, chain, k) for k, s in enumerate(mode) if s == 0]
+        self.events = None  # the event functions (_event_setup), on first use
 
     def friction(self, w):
         """(u, du/dw) of the slipping weakening nodes at their speeds w [N m, N m s/rad]."""
@@ -273,23 +342,34 @@ def law_node(law: NodeFriction, chain: Chain, k: int) -> int:
 
 
 class _Dense:
-    """Dense output of one phase: its steps (start, length, start state, end inputs)."""
+    """Dense output of one phase: its steps (start, length, modal start state, end inputs)."""
 
     keep = None
 
     def __init__(self, mode: tuple, rebuild):
         self.mode = mode
         self.rebuild = rebuild  # mode -> its _Phase (kept or rebuilt)
-        self.starts: list = []
-        self.lengths: list = []
-        self.states: list = []
-        self.inputs: list = []
+        self.count = 0
+        self._chunks: list = []
 
-    def add(self, t0, h, y0, u0, up0, u1, up1):
-        self.starts.append(t0)
-        self.lengths.append(h)
-        self.states.append(y0)
-        self.inputs.append((u0, up0, u1, up1))
+    def add(self, t0, h, q0, u0, up0, u1, up1):
+        self.extend(np.array([t0]), np.array([h]), np.asarray(q0)[None], np.array([[u0, up0, u1, up1]]))
+
+    def extend(self, starts, lengths, states, inputs):
+        """Record steps (copies of the arrays: starts, lengths, modal start states, and the
+        inputs (u0, u0', u1, u1') of each, shape (steps, 4, weakening nodes))."""
+        if len(starts):
+            self._chunks.append((starts.copy(), lengths.copy(), states.copy(), inputs.copy()))
+            self.count += len(starts)
+
+    def close(self) -> None:
+        """Join the recorded steps into :attr:`starts`, :attr:`lengths`, :attr:`states`, :attr:`inputs`."""
+        chunks = self._chunks
+        self.starts = np.concatenate([c[0] for c in chunks])
+        self.lengths = np.concatenate([c[1] for c in chunks])
+        self.states = np.concatenate([c[2] for c in chunks])
+        self.inputs = np.concatenate([c[3] for c in chunks])
+        del self._chunks
 
     def __call__(self, t):
         t = np.asarray(t, dtype=float)
@@ -298,7 +378,7 @@ class _Dense:
         which = np.clip(np.searchsorted(self.starts, t, side="right") - 1, 0, len(self.starts) - 1)
         for i in np.unique(which):
             mask = which == i
-            q0 = ph.modal(self.states[i])
+            q0 = self.states[i]
             u0, up0, u1, up1 = self.inputs[i]
             g = [ph.G @ u0, ph.G @ up0, ph.G @ u1, ph.G @ up1] if ph.weak.size else [None] * 4
             weights = _weights(ph.rates, self.lengths[i], t[mask] - self.starts[i])
@@ -386,10 +466,14 @@ def simulate_stribeck_contact_chain(
     N = chain.state_size
     reaction_rows = np.array([np.where(np.arange(N) == m + n, 0.0, J[n] * A0[m + n, :]) for n in free])
     reaction_consts = np.array([float(J[n] * b0[m + n]) for n in free])
-    identity = np.eye(N)
+    reaction_matrix = np.ascontiguousarray(reaction_rows)
+    reaction_columns = [(np.flatnonzero(r), r[np.flatnonzero(r)]) for r in reaction_rows]
+    speed_index = np.array([m + n for n in free])
+    surely_held = law.limits * (1 - 1e-8)
     at_rest = law.at_rest()
     limits = law.limits
-    stuck_sets: OrderedDict = OrderedDict()
+    matrix_id = matrix_key(A0)
+    base = 2.0 * math.pi / chain.natural_frequencies(1)[0][0] / 64.0
 
     def matrices(mode):
         A = A0.copy()
@@ -413,12 +497,13 @@ def simulate_stribeck_contact_chain(
         mode = tuple(mode)
         found = kept_phases.get(mode)
         if found is None:
-            key = tuple(s == 0 for s in mode)
+            key = (matrix_id, base, tuple(s == 0 for s in mode))
             A, b = matrices(mode)
-            stuck = stuck_sets.get(key)
+            stuck = _STUCK_SETS.get(key)
             if stuck is None:
-                stuck = _StuckSet(A)
-            _keep(stuck_sets, key, stuck)
+                held = [n for n, s in zip(free, mode) if s == 0]
+                stuck = _StuckSet(A, decompose_held(A0, matrix_id, held, [m + n for n in held]))
+            _keep(_STUCK_SETS, key, stuck)
             found = _Phase(stuck, b, chain, law, mode, J)
         _keep(kept_phases, mode, found)
         return found
@@ -446,8 +531,6 @@ def simulate_stribeck_contact_chain(
         raise InputError("initial_state", list(y), f"{N} values")
     solution = StribeckContactSolution(chain, friction, duration, contact=contact)
     solution.law = law
-    omega = chain.natural_frequencies(1)[0][0]
-    base = 2.0 * math.pi / omega / 64.0
     mode = [0 if y[m + n] == 0.0 else (1 if y[m + n] > 0 else -1) for n in free]
     t = 0.0
     level = MAX_LEVEL
@@ -456,38 +539,23 @@ def simulate_stribeck_contact_chain(
         if len(solution.phases) >= max_phases:
             raise SolverError(f"more than max_phases = {max_phases} phases before t = {duration} s")
         changed = True
-        while changed:
+        while changed:  # every stuck node: held at rest, released at once if past its limit
             changed = False
-            for k, n in enumerate(free):
-                if mode[k] == 0:
-                    y[m + n] = 0.0
-                    s = rest_direction(k, y, mode)
-                    if s:
-                        mode[k], changed = s, True
+            held = np.array(mode) == 0
+            if not held.any():
+                break
+            y[speed_index[held]] = 0.0
+            # clearly inside its limit a node sticks (rest_direction's band is LIMIT_RTOL):
+            # only the others are decided one by one
+            near = held & ~(np.abs(reaction_matrix @ y + reaction_consts) < surely_held)
+            for k in np.flatnonzero(near).tolist():
+                s = rest_direction(k, y, mode)
+                if s:
+                    mode[k], changed = s, True
         ph = phase_of(mode)
-        # event functions: margin = level - sign (row . y + const), positive while nothing happens
-        ev_rows, ev_row, ev_sign, ev_const, ev_level, ev_owner = [], [], [], [], [], []
-        for k, (n, s) in enumerate(zip(free, mode)):
-            if s != 0:
-                ev_rows.append(identity[m + n])
-                ev_row.append(len(ev_rows) - 1)
-                ev_sign.append(-float(s))
-                ev_const.append(0.0)
-                ev_level.append(0.0)
-                ev_owner.append(k)
-            else:
-                ev_rows.append(reaction_rows[k])
-                for direction in (1.0, -1.0):
-                    ev_row.append(len(ev_rows) - 1)
-                    ev_sign.append(direction)
-                    ev_const.append(reaction_consts[k])
-                    ev_level.append(limits[k] * (1 + LIMIT_RTOL) + 1e-300)
-                    ev_owner.append(k)
-        ev_row = np.array(ev_row, dtype=np.int64)
-        ev_sign = np.array(ev_sign)
-        ev_const = np.array(ev_const)
-        ev_level = np.array(ev_level)
-        P = np.ascontiguousarray(np.array(ev_rows).reshape(len(ev_rows), N) @ ph.V)  # (friction nodes, n)
+        if ph.events is None:
+            ph.events = _event_setup(ph, mode, m, free, reaction_columns, reaction_consts, limits)
+        P, ev_row, ev_sign, ev_const, ev_level, ev_owner = ph.events
 
         def margin(q, sign=ev_sign, const=ev_const, lev=ev_level, P=P, row=ev_row):
             return lev - sign * ((q @ P.T).real[:, row] + const)
@@ -510,7 +578,15 @@ def simulate_stribeck_contact_chain(
             u0 = up0 = np.zeros(0)
         event = None
         previous = None  # (u, u', h) at the start of the last accepted step of this phase
-        while True:
+        events = (P, ev_row, ev_sign, ev_const, ev_level)
+        if step is compiled_step:
+            t, y, event, level, steps = _compiled_phase(
+                ph, t, duration, level, base, steps, max_steps, q0, u0, up0, tolerance, events, start_zero,
+                dense, margin, progress,
+            )  # fmt: skip
+            if event is not None:
+                event = ev_owner[event]
+        while step is not compiled_step:
             steps += 1
             if steps > max_steps:
                 raise SolverError(f"more than max_steps = {max_steps} steps before t = {duration} s")
@@ -539,13 +615,13 @@ def simulate_stribeck_contact_chain(
                 if level < MIN_LEVEL:
                     raise SolverError(_underflow(t))
                 continue
-            first = start_zero if not dense.starts else None
+            first = start_zero if not dense.count else None
             inputs = _Inputs(ph, (u0, up0, u1, up1))  # G u of the step's inputs, formed when needed
-            at = _dense_margin(ph, q0, inputs, h, margin, (P, ev_row, ev_sign, ev_const, ev_level))
+            at = _dense_margin(ph, q0, inputs, h, margin, events)
             tau = _earliest(values, slopes, h, first, at)
             if tau is not None:
                 tau, event = tau
-            dense.add(t, h, y.copy(), u0, up0, u1, up1)
+            dense.add(t, h, q0, u0, up0, u1, up1)
             if tau is not None:
                 qe = ph.states(_weights(ph.rates, h, np.array([tau])), q0, inputs.vectors())[0]
                 y = (ph.V @ qe).real
@@ -568,6 +644,7 @@ def simulate_stribeck_contact_chain(
                 progress(min(t, duration), duration)
         for r in ph.zero_rows:
             y[r] = 0.0
+        dense.close()
         if event is None:
             end = ContactPhase(kind, phase_start, duration, start_state, bit_mode, "horizon", mode=key)
             end.dense = dense
@@ -589,6 +666,74 @@ def simulate_stribeck_contact_chain(
     if progress is not None:
         progress(duration, duration)
     return solution
+
+
+#: Steps the compiled loop records before it returns to the caller (progress, more room).
+_CHUNK = 256
+
+
+def _compiled_phase(ph, t, duration, level, base, steps, max_steps, q0, u0, up0, tolerance, events, start_zero,
+                    dense, margin, progress):  # fmt: skip
+    """The step loop of one phase, compiled (:func:`~stickslip.solvers.contact_stribeck_steps.advance`,
+    the interpreted loop of :func:`simulate_stribeck_contact_chain` step for step); only a
+    step whose margins may have a zero comes back here for :func:`_earliest`. Returns
+    (t, y, event index or None, level, steps) at the phase's end."""
+    P, ev_row, ev_sign, ev_const, ev_level = events
+    n, p, ne = ph.rates.size, u0.size, ev_sign.size
+    starts, lengths = np.empty(_CHUNK), np.empty(_CHUNK)
+    states = np.empty((_CHUNK, n), dtype=complex)
+    inputs = np.empty((_CHUNK, 4, p))
+    Q = np.empty((len(_POINTS), n), dtype=complex)
+    values = np.empty((len(_POINTS) + 1, ne))
+    slopes = np.empty_like(values)
+    u1, up1 = np.empty(p), np.empty(p)
+    prev = np.zeros((3, max(p, 1)))
+    prev[2, 0] = -1.0
+    q0 = np.array(q0, dtype=complex)
+    u0, up0 = np.array(u0, dtype=float), np.array(up0, dtype=float)
+    start_zero = np.ascontiguousarray(start_zero, dtype=np.bool_)
+    stuck = ph.stuck
+    first = True
+    while True:
+        before = dense.count
+        status, t_new, level, steps, count, defect, last = advance(
+            t, duration, level, base, MAX_LEVEL, MIN_LEVEL, steps, max_steps, q0, u0, up0, prev, stuck.table,
+            stuck.slot_of, ph.beta, ph.rates, ph.G, ph.Vs, ph.J, ph.sign, ph.drops, ph.rates_w, ph.scale,
+            tolerance, P, ev_row, ev_sign, ev_const, ev_level, _POINTS, *stuck.pairs, start_zero, first, starts,
+            lengths, states, inputs, Q, values, slopes, u1, up1,
+        )  # fmt: skip
+        dense.extend(starts[:count], lengths[:count], states[:count], inputs[:count])
+        first = first and count == 0
+        t = t_new
+        if status == NEED_LEVEL:
+            stuck.add_level(level, base * 2.0 ** (level / 2.0))
+            continue
+        if status == UNDERFLOW:
+            raise SolverError(_underflow(t_new))
+        if status == TOO_MANY:
+            raise SolverError(f"more than max_steps = {max_steps} steps before t = {duration} s")
+        if status == CANDIDATE:
+            h = float(lengths[count - 1])
+            step_inputs = _Inputs(ph, (u0.copy(), up0.copy(), u1.copy(), up1.copy()))
+            at = _dense_margin(ph, q0, step_inputs, h, margin, events)
+            found = _earliest(values, slopes, h, start_zero if before + count == 1 else None, at)
+            if found is not None:
+                tau, event = found
+                qe = ph.states(_weights(ph.rates, h, np.array([tau])), q0, step_inputs.vectors())[0]
+                return t + tau, (ph.V @ qe).real, int(event), level, steps
+            prev[0, :p], prev[1, :p], prev[2, 0] = u0, up0, h  # no zero: the step is taken
+            q0[:] = Q[-1]
+            u0[:], up0[:] = u1, up1
+            t = t + h
+            if defect < 1.0 / 8.0 and level < MAX_LEVEL and not last:
+                level += 1
+            if last:
+                status = HORIZON
+        if status == HORIZON:
+            y = (ph.V @ q0).real
+            return duration, y, None, level, steps
+        if progress is not None:
+            progress(min(t, duration), duration)
 
 
 def interpreted_step(
@@ -647,24 +792,33 @@ def _pairs(rates, vectors):
     """(keep, weight, partner) of :func:`~stickslip.solvers.contact_stribeck_steps.compiled_step`:
     one mode of each complex-conjugate pair (weight 2, its partner's index) and every real
     mode (weight 1), when the decomposition pairs exactly (LAPACK's conjugate eigenvectors of
-    a real matrix); otherwise every mode with weight 1."""
+    a real matrix, adjacent or not: a block decomposition interleaves its blocks' modes);
+    otherwise every mode with weight 1."""
     n = rates.size
     every = (np.arange(n, dtype=np.int64), np.ones(n), np.full(n, -1, dtype=np.int64))
-    keep, weight, partner = [], np.ones(n), np.full(n, -1, dtype=np.int64)
+    weight, partner = np.ones(n), np.full(n, -1, dtype=np.int64)
+    real = rates.imag == 0.0
+    if np.any(vectors[:, real].imag != 0.0):
+        return every
     taken = np.zeros(n, dtype=bool)
-    for k in range(n):
+    waiting: dict = {}  # rate -> indices of the complex modes with that rate, in order
+    for k in np.flatnonzero(~real).tolist():
+        waiting.setdefault(complex(rates[k]), []).append(k)
+    firsts, seconds = [], []
+    for k in np.flatnonzero(~real).tolist():
         if taken[k]:
             continue
-        keep.append(k)
-        if rates[k].imag == 0.0:
-            if np.any(vectors[:, k].imag != 0.0):
-                return every
-            continue
-        j = k + 1
-        if j >= n or rates[j] != np.conj(rates[k]) or not np.array_equal(vectors[:, j], np.conj(vectors[:, k])):
+        candidates = [j for j in waiting.get(complex(rates[k]).conjugate(), []) if j > k and not taken[j]]
+        if not candidates:
             return every
-        weight[k], partner[k], taken[j] = 2.0, j, True
-    return np.array(keep, dtype=np.int64), weight, partner
+        j = candidates[0]
+        taken[k] = taken[j] = True
+        firsts.append(k)
+        seconds.append(j)
+    if firsts and not np.array_equal(vectors[:, seconds], np.conj(vectors[:, firsts])):
+        return every
+    weight[firsts], partner[firsts] = 2.0, seconds
+    return np.flatnonzero(~taken | np.isin(np.arange(n), firsts)).astype(np.int64), weight, partner
 
 
 def _guess(u0, up0, h: float, previous):

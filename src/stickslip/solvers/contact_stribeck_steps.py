@@ -221,3 +221,167 @@ def step_weights(rates, h, tau, E, M0, W0, W1, W2, W3):
             W1[r, k] = h * (m3 - 2 * m2 + m1)
             W2[r, k] = -2 * m3 + 3 * m2
             W3[r, k] = h * (m3 - m2)
+
+
+#: Status of :func:`advance`.
+HORIZON, CANDIDATE, NEED_LEVEL, FULL, UNDERFLOW, TOO_MANY = 0, 1, 2, 3, 4, 5
+
+
+@njit(cache=True)
+def guess(u0, up0, h, ua, upa, ha, u1, up1):
+    """First guess (u1, up1) of a step's end inputs, as
+    :func:`stickslip.solvers.contact_stribeck._guess` (ha < 0: no previous step)."""
+    p = u0.size
+    if ha < 0.0 or ha * 2.0 < h or p == 0:
+        for i in range(p):
+            u1[i] = u0[i] + h * up0[i]
+            up1[i] = up0[i]
+        return
+    x = 1.0 + h / ha
+    x2, x3 = x * x, x * x * x
+    for i in range(p):
+        u1[i] = (
+            (2 * x3 - 3 * x2 + 1) * ua[i]
+            + ha * (x3 - 2 * x2 + x) * upa[i]
+            + (-2 * x3 + 3 * x2) * u0[i]
+            + ha * (x3 - x2) * up0[i]
+        )
+        du = (
+            (6 * x2 - 6 * x) * ua[i]
+            + ha * (3 * x2 - 4 * x + 1) * upa[i]
+            + (-6 * x2 + 6 * x) * u0[i]
+            + ha * (3 * x2 - 2 * x) * up0[i]
+        )
+        up1[i] = du / ha
+
+
+@njit(cache=True)
+def screen(values, slopes, h, points, start_zero, first):
+    """Whether the step's margins (rows: 0 and the quarter points) may have a zero, by the
+    test that opens :func:`stickslip.solvers.contact_stribeck._earliest` (a sign change, or
+    a cubic Hermite of values and slopes that may dip to zero); ``start_zero`` marks the
+    margins that start the phase at zero, used where ``first``."""
+    ne = values.shape[1]
+    for i in range(points.size):
+        ta = 0.0 if i == 0 else h * points[i - 1]
+        L = h * points[i] - ta
+        for e in range(ne):
+            fa = values[i, e]
+            fb = values[i + 1, e]
+            zero_start = first and i == 0 and start_zero[e]
+            if not (fa > 0.0 or zero_start):
+                continue
+            if fb <= 0.0:
+                return True
+            da = slopes[i, e] * L
+            db = slopes[i + 1, e] * L
+            start = 0.0 if zero_start else fa
+            if 4.0 / 27.0 * (max(-da, 0.0) + max(db, 0.0)) > min(start, fb):
+                return True
+    return False
+
+
+@njit(cache=True)
+def advance(
+    t, duration, level, base, max_level, min_level, steps, max_steps, q0, u0, up0, prev, table, slot_of,
+    beta, rates, G, Vs, J, sign, drops, rw, scale, tolerance, P, ev_row, ev_sign, ev_const, ev_level, points,
+    keep, weight, partner, start_zero, first, starts, lengths, states, inputs, Q, values, slopes, u1, up1,
+):  # fmt: skip
+    """The step loop of one phase of :func:`stickslip.solvers.contact_stribeck.simulate_stribeck_contact_chain`
+    (its interpreted loop, the same steps in the same arithmetic), from time t at step level
+    ``level`` with modal state q0 and start inputs (u0, up0) (``prev``: the last accepted
+    step's u0, up0 and length in rows 0, 1 and [2, 0], length < 0 if none): steps until
+    a step whose margins may have a zero (:func:`screen`; that step is recorded but not
+    taken: t, q0, u0, up0 stay at its start, its end in Q[-1], u1, up1), the horizon, a level
+    without step constants (``slot_of[level - min_level]`` < 0: the caller adds them to
+    ``table``), ``starts`` full, or too many steps. Each accepted step is recorded in
+    starts, lengths, states (modal start state), inputs (u0, up0, u1, up1 rows).
+
+    Returns (status, t, level, steps, count, defect, last): ``count`` steps recorded."""
+    n = q0.size
+    p = u0.size
+    cap = starts.size
+    count = 0
+    last = False
+    defect = 0.0
+    nt = points.size
+    E1 = np.empty((nt, n), dtype=np.complex128)
+    M1 = np.empty((nt, n), dtype=np.complex128)
+    W0 = np.empty((nt, n), dtype=np.complex128)
+    W1 = np.empty((nt, n), dtype=np.complex128)
+    W2 = np.empty((nt, n), dtype=np.complex128)
+    W3 = np.empty((nt, n), dtype=np.complex128)
+    tau = np.empty(nt)
+    while True:
+        if count >= cap:
+            return FULL, t, level, steps, count, defect, last
+        steps += 1
+        if steps > max_steps:
+            return TOO_MANY, t, level, steps, count, defect, last
+        remaining = duration - t
+        h = base * 2.0 ** (level / 2.0)
+        last = h >= remaining
+        if last:
+            h = remaining
+            for r in range(nt):
+                tau[r] = h * points[r]
+            step_weights(rates, h, tau, E1, M1, W0, W1, W2, W3)
+            status, defect = compiled_step(
+                h, q0, beta, rates, E1, M1, W0, W1, W2, W3, G, Vs, u0, up0, J, sign, drops, rw, scale,
+                tolerance, P, ev_row, ev_sign, ev_const, ev_level, points, keep, weight, partner,
+                _guessed(u0, up0, h, prev, u1, up1), up1, Q, values, slopes,
+            )  # fmt: skip
+        else:
+            slot = slot_of[level - min_level]
+            if slot < 0:
+                steps -= 1
+                return NEED_LEVEL, t, level, steps, count, defect, last
+            status, defect = compiled_step(
+                h, q0, beta, rates, table[slot, 0], table[slot, 1], table[slot, 2], table[slot, 3],
+                table[slot, 4], table[slot, 5], G, Vs, u0, up0, J, sign, drops, rw, scale, tolerance, P,
+                ev_row, ev_sign, ev_const, ev_level, points, keep, weight, partner,
+                _guessed(u0, up0, h, prev, u1, up1), up1, Q, values, slopes,
+            )  # fmt: skip
+        if status != ACCEPTED:
+            if last:
+                level = min(level, int(math.floor(2 * math.log2(h / base))))
+            if status == NOT_CONVERGED:
+                level -= 2
+            else:
+                level -= 1 + int(math.log(defect) / math.log(4.0))
+            if level < min_level:
+                return UNDERFLOW, t, level, steps, count, defect, last
+            continue
+        starts[count] = t
+        lengths[count] = h
+        for k in range(n):
+            states[count, k] = q0[k]
+        for i in range(p):
+            inputs[count, 0, i] = u0[i]
+            inputs[count, 1, i] = up0[i]
+            inputs[count, 2, i] = u1[i]
+            inputs[count, 3, i] = up1[i]
+        count += 1
+        if screen(values, slopes, h, points, start_zero, first):
+            return CANDIDATE, t, level, steps, count, defect, last
+        first = False
+        for k in range(n):
+            q0[k] = Q[nt - 1, k]
+        for i in range(p):
+            prev[0, i] = u0[i]
+            prev[1, i] = up0[i]
+            u0[i] = u1[i]
+            up0[i] = up1[i]
+        prev[2, 0] = h
+        t = t + h
+        if defect < 1.0 / 8.0 and level < max_level and not last:
+            level += 1
+        if last:
+            return HORIZON, duration, level, steps, count, defect, last
+
+
+@njit(cache=True)
+def _guessed(u0, up0, h, prev, u1, up1):
+    """:func:`guess` from the previous step's rows in ``prev``; returns u1 (filled)."""
+    guess(u0, up0, h, prev[0], prev[1], prev[2, 0], u1, up1)
+    return u1
