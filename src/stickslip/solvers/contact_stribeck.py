@@ -89,6 +89,7 @@ from .contact_stribeck_steps import (
     UNDERFLOW,
     advance,
     compiled_step,
+    kept_rows,
     margin_at,
     step_weights,
 )
@@ -261,7 +262,10 @@ def _event_setup(ph, mode, m: int, free, reaction_columns, reaction_consts, limi
                 ev_level.append(limits[k] * (1 + LIMIT_RTOL) + 1e-300)
                 ev_owner.append(k)
     P = np.ascontiguousarray(np.array(rows).reshape(len(rows), ph.V.shape[1]), dtype=complex)
-    return (P, np.array(ev_row, dtype=np.int64), np.array(ev_sign), np.array(ev_const), np.array(ev_level), ev_owner)
+    keep, weight, _partner = ph.stuck.pairs
+    fast = kept_rows(P, ph.rates, ph.beta, ph.G, keep, weight)
+    return (P, np.array(ev_row, dtype=np.int64), np.array(ev_sign), np.array(ev_const), np.array(ev_level), ev_owner,
+            fast)  # fmt: skip
 
 
 def _weights(rates, h: float, tau):
@@ -315,6 +319,8 @@ class _Phase:
         self.rates = np.ascontiguousarray(self.rates, dtype=complex)
         self.zero_rows = [m + law_node(law, chain, k) for k, s in enumerate(mode) if s == 0]
         self.events = None  # the event functions (_event_setup), on first use
+        keep, weight, _partner = stuck.pairs
+        self.speed_rows = kept_rows(self.Vs, self.rates, self.beta, self.G, keep, weight)[:3]
 
     def friction(self, w):
         """(u, du/dw) of the slipping weakening nodes at their speeds w [N m, N m s/rad]."""
@@ -555,7 +561,7 @@ def simulate_stribeck_contact_chain(
         ph = phase_of(mode)
         if ph.events is None:
             ph.events = _event_setup(ph, mode, m, free, reaction_columns, reaction_consts, limits)
-        P, ev_row, ev_sign, ev_const, ev_level, ev_owner = ph.events
+        P, ev_row, ev_sign, ev_const, ev_level, ev_owner, fast = ph.events
 
         def margin(q, sign=ev_sign, const=ev_const, lev=ev_level, P=P, row=ev_row):
             return lev - sign * ((q @ P.T).real[:, row] + const)
@@ -582,7 +588,7 @@ def simulate_stribeck_contact_chain(
         if step is compiled_step:
             t, y, event, level, steps = _compiled_phase(
                 ph, t, duration, level, base, steps, max_steps, q0, u0, up0, tolerance, events, start_zero,
-                dense, margin, progress,
+                dense, margin, progress, fast,
             )  # fmt: skip
             if event is not None:
                 event = ev_owner[event]
@@ -606,7 +612,7 @@ def simulate_stribeck_contact_chain(
             status, defect = step(
                 h, q0, ph.beta, ph.rates, E, M0, *W, ph.G, ph.Vs, u0, up0, ph.J, ph.sign, ph.drops,
                 ph.rates_w, ph.scale, tolerance, P, ev_row, ev_sign, ev_const, ev_level, _POINTS, *ph.stuck.pairs,
-                u1, up1, Q, values, slopes,
+                u1, up1, Q, values, slopes, *fast, *ph.speed_rows,
             )  # fmt: skip
             if status != ACCEPTED:
                 if last:
@@ -673,7 +679,7 @@ _CHUNK = 256
 
 
 def _compiled_phase(ph, t, duration, level, base, steps, max_steps, q0, u0, up0, tolerance, events, start_zero,
-                    dense, margin, progress):  # fmt: skip
+                    dense, margin, progress, fast):  # fmt: skip
     """The step loop of one phase, compiled (:func:`~stickslip.solvers.contact_stribeck_steps.advance`,
     the interpreted loop of :func:`simulate_stribeck_contact_chain` step for step); only a
     step whose margins may have a zero comes back here for :func:`_earliest`. Returns
@@ -700,7 +706,7 @@ def _compiled_phase(ph, t, duration, level, base, steps, max_steps, q0, u0, up0,
             t, duration, level, base, MAX_LEVEL, MIN_LEVEL, steps, max_steps, q0, u0, up0, prev, stuck.table,
             stuck.slot_of, ph.beta, ph.rates, ph.G, ph.Vs, ph.J, ph.sign, ph.drops, ph.rates_w, ph.scale,
             tolerance, P, ev_row, ev_sign, ev_const, ev_level, _POINTS, *stuck.pairs, start_zero, first, starts,
-            lengths, states, inputs, Q, values, slopes, u1, up1,
+            lengths, states, inputs, Q, values, slopes, u1, up1, *fast, *ph.speed_rows,
         )  # fmt: skip
         dense.extend(starts[:count], lengths[:count], states[:count], inputs[:count])
         first = first and count == 0
@@ -739,12 +745,14 @@ def _compiled_phase(ph, t, duration, level, base, steps, max_steps, q0, u0, up0,
 def interpreted_step(
     h, q0, beta, rates, E, M0, W0, W1, W2, W3, G, Vs, u0, up0, J, sign, drops, rw, scale,
     tolerance, P, ev_row, ev_sign, ev_const, ev_level, points, keep, weight, partner, u1, up1, Q, values, slopes,
+    *kept,
 ):  # fmt: skip
     """One trial step in numpy (the reference of the compiled
     :func:`~stickslip.solvers.contact_stribeck_steps.compiled_step`, same arguments and
     outputs): the end inputs by fixed-point iteration on the slipping weakening nodes, the
     quarter-point states, the midpoint defect, the event margins and slopes (every mode:
-    ``keep``, ``weight``, ``partner`` of the compiled step's conjugate pairs are not used)."""
+    ``keep``, ``weight``, ``partner`` of the compiled step's conjugate pairs and its ``kept``
+    rows are not used)."""
     p = u0.size
 
     def friction(w):

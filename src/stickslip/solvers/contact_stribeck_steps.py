@@ -57,12 +57,16 @@ def _apply(G, u, keep, out):
 def compiled_step(
     h, q0, beta, rates, E, M0, W0, W1, W2, W3, G, Vs, u0, up0, J, sign, drops, rw, scale,
     tolerance, P, ev_row, ev_sign, ev_const, ev_level, points, keep, weight, partner, u1, up1, Q, values, slopes,
+    Pk, PLk, Pb, PGr, Vsk, VsLk, Vsb,
 ):  # fmt: skip
     """One trial step (module doc); u1, up1 hold the first guess of the end inputs and are
     overwritten with the solution; fills Q (quarter points x modes), values and slopes (0
     and the quarter points x events); returns (status, defect). Only the modes ``keep`` are
     computed, each real quantity taking ``weight`` x its real part (2 for one of a complex
-    conjugate pair, whose ``partner`` is filled with the conjugate in Q: the state is real)."""
+    conjugate pair, whose ``partner`` is filled with the conjugate in Q: the state is real).
+    The rows that read the state come on the kept modes, weighted (:func:`kept_rows`): Pk,
+    PLk = Pk rates of the event rows (Pb their beta term, PGr the real map of the inputs onto
+    their rates), Vsk, VsLk, Vsb the same of the weakening nodes' speeds."""
     n = q0.size
     p = u0.size
     ne = ev_row.size
@@ -82,7 +86,7 @@ def compiled_step(
         for kk in range(nk):
             k = keep[kk]
             qb[k] = E[3, k] * q0[k] + M0[3, k] * beta[k] + W0[3, k] * g0[k] + W1[3, k] * gp0[k]
-        q1 = np.zeros(n, dtype=np.complex128)  # u1, up1 come in as the first guess
+        q1 = np.zeros(nk, dtype=np.complex128)  # kept modes; u1, up1 come in as the first guess
         w1 = np.empty(p)
         a1 = np.empty(p)
         nu = np.empty(p)
@@ -93,14 +97,16 @@ def compiled_step(
             _apply(G, up1, keep, gp1)
             for kk in range(nk):
                 k = keep[kk]
-                q1[k] = qb[k] + W2[3, k] * g1[k] + W3[3, k] * gp1[k]
+                q1[kk] = qb[k] + W2[3, k] * g1[k] + W3[3, k] * gp1[k]
             for i in range(p):
                 sw = 0.0
-                sa = 0.0
+                sa = Vsb[i]
                 for kk in range(nk):
-                    k = keep[kk]
-                    sw += weight[k] * (Vs[i, k] * q1[k]).real
-                    sa += weight[k] * (Vs[i, k] * (rates[k] * q1[k] + beta[k])).real
+                    b = q1[kk]
+                    a = Vsk[i, kk]
+                    c = VsLk[i, kk]
+                    sw += a.real * b.real - a.imag * b.imag
+                    sa += c.real * b.real - c.imag * b.imag
                 w1[i] = sw
                 a1[i] = sa - u1[i] / J[i]
             _friction(w1, sign, drops, rw, nu, dnu)
@@ -133,8 +139,9 @@ def compiled_step(
         for i in range(p):
             sw = 0.0
             for kk in range(nk):
-                k = keep[kk]
-                sw += weight[k] * (Vs[i, k] * Q[1, k]).real
+                a = Vsk[i, kk]
+                b = Q[1, keep[kk]]
+                sw += a.real * b.real - a.imag * b.imag
             wm[i] = sw
         um = np.empty(p)
         dum = np.empty(p)
@@ -147,9 +154,7 @@ def compiled_step(
         if defect > 1.0:
             return REJECTED, defect
     ux = np.empty(p)
-    gx = np.zeros(n, dtype=np.complex128)
-    q = np.zeros(n, dtype=np.complex128)
-    dq = np.zeros(n, dtype=np.complex128)
+    qk = np.empty(nk, dtype=np.complex128)
     for r in range(5):
         x = 0.0 if r == 0 else points[r - 1]
         x2 = x * x
@@ -159,18 +164,20 @@ def compiled_step(
                 (2 * x3 - 3 * x2 + 1) * u0[i] + h * (x3 - 2 * x2 + x) * up0[i] + (-2 * x3 + 3 * x2) * u1[i]
                 + h * (x3 - x2) * up1[i]
             )  # fmt: skip
-        _apply(G, ux, keep, gx)
         for kk in range(nk):
             k = keep[kk]
-            q[k] = q0[k] if r == 0 else Q[r - 1, k]
-            dq[k] = rates[k] * q[k] + beta[k] + gx[k]
+            qk[kk] = q0[k] if r == 0 else Q[r - 1, k]
         for j in range(nr):  # each friction node's quantity once (a stuck node has two margins)
             sv = 0.0
-            sd = 0.0
+            sd = Pb[j]
             for kk in range(nk):
-                k = keep[kk]
-                sv += weight[k] * (P[j, k] * q[k]).real
-                sd += weight[k] * (P[j, k] * dq[k]).real
+                b = qk[kk]
+                a = Pk[j, kk]
+                c = PLk[j, kk]
+                sv += a.real * b.real - a.imag * b.imag
+                sd += c.real * b.real - c.imag * b.imag
+            for i in range(p):
+                sd += PGr[j, i] * ux[i]
             row_value[j] = sv
             row_slope[j] = sd
         for e in range(ne):
@@ -286,6 +293,7 @@ def advance(
     t, duration, level, base, max_level, min_level, steps, max_steps, q0, u0, up0, prev, table, slot_of,
     beta, rates, G, Vs, J, sign, drops, rw, scale, tolerance, P, ev_row, ev_sign, ev_const, ev_level, points,
     keep, weight, partner, start_zero, first, starts, lengths, states, inputs, Q, values, slopes, u1, up1,
+    Pk, PLk, Pb, PGr, Vsk, VsLk, Vsb,
 ):  # fmt: skip
     """The step loop of one phase of :func:`stickslip.solvers.contact_stribeck.simulate_stribeck_contact_chain`
     (its interpreted loop, the same steps in the same arithmetic), from time t at step level
@@ -329,7 +337,7 @@ def advance(
             status, defect = compiled_step(
                 h, q0, beta, rates, E1, M1, W0, W1, W2, W3, G, Vs, u0, up0, J, sign, drops, rw, scale,
                 tolerance, P, ev_row, ev_sign, ev_const, ev_level, points, keep, weight, partner,
-                _guessed(u0, up0, h, prev, u1, up1), up1, Q, values, slopes,
+                _guessed(u0, up0, h, prev, u1, up1), up1, Q, values, slopes, Pk, PLk, Pb, PGr, Vsk, VsLk, Vsb,
             )  # fmt: skip
         else:
             slot = slot_of[level - min_level]
@@ -340,7 +348,7 @@ def advance(
                 h, q0, beta, rates, table[slot, 0], table[slot, 1], table[slot, 2], table[slot, 3],
                 table[slot, 4], table[slot, 5], G, Vs, u0, up0, J, sign, drops, rw, scale, tolerance, P,
                 ev_row, ev_sign, ev_const, ev_level, points, keep, weight, partner,
-                _guessed(u0, up0, h, prev, u1, up1), up1, Q, values, slopes,
+                _guessed(u0, up0, h, prev, u1, up1), up1, Q, values, slopes, Pk, PLk, Pb, PGr, Vsk, VsLk, Vsb,
             )  # fmt: skip
         if status != ACCEPTED:
             if last:
@@ -385,3 +393,14 @@ def _guessed(u0, up0, h, prev, u1, up1):
     """:func:`guess` from the previous step's rows in ``prev``; returns u1 (filled)."""
     guess(u0, up0, h, prev[0], prev[1], prev[2, 0], u1, up1)
     return u1
+
+
+def kept_rows(rows, rates, beta, G, keep, weight):
+    """(Rk, RLk, Rb, RGr) of real-valued rows ``rows`` (in the modal basis) of the state for
+    :func:`compiled_step`: Rk = rows on the kept modes times their weight, RLk = Rk rates,
+    Rb = Re(Rk beta) and RGr = Re(Rk G) (the rows' rate is Re(RLk q) + Rb + RGr u)."""
+    Rk = np.ascontiguousarray(rows[:, keep] * weight[keep], dtype=np.complex128)
+    RLk = np.ascontiguousarray(Rk * rates[keep])
+    Rb = np.ascontiguousarray((Rk @ beta[keep]).real)
+    RGr = np.ascontiguousarray((Rk @ G[keep, :]).real) if G.shape[1] else np.zeros((rows.shape[0], 0))
+    return Rk, RLk, Rb, RGr
