@@ -36,6 +36,7 @@ from stickslip.errors import PhysicsWarning  # noqa: E402
 from stickslip.models import bit_friction, build_model  # noqa: E402
 from stickslip.models.contact import contact_release_state, wall_contact  # noqa: E402
 from stickslip.solvers.contact import clear_kept, simulate_contact_chain  # noqa: E402
+from stickslip.solvers.contact_stribeck import clear_kept as clear_stribeck  # noqa: E402
 from stickslip.solvers.contact_stribeck import simulate_stribeck_contact_chain, stribeck_nodes  # noqa: E402
 from stickslip.testing.contacts import integrate_contacts  # noqa: E402
 from timing import best_cpu as cpu  # noqa: E402
@@ -106,8 +107,9 @@ def shipped(duration: float, repeat: int) -> None:
 
 
 def stribeck(duration: float, repeat: int) -> None:
-    """The Stribeck wall (module doc): ours against solve_ivp with events, interleaved, best
-    of ``repeat``; event error as in :func:`main`."""
+    """The Stribeck wall (module doc): ours (each repeat cold, :func:`cold`) against solve_ivp
+    with events, interleaved, best of ``repeat``; event error as in :func:`main`; then the
+    case as shipped, ours alone."""
     speed = 0.5
     print()
     print(f"## Stribeck wall (mu_c,s 0.3, v_s {speed:g} rad/s; volve-f5-survey, 300 kN, {duration:g} s, one core)")
@@ -126,7 +128,8 @@ def stribeck(duration: float, repeat: int) -> None:
         law = stribeck_nodes(friction, contact, speed)
         nodes = (*contact.nodes, chain.bit)
         ours_t, ours = cpu(
-            lambda: simulate_stribeck_contact_chain(chain, friction, contact, duration, speed, y0), repeat
+            lambda: cold(lambda: simulate_stribeck_contact_chain(chain, friction, contact, duration, speed, y0)),
+            repeat,
         )
         ours_events = np.array([ph.end for ph in ours.phases if ph.outcome != "horizon"])
         for rtol in (1e-8, 1e-10):
@@ -144,13 +147,34 @@ def stribeck(duration: float, repeat: int) -> None:
                 f"| {n} | {len(contact.nodes)} | {ours_events.size} | {ours_t:.2f} | {duration / ours_t:.1f}x | "
                 f"{rtol:g} | {base_t:.2f} | {error:.1e} | {base_t / ours_t:.1f}x |"
             )
+    # the case as shipped (49 wall nodes, discretised BHA): ours alone, each repeat cold (no
+    # stuck set kept from the last run); solve_ivp with an event per node on 100 states does
+    # not finish in minutes
+    case = load_case("volve-f5-survey").replace(
+        model="lumped", wob=3e5, contact_static_friction=0.3, contact_stribeck_speed=speed
+    )
+    model = build_model(case)
+    chain = model.chain()
+    contact = wall_contact(model)
+    friction = bit_friction(case)
+    y0 = contact_release_state(chain, friction, contact, speed)
+    simulate_stribeck_contact_chain(chain, friction, contact, 0.5, speed, y0)  # compile outside the timing
+    ours_t, ours = cpu(
+        lambda: cold(lambda: simulate_stribeck_contact_chain(chain, friction, contact, duration, speed, y0)), repeat
+    )
+    events = sum(1 for ph in ours.phases if ph.outcome != "horizon")
+    print(
+        f"| {chain.size} (as shipped) | {len(contact.nodes)} | {events} | {ours_t:.2f} | {duration / ours_t:.1f}x | "
+        "- | - | - | - |"
+    )
 
 
 def cold(run):
     """``run()`` with the process-wide decompositions and the last run forgotten
-    (solvers.contact.clear_kept), so each repeat times what one run costs on its own, not
-    one after another of the same chain."""
+    (solvers.contact.clear_kept, and the Stribeck solver's kept stuck sets), so each repeat
+    times what one run costs on its own, not one after another of the same chain."""
     clear_kept()
+    clear_stribeck()
     return run()
 
 

@@ -49,6 +49,30 @@ dense state, and the phase ends at the earliest root. The state at an event is t
 scheme's own, to the same order. A zero at a phase's start (a node just broken away, at rest
 with its net torque zero) is skipped.
 
+What is guaranteed, of the scheme's dense margin g of each event over a quarter step of
+length L = h/4 (not of the exact solution, whose distance from the dense state is the
+scheme's error above): (i) a sign change between two check points is always found, and the
+root is taken on its far side (g <= 0 there; where g is flat within its rounding near the
+zero, ~1e-9 N m over ~1e-13 s on the shipped Volve chain, within about twice that width);
+(ii) a zero between two positive check points is found where g goes below -2 eps,
+eps = L^4 max|d^4 g/dt^4| / 384 on that quarter (the error of the cubic Hermite of g's values
+and slopes: the cubic then dips below -eps, and g at the cubic's minimum, where the bracket
+is checked, is below zero). Not guaranteed: a pair of zeros between two check points whose
+excursion below zero is at most 2 eps deep (a grazing touch of a limit or of zero speed, or
+a very short slip or stick episode inside a quarter step), and a touch of exactly zero
+depth. Missed, such an episode is skipped, not misplaced: the run goes on as if the margin
+had stayed positive. The Coulomb solver's search (:mod:`stickslip.solvers.root_steps`)
+bounds each function rigorously; here g is not a pure exponential sum (the input is a cubic
+per step), and that bound is not carried over.
+
+Cost. The step loop of a phase runs compiled (:func:`~stickslip.solvers.contact_stribeck_steps.advance`;
+the interpreted loop in :func:`simulate_stribeck_contact_chain` is its reference, the same
+steps, tested), and only a step whose margins may have a zero comes back to Python for the
+root. The stuck sets are decomposed from the free stretches of the chain
+(:func:`stickslip.solvers.stuck_sets.decompose_held`, as the Coulomb solver) and kept, with
+their step constants, across the runs of a process (:data:`KEPT_STUCK_SETS`): a stuck set's
+matrix does not depend on the WOB, so the runs of a bisection share them.
+
 Well-posedness. A velocity-weakening law at a node with inertia is a smooth ODE while the
 node slips (u is Lipschitz in w for s_k w_k > 0): the weakening only adds a growth rate
 D_k r_k / J_k, resolved by the step control. Under refinement of the chain both N_k r_k and J_k

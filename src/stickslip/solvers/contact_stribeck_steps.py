@@ -6,7 +6,10 @@ kept as the reference; tests/solvers/test_contact_stribeck.py compares the two):
 fixed-point solve of the end inputs on the slipping weakening nodes, the modal states at the
 quarter points under the cubic Hermite input, the midpoint defect, and the event margins
 with their slopes at 0 and the quarter points. The loops are O(n p) and O(n x events) with no
-Python call: the interpreted step spent ~0.4 ms in numpy call overhead.
+Python call: the interpreted step spent ~0.4 ms in numpy call overhead. :func:`advance` runs
+the step loop of a phase (step control, first guesses, the screen for a possible zero of a
+margin, the dense record) as that module's interpreted loop does, returning to Python only
+for a step that may hold an event, new step constants, or a full record.
 """
 
 from __future__ import annotations
