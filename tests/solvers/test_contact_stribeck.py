@@ -309,3 +309,24 @@ def test_an_event_on_a_rounding_plateau_is_taken_at_its_zero():
     assert 0.6 + 1e-12 < tau < 0.6 + 3e-12
     assert _far_side(margin, 0, 0.7, 0.75) == 0.7  # already past: kept
     assert _far_side(lambda e, tau: 1.0, 0, 0.7, 0.75) == 0.75  # positive throughout: the far end
+
+
+def test_a_longer_run_of_the_same_goes_on_from_the_last():
+    """A run of the same chain, law and start, longer than the last (a probe doubling its
+    run length), takes the last run's phases and redoes only the phase its horizon cut, from
+    that phase's start and step level: the same phases, bit for bit, as a run from t = 0
+    with nothing kept (the step constants are the same numbers either way)."""
+    from stickslip.solvers import contact_stribeck
+
+    contact = ContactFriction((0, 1), (100.0, 200.0), (150.0, 260.0))
+    contact_stribeck.clear_kept()
+    short = simulate_stribeck_contact_chain(CHAIN, BIT, contact, 4.0, 0.5)
+    longer = simulate_stribeck_contact_chain(CHAIN, BIT, contact, 8.0, 0.5)
+    assert longer.phases[: len(short.phases) - 1] == short.phases[:-1]  # taken over
+    contact_stribeck.clear_kept()
+    fresh = simulate_stribeck_contact_chain(CHAIN, BIT, contact, 8.0, 0.5)
+    assert len(fresh.phases) == len(longer.phases) > len(short.phases)
+    assert [ph.mode for ph in fresh.phases] == [ph.mode for ph in longer.phases]
+    assert np.array_equal(_events(fresh), _events(longer))
+    t = np.linspace(0.0, 8.0, 801)
+    assert np.array_equal(fresh.states(t), longer.states(t))

@@ -254,10 +254,21 @@ class _StuckSet:
 _STUCK_SETS: OrderedDict = OrderedDict()
 
 
+#: The last run solved (by everything that determines it): a longer run of the same (a probe
+#: doubling its run length, :func:`stickslip.models.regimes.probe`) takes its phases and goes
+#: on from the start of the phase its horizon cut, at that phase's step level, so it computes
+#: exactly what a run from t = 0 would (as :mod:`stickslip.solvers.contact` does).
+_LAST_RUN: dict = {}
+#: A run with more phases is not kept.
+KEPT_RUN_PHASES = 20_000
+
+
 def clear_kept() -> None:
-    """Forget the stuck sets kept across runs (and the Coulomb solver's kept decompositions)."""
+    """Forget the stuck sets kept across runs and the last run (and the Coulomb solver's
+    kept decompositions)."""
     from .contact import clear_kept as clear_coulomb
 
+    _LAST_RUN.clear()
     _STUCK_SETS.clear()
     clear_coulomb()
 
@@ -565,6 +576,17 @@ def simulate_stribeck_contact_chain(
     t = 0.0
     level = MAX_LEVEL
     steps = 0
+    signature = (
+        matrix_id, b0.tobytes(), J.tobytes(), tuple(free), law.kinetic.tobytes(), law.drops.tobytes(),
+        law.rates.tobytes(), law.limits.tobytes(), float(tolerance), base, step is compiled_step, y.tobytes(),
+    )  # fmt: skip
+    earlier = _LAST_RUN.get(signature)
+    if earlier is not None and earlier.duration < duration and earlier.phases[-1].outcome == "horizon":
+        # the same run, shorter: its phases are this run's; the one its horizon cut is redone
+        # from its start, at its step level (the same steps as from t = 0)
+        solution.phases = list(earlier.phases[:-1])
+        cut = earlier.phases[-1]
+        t, y, mode, level = cut.start, cut.state.copy(), list(cut.mode), cut.level
     while t < duration:
         if len(solution.phases) >= max_phases:
             raise SolverError(f"more than max_phases = {max_phases} phases before t = {duration} s")
@@ -582,6 +604,7 @@ def simulate_stribeck_contact_chain(
                 s = rest_direction(k, y, mode)
                 if s:
                     mode[k], changed = s, True
+        phase_level = level
         ph = phase_of(mode)
         if ph.events is None:
             ph.events = _event_setup(ph, mode, m, free, reaction_columns, reaction_consts, limits)
@@ -678,6 +701,7 @@ def simulate_stribeck_contact_chain(
         if event is None:
             end = ContactPhase(kind, phase_start, duration, start_state, bit_mode, "horizon", mode=key)
             end.dense = dense
+            end.level = phase_level
             solution.phases.append(end)
             break
         k = event
@@ -690,11 +714,15 @@ def simulate_stribeck_contact_chain(
             mode[k] = rest_direction(k, y, mode)
             outcome = "stop" if k == K - 1 else "contact"
         solution.phases.append(ContactPhase(kind, phase_start, t, start_state, bit_mode, outcome, mode=key))
+        solution.phases[-1].level = phase_level
         solution.phases[-1].dense = dense
         if progress is not None:
             progress(min(t, duration), duration)
     if progress is not None:
         progress(duration, duration)
+    _LAST_RUN.clear()
+    if len(solution.phases) <= KEPT_RUN_PHASES:
+        _LAST_RUN[signature] = solution
     return solution
 
 
