@@ -131,8 +131,11 @@ MAX_LEVEL = 4
 MIN_LEVEL = -120
 #: Fractions of a step at which events are checked (and the midpoint defect taken).
 _POINTS = np.array([0.25, 0.5, 0.75, 1.0])
-#: Kept stuck sets (eigen-decompositions and step constants), least recently used dropped.
-KEPT_STUCK_SETS = 64
+#: Modes whose phase data a run keeps (least recently used dropped, rebuilt when met again).
+KEPT_STUCK_SETS = 128
+#: Bytes of stuck sets (eigen-decompositions and step constants) kept across runs, least
+#: recently used dropped (a critical-WOB search on the shipped Volve chain meets hundreds).
+KEPT_SET_BYTES = 160 * 2**20
 #: Event times are found to this [s].
 EVENT_XTOL = 1e-13
 #: The trial step: compiled (numba), or :func:`interpreted_step` (the same in numpy).
@@ -219,7 +222,6 @@ class _StuckSet:
         self.A = A
         zero = np.zeros(A.shape[0])
         self.flow = AffineFlow(A, zero) if parts is None else AffineFlow.from_modes(A, zero, *parts)
-        self.levels: dict = {}
         self.pairs = _pairs(self.flow.rates, self.flow.vectors)
         # the levels' constants as the compiled loop takes them: table[slot_of[level - MIN_LEVEL]]
         self.table = np.empty((0, 6, len(_POINTS), A.shape[0]), dtype=complex)
@@ -228,7 +230,7 @@ class _StuckSet:
 
     def add_level(self, level: int, h: float) -> None:
         """Put the constants of ``level`` (step h) in :attr:`table`."""
-        E, M0, W = self.constants(h, level)
+        E, M0, W = _weights(self.flow.rates, h, h * _POINTS)
         used = self.used
         if used == self.table.shape[0]:  # room for twice as many levels
             table = np.empty((max(4, 2 * used), *self.table.shape[1:]), dtype=complex)
@@ -239,13 +241,17 @@ class _StuckSet:
         self.slot_of[level - MIN_LEVEL] = used
         self.used = used + 1
 
-    def constants(self, h: float, level=None):
-        found = None if level is None else self.levels.get(level)
-        if found is None:
-            found = _weights(self.flow.rates, h, h * _POINTS)
-            if level is not None:
-                self.levels[level] = found
-        return found
+    def constants(self, h: float, level: int):
+        """(E, M0, (W0, W1, W2, W3)) of :func:`_weights` at the quarter points of a step of
+        ``level`` (length h), from :attr:`table` (computed on first use)."""
+        if self.slot_of[level - MIN_LEVEL] < 0:
+            self.add_level(level, h)
+        found = self.table[self.slot_of[level - MIN_LEVEL]]
+        return found[0], found[1], tuple(found[2:])
+
+    @property
+    def nbytes(self) -> int:
+        return self.flow.vectors.nbytes + self.flow.inverse.nbytes + self.table.nbytes + self.A.nbytes
 
 
 #: Stuck sets kept across runs, by (all-free matrix, base step, stuck nodes): the runs of one
@@ -382,8 +388,18 @@ def law_node(law: NodeFriction, chain: Chain, k: int) -> int:
     return chain.bit if n is None else n
 
 
+def _full_modal(kept, keep, weight, partner, n: int):
+    """The modal state from its kept modes (:func:`_pairs`: a partner is its mode's conjugate)."""
+    q = np.empty(n, dtype=complex)
+    q[keep] = kept
+    paired = partner[keep] >= 0
+    q[partner[keep][paired]] = np.conj(kept[paired])
+    return q
+
+
 class _Dense:
-    """Dense output of one phase: its steps (start, length, modal start state, end inputs)."""
+    """Dense output of one phase: its steps (start, length, modal start state on the kept
+    modes, end inputs)."""
 
     keep = None
 
@@ -419,7 +435,7 @@ class _Dense:
         which = np.clip(np.searchsorted(self.starts, t, side="right") - 1, 0, len(self.starts) - 1)
         for i in np.unique(which):
             mask = which == i
-            q0 = self.states[i]
+            q0 = _full_modal(self.states[i], *ph.stuck.pairs, ph.rates.size)
             u0, up0, u1, up1 = self.inputs[i]
             g = [ph.G @ u0, ph.G @ up0, ph.G @ u1, ph.G @ up1] if ph.weak.size else [None] * 4
             weights = _weights(ph.rates, self.lengths[i], t[mask] - self.starts[i])
@@ -544,7 +560,7 @@ def simulate_stribeck_contact_chain(
             if stuck is None:
                 held = [n for n, s in zip(free, mode) if s == 0]
                 stuck = _StuckSet(A, decompose_held(A0, matrix_id, held, [m + n for n in held]))
-            _keep(_STUCK_SETS, key, stuck)
+            _keep_bytes(_STUCK_SETS, key, stuck)
             found = _Phase(stuck, b, chain, law, mode, J)
         _keep(kept_phases, mode, found)
         return found
@@ -674,7 +690,7 @@ def simulate_stribeck_contact_chain(
             tau = _earliest(values, slopes, h, first, at)
             if tau is not None:
                 tau, event = tau
-            dense.add(t, h, q0, u0, up0, u1, up1)
+            dense.add(t, h, q0[ph.stuck.pairs[0]], u0, up0, u1, up1)
             if tau is not None:
                 qe = ph.states(_weights(ph.rates, h, np.array([tau])), q0, inputs.vectors())[0]
                 y = (ph.V @ qe).real
@@ -739,7 +755,7 @@ def _compiled_phase(ph, t, duration, level, base, steps, max_steps, q0, u0, up0,
     P, ev_row, ev_sign, ev_const, ev_level = events
     n, p, ne = ph.rates.size, u0.size, ev_sign.size
     starts, lengths = np.empty(_CHUNK), np.empty(_CHUNK)
-    states = np.empty((_CHUNK, n), dtype=complex)
+    states = np.empty((_CHUNK, ph.stuck.pairs[0].size), dtype=complex)
     inputs = np.empty((_CHUNK, 4, p))
     Q = np.empty((len(_POINTS), n), dtype=complex)
     values = np.empty((len(_POINTS) + 1, ne))
@@ -860,25 +876,21 @@ def _pairs(rates, vectors):
     real = rates.imag == 0.0
     if np.any(vectors[:, real].imag != 0.0):
         return every
-    taken = np.zeros(n, dtype=bool)
-    waiting: dict = {}  # rate -> indices of the complex modes with that rate, in order
-    for k in np.flatnonzero(~real).tolist():
-        waiting.setdefault(complex(rates[k]), []).append(k)
-    firsts, seconds = [], []
-    for k in np.flatnonzero(~real).tolist():
-        if taken[k]:
-            continue
-        candidates = [j for j in waiting.get(complex(rates[k]).conjugate(), []) if j > k and not taken[j]]
-        if not candidates:
-            return every
-        j = candidates[0]
-        taken[k] = taken[j] = True
-        firsts.append(k)
-        seconds.append(j)
-    if firsts and not np.array_equal(vectors[:, seconds], np.conj(vectors[:, firsts])):
+    complex_modes = np.flatnonzero(~real)
+    if complex_modes.size % 2:
+        return every
+    r = rates[complex_modes]
+    order = np.lexsort((r.imag, np.abs(r.imag), r.real))  # each pair adjacent: -imag, +imag
+    a, b = complex_modes[order[0::2]], complex_modes[order[1::2]]
+    if not np.all(rates[a] == np.conj(rates[b])):
+        return every  # repeated rates: not paired here
+    firsts, seconds = np.minimum(a, b), np.maximum(a, b)
+    if not np.array_equal(vectors[:, seconds], np.conj(vectors[:, firsts])):
         return every
     weight[firsts], partner[firsts] = 2.0, seconds
-    return np.flatnonzero(~taken | np.isin(np.arange(n), firsts)).astype(np.int64), weight, partner
+    keep = np.ones(n, dtype=bool)
+    keep[seconds] = False
+    return np.flatnonzero(keep).astype(np.int64), weight, partner
 
 
 def _guess(u0, up0, h: float, previous):
@@ -893,6 +905,17 @@ def _guess(u0, up0, h: float, previous):
     u = (2 * x3 - 3 * x2 + 1) * ua + ha * (x3 - 2 * x2 + x) * upa + (-2 * x3 + 3 * x2) * u0 + ha * (x3 - x2) * up0
     du = (6 * x2 - 6 * x) * ua + ha * (3 * x2 - 4 * x + 1) * upa + (-6 * x2 + 6 * x) * u0 + ha * (3 * x2 - 2 * x) * up0
     return u, du / ha
+
+
+def _keep_bytes(cache: OrderedDict, key, value) -> None:
+    """Put ``key`` last (most recent) in ``cache``, dropping the oldest while the values'
+    bytes (``nbytes``, summed on each call: the tables grow as levels are added) exceed
+    :data:`KEPT_SET_BYTES`."""
+    cache[key] = value
+    cache.move_to_end(key)
+    total = sum(v.nbytes for v in cache.values())
+    while total > KEPT_SET_BYTES and len(cache) > 1:
+        total -= cache.popitem(last=False)[1].nbytes
 
 
 def _keep(cache: OrderedDict, key, value) -> None:

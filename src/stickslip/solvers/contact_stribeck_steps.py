@@ -306,7 +306,7 @@ def advance(
     taken: t, q0, u0, up0 stay at its start, its end in Q[-1], u1, up1), the horizon, a level
     without step constants (``slot_of[level - min_level]`` < 0: the caller adds them to
     ``table``), ``starts`` full, or too many steps. Each accepted step is recorded in
-    starts, lengths, states (modal start state), inputs (u0, up0, u1, up1 rows).
+    starts, lengths, states (modal start state on the kept modes), inputs (u0, up0, u1, up1 rows).
 
     Returns (status, t, level, steps, count, defect, last): ``count`` steps recorded."""
     n = q0.size
@@ -365,8 +365,8 @@ def advance(
             continue
         starts[count] = t
         lengths[count] = h
-        for k in range(n):
-            states[count, k] = q0[k]
+        for kk in range(keep.size):  # the kept modes (a partner is its mode's conjugate)
+            states[count, kk] = q0[keep[kk]]
         for i in range(p):
             inputs[count, 0, i] = u0[i]
             inputs[count, 1, i] = up0[i]
