@@ -113,8 +113,10 @@ from .contact_stribeck_steps import (
     UNDERFLOW,
     advance,
     compiled_step,
+    dense_states,
     kept_rows,
     margin_at,
+    margin_root,
     step_weights,
 )
 from .events import BitFriction
@@ -136,8 +138,9 @@ KEPT_STUCK_SETS = 128
 #: Bytes of stuck sets (eigen-decompositions and step constants) kept across runs, least
 #: recently used dropped (a critical-WOB search on the shipped Volve chain meets hundreds).
 KEPT_SET_BYTES = 160 * 2**20
-#: Event times are found to this [s].
+#: Event times are found to this [s] (and the relative tolerance of brentq).
 EVENT_XTOL = 1e-13
+_RTOL = 4 * np.finfo(float).eps
 #: The trial step: compiled (numba), or :func:`interpreted_step` (the same in numpy).
 step = compiled_step
 
@@ -388,15 +391,6 @@ def law_node(law: NodeFriction, chain: Chain, k: int) -> int:
     return chain.bit if n is None else n
 
 
-def _full_modal(kept, keep, weight, partner, n: int):
-    """The modal state from its kept modes (:func:`_pairs`: a partner is its mode's conjugate)."""
-    q = np.empty(n, dtype=complex)
-    q[keep] = kept
-    paired = partner[keep] >= 0
-    q[partner[keep][paired]] = np.conj(kept[paired])
-    return q
-
-
 class _Dense:
     """Dense output of one phase: its steps (start, length, modal start state on the kept
     modes, end inputs)."""
@@ -429,17 +423,14 @@ class _Dense:
         del self._chunks
 
     def __call__(self, t):
-        t = np.asarray(t, dtype=float)
+        t = np.ascontiguousarray(t, dtype=float)
         ph = self.rebuild(self.mode)
         out = np.empty((ph.V.shape[0], t.size))
-        which = np.clip(np.searchsorted(self.starts, t, side="right") - 1, 0, len(self.starts) - 1)
-        for i in np.unique(which):
-            mask = which == i
-            q0 = _full_modal(self.states[i], *ph.stuck.pairs, ph.rates.size)
-            u0, up0, u1, up1 = self.inputs[i]
-            g = [ph.G @ u0, ph.G @ up0, ph.G @ u1, ph.G @ up1] if ph.weak.size else [None] * 4
-            weights = _weights(ph.rates, self.lengths[i], t[mask] - self.starts[i])
-            out[:, mask] = (ph.states(weights, q0, g) @ ph.V.T).real.T
+        keep, weight, _partner = ph.stuck.pairs
+        dense_states(
+            t, self.starts, self.lengths, self.states, self.inputs, ph.rates, ph.beta, np.ascontiguousarray(ph.G),
+            np.ascontiguousarray(ph.V, dtype=complex), keep, weight, out,
+        )  # fmt: skip
         out[ph.zero_rows, :] = 0.0
         return out
 
@@ -938,11 +929,16 @@ def _dense_margin(ph: _Phase, q0, inputs, h: float, margin, events):
     (:func:`~stickslip.solvers.contact_stribeck_steps.margin_at`) with the compiled step."""
     if step is compiled_step:
         q = np.ascontiguousarray(q0)
+        g = [np.zeros(ph.rates.size, dtype=complex) if v is None else v for v in inputs.vectors()]
 
         def compiled(e: int, tau: float) -> float:
-            g = [np.zeros(ph.rates.size, dtype=complex) if v is None else v for v in inputs.vectors()]
             return margin_at(int(e), float(tau), h, q, ph.beta, ph.rates, *g, *events)
 
+        def root(e: int, ta: float, tb: float) -> float:
+            """brentq's root of the margin in [ta, tb], compiled (margin_root)."""
+            return margin_root(int(e), float(ta), float(tb), EVENT_XTOL, _RTOL, h, q, ph.beta, ph.rates, *g, *events)
+
+        compiled.root = root
         return compiled
 
     def at(e: int, tau: float) -> float:
@@ -1013,7 +1009,11 @@ def _earliest(values, slopes, h: float, start_zero, at):
             elif at(e, tb) > 0.0:
                 root = tb  # the values put the zero by tb; the dense margin is positive by round-off
             else:
-                root = brentq(lambda s, e=e: at(e, s), ta, tb, xtol=EVENT_XTOL, rtol=4 * np.finfo(float).eps)
+                find = getattr(at, "root", None)
+                if find is not None:
+                    root = find(e, ta, tb)
+                else:
+                    root = brentq(lambda s, e=e: at(e, s), ta, tb, xtol=EVENT_XTOL, rtol=_RTOL)
             root = _far_side(at, e, root, tb)
             if best is None or root < best[0]:
                 best = (root, e)

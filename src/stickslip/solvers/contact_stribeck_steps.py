@@ -407,3 +407,96 @@ def kept_rows(rows, rates, beta, G, keep, weight):
     Rb = np.ascontiguousarray((Rk @ beta[keep]).real)
     RGr = np.ascontiguousarray((Rk @ G[keep, :]).real) if G.shape[1] else np.zeros((rows.shape[0], 0))
     return Rk, RLk, Rb, RGr
+
+
+@njit(cache=True)
+def dense_states(t, starts, lengths, states, inputs, rates, beta, G, V, keep, weight, out):
+    """Fill out[:, j] with the state at t[j] of a phase's dense output (its steps: starts,
+    lengths, kept modal start states, inputs (u0, u0', u1, u1')): the exact modal state
+    under each step's cubic input, as :func:`margin_at`, mapped by V on the kept modes."""
+    nk = keep.size
+    p = G.shape[1]
+    g = np.zeros((4, nk), dtype=np.complex128)
+    qk = np.empty(nk, dtype=np.complex128)
+    current = -1
+    for j in range(t.size):
+        i = np.searchsorted(starts, t[j], side="right") - 1
+        i = min(max(i, 0), starts.size - 1)
+        if i != current:
+            for r in range(4):
+                for kk in range(nk):
+                    acc = 0j
+                    for c in range(p):
+                        acc += G[keep[kk], c] * inputs[i, r, c]
+                    g[r, kk] = acc
+            current = i
+        tau = t[j] - starts[i]
+        h = lengths[i]
+        x = tau / h
+        for kk in range(nk):
+            k = keep[kk]
+            z = rates[k] * tau
+            p1, p2, p3, p4 = phis(z)
+            m0 = tau * p1
+            m1 = tau * p2 * x
+            m2 = tau * 2.0 * p3 * x * x
+            m3 = tau * 6.0 * p4 * x * x * x
+            qk[kk] = (
+                np.exp(z) * states[i, kk] + m0 * beta[k] + (2 * m3 - 3 * m2 + m0) * g[0, kk]
+                + h * (m3 - 2 * m2 + m1) * g[1, kk] + (-2 * m3 + 3 * m2) * g[2, kk] + h * (m3 - m2) * g[3, kk]
+            )  # fmt: skip
+        for r in range(V.shape[0]):
+            acc = 0.0
+            for kk in range(nk):
+                k = keep[kk]
+                v = V[r, k]
+                b = qk[kk]
+                acc += weight[k] * (v.real * b.real - v.imag * b.imag)
+            out[r, j] = acc
+
+
+@njit(cache=True)
+def margin_root(e, xa, xb, xtol, rtol, h, q0, beta, rates, g0, gp0, g1, gp1, P, ev_row, ev_sign, ev_const, ev_level):
+    """The zero of :func:`margin_at` (event e) in [xa, xb], whose ends differ in sign, by
+    Brent's method: scipy.optimize.brentq's algorithm (scipy/optimize/Zeros/brentq.c) step
+    for step, on the compiled margin (no Python call per evaluation)."""
+    args = (h, q0, beta, rates, g0, gp0, g1, gp1, P, ev_row, ev_sign, ev_const, ev_level)
+    xpre, xcur = xa, xb
+    xblk, fblk, spre, scur = 0.0, 0.0, 0.0, 0.0
+    fpre = margin_at(e, xpre, *args)
+    fcur = margin_at(e, xcur, *args)
+    if fpre == 0.0:
+        return xpre
+    if fcur == 0.0:
+        return xcur
+    for _ in range(100):
+        if fpre != 0.0 and fcur != 0.0 and (np.signbit(fpre) != np.signbit(fcur)):
+            xblk, fblk = xpre, fpre
+            spre = scur = xcur - xpre
+        if abs(fblk) < abs(fcur):
+            xpre, xcur, xblk = xcur, xblk, xcur
+            fpre, fcur, fblk = fcur, fblk, fcur
+        delta = (xtol + rtol * abs(xcur)) / 2.0
+        sbis = (xblk - xcur) / 2.0
+        if fcur == 0.0 or abs(sbis) < delta:
+            return xcur
+        if abs(spre) > delta and abs(fcur) < abs(fpre):
+            if xpre == xblk:
+                stry = -fcur * (xcur - xpre) / (fcur - fpre)  # interpolate
+            else:
+                dpre = (fpre - fcur) / (xpre - xcur)
+                dblk = (fblk - fcur) / (xblk - xcur)
+                stry = -fcur * (fblk * dblk - fpre * dpre) / (dblk * dpre * (fblk - fpre))  # extrapolate
+            if 2.0 * abs(stry) < min(abs(spre), 3.0 * abs(sbis) - delta):
+                spre, scur = scur, stry
+            else:
+                spre, scur = sbis, sbis
+        else:
+            spre, scur = sbis, sbis
+        xpre, fpre = xcur, fcur
+        if abs(scur) > delta:
+            xcur += scur
+        else:
+            xcur += delta if sbis > 0.0 else -delta
+        fcur = margin_at(e, xcur, *args)
+    return xcur
