@@ -7,19 +7,20 @@ is the lumped chain's.
 A lumped chain built from sections (:func:`~stickslip.systems.chain.chain_from_sections`)
 has its nodes at the element ends. Each element's wall contact force N_e [N] comes from the
 soft-string torque and drag of the case in steady rotation on bottom
-(:func:`stickslip.config.well.rotating_normal_force`: the case's survey, mud, WOB and
-torque on bit), and its contact torque mu_c N_e r_e (r_e the element's outer radius) is
-lumped half on each end node, as its inertia is (with a rigid BHA, the BHA's contact goes to
-the bit node with its inertia). The half element on a prescribed-speed table acts on the
-table only (the drive supplies it: it adds to the surface torque, not to the dynamics) and
-is left out of the chain; on a top-drive degree of freedom it is left out too (the table
-is not a contact node). The node's law is Coulomb: kinetic mu_c, static mu_c,s
-(``contact_static_friction``, default mu_c), so a node sticks truly when its reaction is
-within mu_c,s N r. With ``contact_stribeck_speed`` v_s the wall law is Stribeck,
-mu_c + (mu_c,s - mu_c) exp(-|w| / v_s) (:func:`wall_law`, the distributed model's), true
-sticking at mu_c,s N r; the chain is then solved by :mod:`stickslip.solvers.contact_stribeck`
-(linear part exact, the weakening friction of the slipping nodes by a fourth-order step with
-error control), which also takes a Stribeck bit law with a Coulomb or Stribeck wall.
+(:func:`stickslip.config.well.rotating_normal_force`: the case's survey, mud, WOB and torque
+on bit), and its contact torque mu_c N_e r_e (r_e the element's outer radius) is lumped half
+on each end node, as its inertia is (with a rigid BHA, the BHA's contact goes to the bit
+node with its inertia, each BHA section's N at its own outer radius). The half element on a
+prescribed-speed table acts on the table only (the drive supplies it: it adds to the surface
+torque, not to the dynamics) and is left out of the chain; on a top-drive degree of freedom
+it is left out too (the table is not a contact node). The node's law is Coulomb: kinetic
+mu_c, static mu_c,s (``contact_static_friction``, default mu_c), so a node sticks truly when
+its reaction is within mu_c,s N r. With ``contact_stribeck_speed`` v_s the wall law is
+Stribeck, mu_c + (mu_c,s - mu_c) exp(-|w| / v_s) (:func:`wall_law`, the distributed
+model's), true sticking at mu_c,s N r; the chain is then solved by
+:mod:`stickslip.solvers.contact_stribeck` (linear part exact, the weakening friction of the
+slipping nodes by a fourth-order step with error control), which also takes a Stribeck bit
+law with a Coulomb or Stribeck wall.
 
 The contact torque lumped on the bit node is added to the bit's friction (the sum of two
 laws at one node: ``friction_torque`` of a run then includes it).
@@ -57,13 +58,15 @@ def node_contact_torques(model) -> tuple[np.ndarray, float]:
 
     c = model.case
     ends = element_boundaries(model)
+    n_nodes = len(model.node_depths())
+    bounds = np.concatenate([[0.0], np.cumsum([s.length for s in c.string.sections])])
+    if ends.size > n_nodes + 1:  # a rigid BHA: cut at its sections, each at its own radius
+        ends = np.concatenate([ends[: n_nodes + 1], bounds[bounds > ends[n_nodes] * (1 + 1e-12)]])
     normal = rotating_normal_force(c, ends)
     middle = 0.5 * (ends[:-1] + ends[1:])
-    bounds = np.concatenate([[0.0], np.cumsum([s.length for s in c.string.sections])])
     index = np.clip(np.searchsorted(bounds, middle, side="right") - 1, 0, len(c.string.sections) - 1)
     radius = np.array([s.outer_diameter / 2.0 for s in c.string.sections])[index]
     element = c.contact_friction * normal * radius
-    n_nodes = len(model.node_depths())
     torque = np.zeros(n_nodes)
     meshed = min(len(element), n_nodes)
     for e in range(meshed):  # element e joins node e-1 (the table for e = 0) and node e
