@@ -27,7 +27,7 @@ def import_(
     mu_kinetic: MukOpt = None,
     damping_ratio: ZetaOpt = None,
     survey: Annotated[
-        Optional[Path], typer.Option("--survey", help="Survey table (CSV: MD, Inc, Azim) to put in [well.survey].")
+        Optional[Path], typer.Option("--survey", help="Survey table (CSV: MD, Inc, Azim) to put in \\[well.survey].")
     ] = None,
     mud_density: Annotated[
         Optional[str], typer.Option("--mud-density", help="Mud density, e.g. '1460 kg/m^3' (bare: kg/m^3).")
@@ -37,9 +37,9 @@ def import_(
     ] = None,
     json: JsonOpt = False,
 ) -> None:
-    """Import a component table (CSV with Type, Length, OD, ID, linear weight or density,
+    r"""Import a component table (CSV with Type, Length, OD, ID, linear weight or density,
     optional tool-joint columns) into a case file, optionally with a survey table, the mud
-    density and the wall friction ([well]); the case is checked by reading it back."""
+    density and the wall friction (\[well]); the case is checked by reading it back."""
     with guard():
         from ..config.casefile import case_from_dict
         from ..io.components import case_file_dict, case_file_text, read_component_table

@@ -36,7 +36,7 @@ UnitOpt = Annotated[
     typer.Option("--unit", help="QUANTITY=UNIT, e.g. bit_speed=rpm, wob=kN (default: rpm for speeds, SI otherwise)."),
 ]
 MapOpt = Annotated[
-    Optional[Path], typer.Option("--map", help="TOML column map: [columns] quantity = {column=..., unit=...}.")
+    Optional[Path], typer.Option("--map", help="TOML column map: \\[columns] quantity = {column=..., unit=...}.")
 ]
 FormatOpt = Annotated[Optional[str], typer.Option("--format", help="csv | parquet | mat | las (default: by suffix).")]
 ChunkOpt = Annotated[int, typer.Option("--chunk", help="Samples read and analysed at a time (bounded memory).")]
@@ -229,7 +229,7 @@ def _table(record: dict):
 def estimate(
     file: FileArg,
     case: Annotated[
-        str, typer.Option("--case", help="Case (built-in name or TOML) whose [[sections]] are the string.")
+        str, typer.Option("--case", help="Case (built-in name or TOML) whose \\[\\[sections]] are the string.")
     ],
     column: ColumnOpt = None,
     unit: UnitOpt = None,
