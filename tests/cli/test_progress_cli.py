@@ -37,6 +37,31 @@ def test_bar_waits_for_its_delay():
     assert stream.getvalue() == ""
 
 
+def test_bar_opens_at_its_delay_before_any_report():
+    # work that reports late (the solvers' first-use compilation, one long probe) still
+    # shows a bar: the timer opens it, with no total yet (the old bar waited for a report)
+    shown = _Terminal()
+    with ProgressBar("work", True, delay=0.0, stream=shown) as bar:
+        bar.timer.join(timeout=60)  # the timer has fired (delay 0): no report was made
+        assert bar.bar is not None
+    assert "work" in shown.getvalue()
+
+
+def test_report_after_the_timer_shows_its_count():
+    shown = _Terminal()
+    with ProgressBar("sweep", True, points=True, delay=0.0, stream=shown) as bar:
+        bar.timer.join(timeout=60)
+        bar(3, 7)
+    assert "3/7" in shown.getvalue()
+
+
+def test_timer_opens_nothing_when_disabled_or_not_a_terminal():
+    for enabled, stream in ((False, _Terminal()), (True, io.StringIO())):
+        with ProgressBar("work", enabled, delay=0.0, stream=stream) as bar:
+            assert bar.timer is None
+        assert stream.getvalue() == ""
+
+
 LUMPED_RUN = ("run", "--model", "lumped", "--elements", "5", "--duration", "20")
 
 

@@ -23,6 +23,7 @@ import errno
 import math
 import os
 import sys
+import threading
 import time
 import warnings
 from functools import lru_cache
@@ -216,6 +217,12 @@ class ProgressBar:
     enabled and stderr is a terminal; ``points`` shows done/total and
     a rate (a sweep's points), otherwise a percentage. Use as a context manager; the
     instance itself is the callback.
+
+    Inside the ``with`` block the bar opens after ``delay`` whether or not the engine has
+    reported yet (a timer thread): work that reports late or seldom -- the solvers'
+    compilation on their first use, one long probe of a bisection, a closed-form map that
+    reports once at its end -- still shows a bar whose elapsed time runs, not a silent
+    terminal. Before the first report the bar has no total (rich's pulsing bar).
     """
 
     def __init__(self, label: str, enabled: bool = True, *, points: bool = False, delay=None, stream=None):
@@ -227,9 +234,18 @@ class ProgressBar:
         self.start = time.perf_counter()
         self.bar = None
         self.task = None
+        self.seen: tuple[float, float] | None = None  # the last (done, total) reported
+        self.lock = threading.Lock()  # the timer thread and the engine's reports
+        self.timer: threading.Timer | None = None
+        self.closed = False
 
     def __enter__(self) -> ProgressBar:
         self.start = time.perf_counter()
+        self.closed = False
+        if self.enabled:
+            self.timer = threading.Timer(max(self.delay, 0.0), self._on_time)
+            self.timer.daemon = True
+            self.timer.start()
         return self
 
     def __exit__(self, *exc) -> None:
@@ -239,18 +255,35 @@ class ProgressBar:
         check_deadline()  # --max-time (stickslip.solvers.progress.deadline)
         if not self.enabled:
             return
-        elapsed = time.perf_counter() - self.start
-        if self.bar is None:
-            if elapsed <= self.delay:
+        with self.lock:
+            self.seen = (done, total)
+            if self.closed:
                 return
+            elapsed = time.perf_counter() - self.start
+            if self.bar is None:
+                if elapsed <= self.delay:
+                    return
+                self._open(total)
+            self._update(done, total, elapsed)
+
+    def _on_time(self) -> None:
+        """The timer's end: open the bar (with the last report, if any) unless done."""
+        with self.lock:
+            if self.closed or self.bar is not None:
+                return
+            total = None if self.seen is None else self.seen[1]
             self._open(total)
+            if self.seen is not None:
+                self._update(*self.seen, time.perf_counter() - self.start)
+
+    def _update(self, done: float, total: float, elapsed: float) -> None:
         if self.points:
             rate = done / max(elapsed, 1e-9)
             self.bar.update(self.task, completed=done, total=total, rate=f"{rate:.3g}")
         else:
             self.bar.update(self.task, completed=done, total=total)
 
-    def _open(self, total: float) -> None:
+    def _open(self, total: float | None) -> None:
         from rich.console import Console
         from rich.progress import (
             BarColumn,
@@ -277,9 +310,17 @@ class ProgressBar:
         self.task = self.bar.add_task(self.label, total=total, rate="—")
 
     def close(self) -> None:
-        if self.bar is not None:
-            self.bar.stop()
-            self.bar = None
+        timer = self.timer
+        if timer is not None:
+            timer.cancel()
+        with self.lock:
+            self.closed = True
+            if self.bar is not None:
+                self.bar.stop()
+                self.bar = None
+        if timer is not None and timer is not threading.current_thread():
+            timer.join()
+        self.timer = None
 
 
 @contextlib.contextmanager
