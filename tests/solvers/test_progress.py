@@ -76,6 +76,21 @@ def test_bisection_reports_and_finds_the_same_wob():
     assert found == bisect_critical_wob(case, duration=20.0)
 
 
+def test_bisection_inside_a_lent_callback_reports():
+    """A bisection started with no callback of its own (a model's ``critical_wob()``, as a
+    refinement level of ``advise`` or ``compare --converge`` runs it) reports to the one an
+    enclosing reporting() lends, probe by probe; it once hid it (a lent step nested in
+    its steps lent None), and ``advise volve-f5-survey`` sat at 80 % for its whole
+    distributed ladder."""
+    case = load_case("tang2017", ["top.kind=pi", "top.inertia=500", "top.kp=3000", "top.ki=6000"])
+    recorder = Recorder()
+    with reporting(recorder):
+        found = bisect_critical_wob(case, duration=20.0)
+    _increasing_to_one(recorder)
+    assert len(recorder.calls) > 10  # the probes and their runs
+    assert found == bisect_critical_wob(case, duration=20.0)
+
+
 def test_sweep_reports_points():
     recorder = Recorder()
     ds = sweep("tang2017", x="wob=50kN:250kN:5", chunk_size=2, progress=recorder)

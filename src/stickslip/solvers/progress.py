@@ -138,10 +138,13 @@ class Steps:
     steps.next():`` -- the runs started inside report their own progress as that step's
     share; :meth:`expect` revises how many steps remain (a bisection knows its count once
     bracketed). The fraction never decreases and reaches 1 when the block ends normally.
-    ``progress=None`` costs nothing.
+    ``progress=None``: the callback lent by an enclosing :func:`reporting` (:func:`current`),
+    so steps nested in a lent step (a bisection inside a refinement level, run by a model's
+    ``critical_wob()``) report into its share instead of hiding it; none lent costs nothing.
     """
 
     def __init__(self, progress: Progress | None, estimate: int):
+        progress = current(progress)
         self.report = Monotone(progress) if progress is not None else None
         self.done, self.total = 0, max(1, int(estimate))
 
