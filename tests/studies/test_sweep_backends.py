@@ -145,6 +145,27 @@ def test_changed_case_or_grid_is_refused_for_resume(tmp_path, tang):
     assert result.stderr.startswith("error: store = ") and len(result.stderr.strip().splitlines()) == 1
 
 
+def test_refusal_says_what_differs_from_the_stored_sweep(tmp_path, tang):
+    """The refusal names each changed field of the description with its stored and new
+    value (a grid as its size and ends), the store, and the way out."""
+    store = tmp_path / "store"
+    sweep(tang, "wob=50kN:250kN:5", store=store)
+    with pytest.raises(ss.InputError) as grid:
+        sweep(tang, "wob=50kN:250kN:6", store=store)
+    assert f"store = {str(store)!r}" in str(grid.value)
+    assert "axes.wob was 5 values 50000.0..250000.0, now 6 values 50000.0..250000.0)" in str(grid.value)
+    assert str(grid.value).endswith("-- use --fresh to discard it, or another output folder")
+    with pytest.raises(ss.InputError, match=r"case\.damping_ratio was 0\.1, now 0\.2\)"):
+        sweep(tang.replace(damping_ratio=0.2), "wob=50kN:250kN:5", store=store)
+    from stickslip.studies.store import describe_change
+
+    assert describe_change({"fingerprint": "0"}, {"a": 1}) == (
+        "its manifest.json does not describe its sweep (an older store)"
+    )
+    changes = describe_change({"sweep": {"a": 1, "b": 2, "c": 3, "d": 4}}, {"a": 0, "b": 0, "c": 0, "d": 0, "e": 0})
+    assert changes == "a was 1, now 0; b was 2, now 0; c was 3, now 0 and 2 more"
+
+
 def test_map_cli_writes_dataset_csv_and_figures(tmp_path):
     result = cli(
         "map",

@@ -4,8 +4,9 @@ A store is a folder holding ``manifest.json`` (the sweep's fingerprint: case, mo
 grid, chunking and stickslip version) and one ``chunk-NNNNNN.npz`` per finished chunk,
 each written to a temporary file and renamed (:mod:`stickslip.io.files`), so a killed sweep
 leaves only whole chunks. Rerunning the same sweep on the store computes only the
-missing chunks; a sweep with another fingerprint is refused (or, with ``fresh``, the
-old store is discarded first).
+missing chunks; a sweep with another fingerprint is refused, in one line naming the
+fields of the description that differ from the stored one (:func:`describe_change`), or,
+with ``fresh``, the old store is discarded first.
 
 A sweep holds the store's lock (``.lock``, an OS file lock through :mod:`filelock`, which
 the OS releases when the process dies, even by SIGKILL) from opening to :meth:`close`, so
@@ -33,6 +34,60 @@ def fingerprint(description: dict) -> str:
     """SHA-256 of the canonical JSON of ``description``."""
     text = json.dumps(description, sort_keys=True, default=repr, separators=(",", ":"))
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _leaves(value, prefix: str = "") -> dict:
+    """``{"a.b": leaf}`` for every leaf of nested dicts (lists are leaves)."""
+    if not isinstance(value, dict):
+        return {prefix: value}
+    leaves = {}
+    for key, item in value.items():
+        leaves.update(_leaves(item, f"{prefix}.{key}" if prefix else str(key)))
+    return leaves
+
+
+def _shown(value) -> str:
+    """A stored leaf in a few characters (a long grid as its size and ends)."""
+    if value is _ABSENT:
+        return "absent"
+    if isinstance(value, list) and len(value) > 3:
+        return f"{len(value)} values {value[0]}..{value[-1]}"
+    text = json.dumps(value, default=repr)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+_ABSENT = object()
+
+
+def describe_change(stored, description: dict, limit: int = 3) -> str:
+    """What differs between a store's manifest ``stored`` and the sweep ``description``, in
+    one phrase: the first ``limit`` differing fields (dotted, e.g. ``case.damping_ratio was
+    0.1, now 0.2``) with their stored and current values, and how many more there are.
+
+    ``stored`` is the manifest as read (a dict with ``sweep``, the description it was written
+    for), or None where it could not be read.
+    """
+    if not isinstance(stored, dict):
+        return "its manifest.json is not a stickslip sweep manifest"
+    old = stored.get("sweep")
+    if not isinstance(old, dict):
+        return "its manifest.json does not describe its sweep (an older store)"
+    # the manifest holds the description as JSON (tuples as lists, others as repr): compare like with like
+    new = json.loads(json.dumps(description, sort_keys=True, default=repr))
+    old_leaves, new_leaves = _leaves(old), _leaves(new)
+    changed = [
+        key
+        for key in sorted(old_leaves.keys() | new_leaves.keys())
+        if old_leaves.get(key, _ABSENT) != new_leaves.get(key, _ABSENT)
+    ]
+    if not changed:
+        return "same description, another fingerprint (a store written by another stickslip version)"
+    parts = [
+        f"{key} was {_shown(old_leaves.get(key, _ABSENT))}, now {_shown(new_leaves.get(key, _ABSENT))}"
+        for key in changed[:limit]
+    ]
+    more = f" and {len(changed) - limit} more" if len(changed) > limit else ""
+    return "; ".join(parts) + more
 
 
 class ChunkStore:
@@ -86,16 +141,17 @@ class ChunkStore:
                 leftover.unlink(missing_ok=True)
         if manifest.is_file():
             try:
-                old = json.loads(manifest.read_text(encoding="utf-8")).get("fingerprint")
+                stored = json.loads(manifest.read_text(encoding="utf-8"))
+                old = stored.get("fingerprint")
             except (OSError, ValueError, AttributeError):  # unreadable, not JSON, not an object
-                old = None
+                stored, old = None, None
             if old != self.key:
                 if not fresh:
                     raise InputError(
                         "store",
                         str(self.path),
-                        "a store of this same case, model and grid (it holds another sweep: "
-                        "use another output folder, or --fresh to discard it)",
+                        f"a store of this same sweep (it holds another sweep: {describe_change(stored, description)})"
+                        " -- use --fresh to discard it, or another output folder",
                     )
                 for entry in self.path.iterdir():
                     if entry.name != self.LOCK:
