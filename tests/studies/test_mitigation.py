@@ -139,3 +139,52 @@ def test_explain_limit_names_the_inertia_and_the_band(tang):
     assert float(found.group(1)) == pytest.approx(low, rel=5e-3)
     assert float(found.group(2)) == pytest.approx(high, rel=5e-3)
     assert f"J_t w_1 = {J * w1:.4g}" in text and "stick-slip cycle runs at 1.571 rad/s" in text
+
+
+def _traced(fn, *args, **kwargs):
+    """(result, peak traced bytes) of fn(*args, **kwargs)."""
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        result = fn(*args, **kwargs)
+        return result, tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def _stiff(case):
+    """The stiff speed PI the literature settings give ``case`` (its top drive)."""
+    stiff = next(
+        s for s in mt.literature_settings(case, mt.drive_of(case), mt.string_quantities(case)) if s.name == "stiff"
+    )
+    assert isinstance(stiff.top.control, StiffSpeed)
+    return stiff.top
+
+
+def test_run_outcome_solved_for_its_outcome_only_is_the_full_records():
+    """A stiff-PI top (the tuner's baseline) on tang2017 lumped, 10 elements, rigid BHA,
+    Stribeck bit (v_f = 2 rad/s), 1200 s: the run solved for its summary and the window's
+    motor torque and table speed only (the default; its slip steps released as it goes,
+    stickslip.analysis.outcome.streamed with keep) gives the full record's outcome field for
+    field (the same samples of the same phases: no tolerance), while its peak memory stays
+    below half the full record's: the full record keeps ~16 kB of slip steps per simulated
+    second, the streamed run its phases and 2 x 4001 samples (measured 4.8 vs 21.7 MB here;
+    4.5 vs 7.4 MB at 300 s, 6.3 vs 50 MB at 3000 s). The distributed string (50 m cells, 600 s; its
+    records in a rolling buffer) too."""
+    lumped = ss.load_case("tang2017").replace(
+        model="lumped", elements=10, bha="rigid", friction_law="stribeck", friction_reference_speed=2.0
+    )
+    case = lumped.replace(top=_stiff(lumped))
+    mt.run_outcome(case, duration=20.0)  # caches (eigen-decompositions, compiled loop) filled before tracing
+    only, peak_only = _traced(mt.run_outcome, case, duration=1200.0)
+    full, peak_full = _traced(mt.run_outcome, case, duration=1200.0, summary_only=False)
+    assert full.stick_slip and full.peak_torque is not None and full.period is not None
+    assert only == full
+    assert peak_only < 0.5 * peak_full
+
+    wave = ss.load_case("tang2017", ["model.kind=distributed", "model.element_length=50 m"])
+    case = wave.replace(top=_stiff(wave))
+    full = mt.run_outcome(case, duration=600.0, summary_only=False)
+    assert full.stick_slip and full.peak_torque is not None
+    assert mt.run_outcome(case, duration=600.0) == full

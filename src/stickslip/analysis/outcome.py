@@ -471,12 +471,80 @@ class SummaryStream:
         return hit[0] if forward else -hit[1]
 
 
+#: Times a :class:`WindowSamples` samples at once (its chunks, the same in a run solved for
+#: its summary only and in a full record: the same calls give the same numbers).
+KEEP_CHUNK = 512
+
+
+class WindowSamples(SummaryStream):
+    """A :class:`SummaryStream` that also keeps series ``fields`` of the run (keys of its
+    ``sample``) at ``points`` evenly spaced times over the summary's window
+    (``np.linspace(window_start, duration, points)``): for studies that need a few series of
+    the window besides the summary (the peak motor torque and table speed of
+    :func:`stickslip.studies.mitigation.run_outcome`). Like the summary's own grid, a chunk
+    of KEEP_CHUNK times is sampled once the phases solved so far settle it, so a run solved
+    for its summary only (:func:`streamed` with ``keep``) keeps these samples while it
+    releases its step data; :func:`window_samples` takes them from the run's stream, or
+    samples a full record in the same chunks (the same numbers)."""
+
+    def __init__(self, run, first_period: float, fields, points: int, window_fraction: float = WINDOW_FRACTION):
+        super().__init__(run, first_period, window_fraction)
+        self.fields = tuple(fields)
+        self.times = np.linspace(self.grid[0], self.duration, int(points))
+        self._kept = 0  # first of ``times`` not yet sampled
+        self._values: dict[str, list[np.ndarray]] = {name: [] for name in self.fields}
+
+    def _keep(self, run, before: float) -> None:
+        while self._kept < self.times.size:
+            t = self.times[self._kept : self._kept + KEEP_CHUNK]
+            if t[-1] >= before:
+                return
+            values = run.sample(t)
+            for name in self.fields:
+                self._values[name].append(np.asarray(values[name], dtype=float))
+            self._kept += t.size
+
+    def consume(self, run) -> float:
+        """:meth:`SummaryStream.consume`, and the kept series' chunks the phases so far settle."""
+        needed = super().consume(run)
+        self._keep(run, run.phases[-1].end)
+        return min(needed, float(self.times[self._kept])) if self._kept < self.times.size else needed
+
+    def samples(self, run) -> dict[str, np.ndarray]:
+        """``{"time": times, field: values, ...}`` (the rest sampled now)."""
+        self._keep(run, math.inf)
+        return {"time": self.times, **{name: np.concatenate(self._values[name]) for name in self.fields}}
+
+    def matches(self, first_period: float, fields, points: int, window_fraction: float) -> bool:
+        """Whether this stream keeps ``fields`` at ``points`` times of that window."""
+        grid = _window_grid(self.duration, first_period, window_fraction)
+        return self.grid == grid and self.fields == tuple(fields) and self.times.size == int(points)
+
+
+def window_samples(
+    run, first_period: float, fields, points: int, window_fraction: float = WINDOW_FRACTION
+) -> dict[str, np.ndarray]:
+    """Series ``fields`` of ``run`` at ``points`` evenly spaced times over its summary's
+    window (:class:`WindowSamples`): those its stream kept as it was solved (:func:`streamed`
+    with ``keep=(fields, points)``), else sampled now from the full record, in the same chunks."""
+    stream = getattr(run, "stream", None)
+    if not (isinstance(stream, WindowSamples) and stream.matches(first_period, fields, points, window_fraction)):
+        stream = WindowSamples(run, first_period, fields, points, window_fraction)
+    return stream.samples(run)
+
+
 @contextlib.contextmanager
-def streamed(first_period: float, window_fraction: float = WINDOW_FRACTION):
+def streamed(first_period: float, window_fraction: float = WINDOW_FRACTION, keep: tuple | None = None):
     """Solve the chain runs inside the block for their summary only (``summarise`` with
     this ``first_period`` and ``window_fraction``): each run gets a :class:`SummaryStream`
     and releases its step data as it goes (:func:`stickslip.solvers.events.streaming`);
     its summary equals the full record's, but sampling a released phase is refused. For
-    studies that need only summaries (maps, critical probes, risk) and long runs."""
-    with streaming(lambda run: SummaryStream(run, first_period, window_fraction)):
+    studies that need only summaries (maps, critical probes, risk) and long runs.
+    ``keep=(fields, points)``: also keep those series at that many times of the window
+    (a :class:`WindowSamples`; read them with :func:`window_samples`)."""
+    if keep is None:
+        factory = lambda run: SummaryStream(run, first_period, window_fraction)  # noqa: E731
+    else:
+        factory = lambda run: WindowSamples(run, first_period, *keep, window_fraction)  # noqa: E731
+    with streaming(factory):
         yield

@@ -114,7 +114,7 @@ class BaseModel:
         samples of the run."""
         return self.summarised_run(duration)[1]
 
-    def summarised_run(self, duration: float | None = None) -> tuple[object, RunSummary]:
+    def summarised_run(self, duration: float | None = None, keep: tuple | None = None) -> tuple[object, RunSummary]:
         """(run, ``summary(run)``) of ``simulate(duration)``, the run solved for its summary
         only where the model can (:func:`~stickslip.analysis.outcome.streamed`): a chain run
         (lumped, pendulum off its closed form) releases its slip phases' step data as it
@@ -125,11 +125,13 @@ class BaseModel:
         (:mod:`stickslip.solvers.characteristics`); sampling released data is refused. The
         summary is the full record's. The closed-form pendulum, a smooth (never sticking)
         law and a run under a table-speed series (its summary samples the table speed)
-        return their full run."""
+        return their full run. ``keep=(fields, points)``: the run also keeps those series at
+        that many times of the summary's window, read with
+        :func:`~stickslip.analysis.outcome.window_samples` (from a full run too)."""
         if self.case.rotary_speed_series is not None:
             run = self.simulate(duration)
             return run, self.summary(run)
-        with streamed(self.first_period):
+        with streamed(self.first_period, keep=keep):
             run = self.simulate(duration)
         return run, self.summary(run)
 

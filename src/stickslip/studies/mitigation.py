@@ -41,6 +41,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..analysis.outcome import window_samples
 from ..config.case import Case
 from ..errors import InputError, SolverError, quiet_physics
 from ..models import build_model
@@ -238,14 +239,33 @@ class Outcome:
     period: float | None = None  # of the stick-slip cycle [s]
 
 
-def run_outcome(case: Case, model: str | None = None, duration: float | None = None) -> Outcome:
-    """Simulate ``case`` and summarise it (window: the run's second half)."""
+#: The series an :class:`Outcome` reads from a run's window, and at how many times.
+OUTCOME_SERIES = (("top_torque", "table_speed"), 4001)
+
+
+def run_outcome(
+    case: Case, model: str | None = None, duration: float | None = None, summary_only: bool = True
+) -> Outcome:
+    """Simulate ``case`` and summarise it (window: the run's second half).
+
+    ``summary_only`` (default): the run is solved for its summary and the window's motor
+    torque and table speed only, where the model can
+    (:meth:`stickslip.models.base.BaseModel.summarised_run` with ``keep``: memory bounded
+    in the duration); the outcome is the full record's field for field. False: the full
+    record."""
     with quiet_physics():
         m = build_model(case, model)
-        run = m.simulate(duration)
-        summary = m.summary(run)
-        t = np.linspace(summary.window_start, run.duration, 4001)
-        sample = run.sample(t)
+        summarised = getattr(m, "summarised_run", None) if summary_only else None
+        if summarised is not None:
+            run, summary = summarised(duration, keep=OUTCOME_SERIES)
+        else:
+            run = m.simulate(duration)
+            summary = m.summary(run)
+        fields, points = OUTCOME_SERIES
+        if hasattr(m, "first_period"):  # a built-in model: in the chunks its stream keeps them
+            sample = window_samples(run, m.first_period, fields, points)
+        else:
+            sample = run.sample(np.linspace(summary.window_start, run.duration, points))
     top_torque = np.asarray(sample["top_torque"], dtype=float)
     peak = float(np.max(np.abs(top_torque))) if case.top.is_dof else None
     return Outcome(
