@@ -57,7 +57,7 @@ KINDS: dict[str, QuantityKind] = {
         QuantityKind("stiffness", "N*m/rad", "N*m/rad", "335.6 N*m/rad"),
         QuantityKind("damping", "N*m*s/rad", "N*m*s/rad", "40.9 N*m*s/rad"),
         QuantityKind("damping_per_length", "N*s/rad", "N*s/rad", "0.5 N*m*s/rad/m"),
-        QuantityKind("density", "kg/m**3", "kg/m**3", "7850 kg/m^3"),
+        QuantityKind("density", "kg/m**3", "kg/m**3", "7850 kg/m^3, 1.46 sg, 12.2 ppg"),
         QuantityKind("pressure", "Pa", "Pa", "80 GPa"),
         QuantityKind("viscosity", "Pa*s", "Pa*s", "0.03 Pa*s, 30 cP"),
         QuantityKind("torque", "N*m", "N*m", "9216 N*m, 6.8 kft*lbf"),
@@ -154,6 +154,10 @@ def unit_registry():
     registry = pint.UnitRegistry()
     registry.define("klbf = 1000 * force_pound")
     registry.define("kft = 1000 * foot")
+    # mud densities as drillers give them: specific gravity (s.g., water = 1000 kg/m^3) and
+    # pounds per US gallon (1 ppg = 119.826 kg/m^3)
+    registry.define("sg = 1000 * kilogram / meter ** 3 = specific_gravity")
+    registry.define("ppg = pound / gallon")
     return registry
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 from typing import Annotated, Optional
 
@@ -67,7 +68,9 @@ def import_(
             operating.setdefault("well", {})["contact_friction"] = contact_friction
         case_name = name or out.stem
         data = case_file_dict(components, case_name, f"imported from {table.name}", operating)
-        case = case_from_dict(data, case_name)  # refuses a bad value before anything is written
+        with warnings.catch_warnings():  # the depth note below says it in full
+            warnings.filterwarnings("ignore", message=r"the string runs below the survey TD")
+            case = case_from_dict(data, case_name)  # refuses a bad value before anything is written
         atomic_write_text(out, case_file_text(components, data))
         summary = {
             "case_file": str(out),
@@ -78,6 +81,12 @@ def import_(
             "order": components.source_order,
             "critical_wob_N": case.critical_wob(),
         }
+        depth_note = ""
+        if case.survey is not None:
+            from ..physics.survey import check_depth
+
+            depth_note = check_depth(case.survey, case.string.length).note
+            summary["depth_note"] = depth_note
         if json:
             typer.echo(json_text(summary))
             return
@@ -86,3 +95,5 @@ def import_(
             f"(read {components.source_order}), bit {2 * case.bit_radius / 0.0254:.4g} in; "
             f"critical WOB {summary['critical_wob_N'] / 1e3:.2f} kN at the default operating point"
         )
+        if depth_note:
+            typer.echo(f"note: {depth_note}", err=True)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 from typing import Annotated, Optional
 
@@ -30,7 +31,10 @@ def well(
         from ..io.files import json_text
         from ..units import parse_quantity
 
-        built = build_case(case, wob=wob, rpm=rpm, sets=set_)
+        with warnings.catch_warnings():  # this command reports the hole itself (its note, below)
+            warnings.filterwarnings("ignore", message=r"the \w+ model has no string-wall contact friction")
+            warnings.filterwarnings("ignore", message=r"the string runs below the survey TD")
+            built = build_case(case, wob=wob, rpm=rpm, sets=set_)
         if built.string is None:
             from ..errors import InputError
 

@@ -156,6 +156,13 @@ class Case:
                 f"the {self.model} model has no string-wall contact friction: the survey enters only "
                 "`stickslip well`; model = lumped or distributed carries it"
             )
+        if self.survey is not None and self.string is not None:
+            td = self.survey.total_depth
+            if self.string.length > td * (1 + 1e-6):  # physics.survey.check_depth's margin
+                notes.append(
+                    f"the string runs below the survey TD ({td:.2f} m MD): the hole below TD is taken "
+                    "straight on in the last station's direction (`stickslip well` gives the depths)"
+                )
         return notes
 
     # -- derived ---------------------------------------------------------------------

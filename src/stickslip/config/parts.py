@@ -335,6 +335,10 @@ class RunSettings:
             raise InputError("initial_state", self.initial_state, "an InitialState(relative_angle, bit_speed) or None")
 
 
+#: Densest mud a case takes [kg/m^3] (3.0 s.g.; weighted drilling fluids reach ~2.6 s.g.).
+MAX_MUD_DENSITY = 3000.0
+
+
 @dataclass(frozen=True)
 class Well:
     """The hole the string turns in (``[well]``): its survey, the mud, the wall friction.
@@ -344,7 +348,9 @@ class Well:
     survey : Survey, optional
         Directional survey (:mod:`stickslip.physics.survey`); None: a vertical hole.
     mud_density : float
-        Mud density rho_mud [kg/m^3], >= 0 (0: in air, no buoyancy).
+        Mud density rho_mud [kg/m^3], 0 to :data:`MAX_MUD_DENSITY` (0: in air or gas, no
+        buoyancy; the heaviest weighted muds are ~2.6 s.g., and a mud as dense as the pipe
+        would float it).
     contact_friction : float
         String-wall friction factor mu_c [-], >= 0 (soft-string torque and drag,
         :mod:`stickslip.physics.torque_drag`; the kinetic wall friction of the dynamic
@@ -374,7 +380,14 @@ class Well:
     def __post_init__(self) -> None:
         if self.survey is not None and not isinstance(self.survey, Survey):
             raise InputError("survey", self.survey, "a Survey (md, inclination, azimuth) or None")
-        object.__setattr__(self, "mud_density", require_nonnegative("mud_density", self.mud_density))
+        mud = require_nonnegative("mud_density", self.mud_density)
+        if mud > MAX_MUD_DENSITY:
+            raise InputError(
+                "mud_density",
+                self.mud_density,
+                f"at most {MAX_MUD_DENSITY:g} kg/m^3 (3.0 s.g.: drilling fluids run from 0, air, to ~2.6 s.g.)",
+            )
+        object.__setattr__(self, "mud_density", mud)
         object.__setattr__(self, "contact_friction", require_nonnegative("contact_friction", self.contact_friction))
         if self.contact_static_friction is not None:
             static = require_nonnegative("contact_static_friction", self.contact_static_friction)

@@ -39,9 +39,10 @@ Rules (the importer's, documented so that a case built from a table can be check
   Cases list sections top -> bit.
 * **Bit row** (component name with the word ``bit``, not a ``bit sub``): its OD is the bit
   diameter (-> ``[bit] diameter``), its ``ID / TFA`` value the nozzle total flow area
-  (reported, not used by the torsional models); its mass (linear weight x length) is put
-  on the bit as extra inertia m D^2 / 8 (a solid disc of the bit's diameter), or 0 when
-  the row has no weight.
+  (reported, not used by the torsional models); its mass (linear weight x length) gives
+  the bit body's inertia m D^2 / 8 (a solid disc of the bit's diameter; ``[bit] inertia``);
+  a bit row without a weight leaves ``[bit] inertia`` unset, so the case takes the default
+  bit body pi rho R_B^5 (:mod:`stickslip.physics.bit`).
 * **Density from linear weight**: rho = w / (pi/4 (D^2 - d^2)) on the body's annulus, so
   that each section carries its real mass per metre (a tool whose internals are dense, such
   as the Volve LWD at 134.7 kg/m on a 6.75 x 4.875 in body, gets 12 196 kg/m^3).
@@ -236,7 +237,8 @@ class ComponentTable:
         return tuple(out)
 
     def bit_inertia(self) -> float:
-        """The bit's own inertia m D^2 / 8 [kg m^2] (a solid disc), 0 without a bit weight."""
+        """The bit's own inertia m D^2 / 8 [kg m^2] (a solid disc); 0 without a bit weight
+        (the case file then leaves ``[bit] inertia`` to its default, module doc)."""
         if self.bit is None or self.bit.mass is None:
             return 0.0
         return self.bit.mass * self.bit.outer_diameter**2 / 8.0
@@ -437,7 +439,8 @@ def _component(kind: str, values: dict, is_bit: bool, where: str) -> Component:
         raise InputError(f"{where} tool joint fraction", fraction, "a fraction in [0, 1)")
     tj_od = values.get("tool_joint_od")
     if (tj_od is None) != (fraction is None):
-        raise InputError(f"{where} tool joints", values, "both the tool-joint OD and its length (or fraction)")
+        given = "the tool-joint OD only" if fraction is None else "a tool-joint length or fraction only"
+        raise InputError(f"{where} tool joints", given, "both the tool-joint OD and its length (or fraction)")
     if tj_od is not None and tj_od <= values["outer_diameter"] * (1 - 1e-12) and fraction:
         raise InputError(f"{where} tool joint od", tj_od, "larger than the pipe body OD")
     return Component(
@@ -503,9 +506,17 @@ def case_file_text(table: ComponentTable, data: dict) -> str:
     lines = [
         f"# Imported by stickslip from the component table {table.source or '(text)'}",
         f"# ({table.source_order}; {len(table.components)} string rows, {table.length:.2f} m bit included).",
-        "# Sections table -> bit in SI (m, kg/m^3, Pa); each density backed out from the row's",
-        "# linear weight on the body annulus, tool joints folded into G and rho (stickslip.io.components).",
+        "# Sections table -> bit in SI (m, kg/m^3, Pa) (rules: stickslip.io.components).",
     ]
+    weighed = [c for c in table.components if c.linear_weight is not None]
+    if weighed:
+        lines.append(
+            f"# Densities backed out from the linear weight on the body annulus: {len(weighed)} of "
+            f"{len(table.components)} rows."
+        )
+    joints = [c.kind for c in table.components if c.has_tool_joints]
+    if joints:
+        lines.append(f"# Tool joints folded into G (and rho where a density was given): {', '.join(joints)}.")
     if bit is not None:
         tfa = "" if bit.nozzle_area is None else f", nozzle TFA {bit.nozzle_area / 0.0254**2:.4g} in^2"
         lines.append(f"# Bit: {bit.kind}, {bit.outer_diameter / 0.0254:.4g} in{tfa}.")

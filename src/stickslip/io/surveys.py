@@ -59,14 +59,18 @@ def parse_survey_table(text: str, source: str = "") -> Survey:
         columns[role] = (index, table[unit])
     for role in _NAMES:
         if role not in columns:
-            raise InputError("survey table header", rows[0], f"a {role} column (e.g. MD (m); Inc (deg); Azim (deg))")
+            article = "an" if role[0] in "aeiou" else "a"
+            raise InputError(
+                "survey table header", rows[0], f"{article} {role} column (e.g. MD (m); Inc (deg); Azim (deg))"
+            )
     values: dict[str, list[float]] = {role: [] for role in _NAMES}
     for number, row in enumerate(rows[1:], start=2):
         for role, (index, factor) in columns.items():
+            cell = row[index].strip() if index < len(row) else "(missing)"
             try:
-                values[role].append(float(row[index]) * factor)
-            except (IndexError, ValueError):
-                raise InputError(f"{source or 'survey'} line {number} {role}", row, "a number") from None
+                values[role].append(float(cell) * factor)
+            except ValueError:
+                raise InputError(f"{source or 'survey'} line {number} {role}", cell, "a number") from None
     return Survey.from_degrees(values["md"], values["inclination"], values["azimuth"])
 
 

@@ -45,8 +45,9 @@ def _as_array(field: str, values) -> np.ndarray:
         array = np.asarray(values, dtype=float).reshape(-1)
     except (TypeError, ValueError):
         raise InputError(field, values, "a list of numbers") from None
-    if not np.all(np.isfinite(array)):
-        raise InputError(field, values, "finite numbers")
+    bad = np.flatnonzero(~np.isfinite(array))
+    if bad.size:
+        raise InputError(f"{field}[{bad[0]}]", float(array[bad[0]]), "finite numbers")
     return array
 
 
@@ -102,10 +103,20 @@ class Survey:
             raise InputError("survey", (md.size, inc.size, azi.size), "md, inclination and azimuth of equal length")
         if md.size < 2:
             raise InputError("survey.md", md.tolist(), "at least two stations")
-        if md[0] < 0.0 or np.any(np.diff(md) <= 0.0):
-            raise InputError("survey.md", md.tolist(), "measured depths >= 0, strictly increasing")
-        if np.any(inc < 0.0) or np.any(inc > math.pi):
-            raise InputError("survey.inclination", inc.tolist(), "inclinations in [0, pi] rad (0-180 deg)")
+        if md[0] < 0.0:
+            raise InputError("survey.md[0]", float(md[0]), "measured depths >= 0, strictly increasing")
+        back = np.flatnonzero(np.diff(md) <= 0.0)
+        if back.size:
+            i = int(back[0]) + 1
+            raise InputError(
+                f"survey.md[{i}]",
+                float(md[i]),
+                f"measured depths >= 0, strictly increasing (station {i - 1} is at {md[i - 1]:g} m)",
+            )
+        wrong = np.flatnonzero((inc < 0.0) | (inc > math.pi))
+        if wrong.size:
+            i = int(wrong[0])
+            raise InputError(f"survey.inclination[{i}]", float(inc[i]), "inclinations in [0, pi] rad (0-180 deg)")
         object.__setattr__(self, "md", tuple(md.tolist()))
         object.__setattr__(self, "inclination", tuple(inc.tolist()))
         object.__setattr__(self, "azimuth", tuple(azi.tolist()))
@@ -113,6 +124,11 @@ class Survey:
     @classmethod
     def from_degrees(cls, md, inclination_deg, azimuth_deg) -> Survey:
         """A survey from MD [m] and inclination, azimuth in degrees."""
+        degrees = _as_array("survey.inclination", inclination_deg)
+        wrong = np.flatnonzero((degrees < 0.0) | (degrees > 180.0))
+        if wrong.size:  # named in the degrees given, before the conversion
+            i = int(wrong[0])
+            raise InputError(f"survey.inclination[{i}]", f"{degrees[i]:g} deg", "inclinations 0-180 deg ([0, pi] rad)")
         return cls(
             tuple(np.asarray(md, dtype=float).tolist()),
             tuple(np.radians(np.asarray(inclination_deg, dtype=float)).tolist()),

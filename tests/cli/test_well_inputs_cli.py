@@ -1,0 +1,122 @@
+"""Awkward inputs to the well surfaces (case import of a component table and a survey, the
+mud density, a string longer than the survey) through the CLI: each is one line on stderr
+naming the field, the value as given and what is allowed, exit 2, no traceback; and the
+depth notes reach the user. References: the rules in stickslip.io.components,
+stickslip.io.surveys, stickslip.physics.survey and config.parts.Well (their docs); the
+densities 1.46 s.g. = 1460 kg/m^3 and 12.2 ppg = 12.2 x 0.45359237 kg / 3.785411784e-3 m^3
+(the avoirdupois pound and the US gallon, exact by definition).
+"""
+
+import pytest
+from typer.testing import CliRunner
+
+import stickslip as ss
+from stickslip.cli.app import app
+
+TABLE = "Type,Length (m),OD (in),ID (in),Weight (kg/m)\nBit,0.3,8.5,,\nDP,1000,5,4.276,29\nDC,100,6.5,2.8125,136.9\n"
+HEADER = "MD (m),Inc (deg),Azim (deg)\n"
+
+
+def _invoke(*args):
+    return CliRunner().invoke(app, [str(a) for a in args])
+
+
+def _refused(result, *words):
+    assert result.exit_code == 2, (result.exit_code, result.stdout, result.stderr)
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
+    assert "Traceback" not in result.stderr and "is not allowed" in lines[0]
+    for word in words:
+        assert word in lines[0], (word, lines[0])
+
+
+@pytest.fixture
+def table(tmp_path):
+    path = tmp_path / "bha.csv"
+    path.write_text(TABLE)
+    return path
+
+
+@pytest.mark.parametrize(
+    ("rows", "words"),
+    [
+        # non-monotonic MD: the station, its value and the one above it
+        ("0,0,0\n500,10,45\n400,20,45\n1000,30,45\n", ("survey.md[2] = 400", "strictly increasing", "500 m")),
+        # a negative inclination, named in the degrees given (not radians)
+        ("0,0,0\n500,-10,45\n1000,30,45\n", ("survey.inclination[1] = '-10 deg'", "0-180 deg")),
+        ("-10,0,0\n500,10,45\n1000,30,45\n", ("survey.md[0] = -10", ">= 0")),
+        ("0,0,0\n500,ten,45\n", ("line 3 inclination = 'ten'", "a number")),
+        ("0,0,0\n500,10\n", ("line 3 azimuth = '(missing)'", "a number")),
+        ("0,0,0\n500,nan,45\n", ("survey.inclination[1]", "finite")),
+    ],
+)
+def test_bad_survey_tables(tmp_path, table, rows, words):
+    survey = tmp_path / "survey.csv"
+    survey.write_text(HEADER + rows)
+    result = _invoke("case", "import", table, "--out", tmp_path / "x.toml", "--survey", survey)
+    _refused(result, *words)
+    assert not (tmp_path / "x.toml").exists()
+
+
+@pytest.mark.parametrize(
+    ("text", "words"),
+    [
+        ("Type,Length (m),OD (in),ID (in),Weight (kg/m)\nBit,0.3,8.5\nDP,100,5,4.276,29\n", ("line 2", "5 columns")),
+        ("Type,Length (m),OD (in),ID (in),Weight (kg/m)\nBit,0.3,8.5,,\nDP,100,5,6,29\n", ("inner diameter",)),
+        ("Type,Length (ft),OD (in),ID (in)\nBit,1,8.5,\nDP,100,5,4\n", ("linear weight (kg/m) or a density",)),
+        (
+            "Type,Length (m),OD (in),ID (in),Weight (kg/m),TJ OD (in)\nBit,0.3,8.5,,,\nDP,100,5,4,29,6.6\n",
+            ("tool joints = 'the tool-joint OD only'", "length (or fraction)"),
+        ),
+        ("\x00\xff garbage", ("TABLE",)),
+    ],
+)
+def test_malformed_component_tables(tmp_path, text, words):
+    path = tmp_path / "bha.csv"
+    path.write_bytes(text.encode("latin-1"))
+    _refused(_invoke("case", "import", path, "--out", tmp_path / "x.toml"), *words)
+
+
+@pytest.mark.parametrize(
+    ("value", "words"),
+    [
+        ("-5", ("mud_density = -5", "greater than or equal to zero")),
+        ("20000 kg/m^3", ("mud_density = 20000", "at most 3000 kg/m^3")),
+        ("heavy", ("mud_density = 'heavy'", "1.46 sg, 12.2 ppg")),
+    ],
+)
+def test_bad_mud_densities(tmp_path, table, value, words):
+    _refused(_invoke("case", "import", table, "--out", tmp_path / "x.toml", "--mud-density", value), *words)
+
+
+def test_mud_density_in_field_units_and_zero(tmp_path, table):
+    for value, expect in (("1.46 sg", 1460.0), ("12.2 ppg", 12.2 * 0.45359237 / 3.785411784e-3), ("0", 0.0)):
+        out = tmp_path / "x.toml"
+        result = _invoke("case", "import", table, "--out", out, "--mud-density", value)
+        assert result.exit_code == 0, result.stderr
+        assert ss.load_case(out).mud_density == pytest.approx(expect, rel=1e-12)  # 0: in air, no buoyancy
+
+
+def test_a_string_longer_than_the_survey_is_reported(tmp_path, table):
+    survey = tmp_path / "survey.csv"
+    survey.write_text(HEADER + "0,0,0\n500,10,45\n")
+    out = tmp_path / "x.toml"
+    result = _invoke("case", "import", table, "--out", out, "--survey", survey, "--contact-friction", "0.25")
+    assert result.exit_code == 0, result.stderr
+    assert "note: the string (1100.00 m) is 600.00 m longer than the survey TD (500.00 m)" in result.stderr
+    assert "runs below the survey TD" not in result.stderr  # said once, in full
+    well = _invoke("well", out)
+    assert well.exit_code == 0 and "600.00 m longer" in well.stderr
+    assert "warning" not in well.stderr  # `well` reports the hole itself: no case warnings about it
+    show = _invoke("show", out, "--model", "lumped")
+    assert show.exit_code == 0
+    assert show.stderr.count("warning: the string runs below the survey TD (500.00 m MD)") == 1
+
+
+def test_a_string_shorter_than_the_survey_is_noted_on_import(tmp_path, table):
+    survey = tmp_path / "survey.csv"
+    survey.write_text(HEADER + "0,0,0\n500,10,45\n2000,30,45\n")
+    result = _invoke("case", "import", table, "--out", tmp_path / "x.toml", "--survey", survey)
+    assert result.exit_code == 0, result.stderr
+    assert "note: the string (1100.00 m) is 900.00 m shorter than the survey TD (2000.00 m)" in result.stderr
+    assert "runs below" not in _invoke("show", tmp_path / "x.toml").stderr
