@@ -95,6 +95,34 @@ def test_a_long_estimate_is_announced():
     assert any(issubclass(w.category, LongRunWarning) for w in caught)
 
 
+def _search_notes(case, monkeypatch):
+    """The LongRunWarnings of a critical WOB search of ``case``, stopped at its first probe."""
+    from stickslip.models import regimes
+
+    def first_probe(*args, **kwargs):
+        raise RuntimeError("first probe")
+
+    monkeypatch.setattr(regimes, "probe", first_probe)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        with pytest.raises(RuntimeError, match="first probe"):
+            regimes.wob_transitions(case)
+    return [str(w.message) for w in caught if issubclass(w.category, LongRunWarning)]
+
+
+def test_a_long_critical_search_is_announced_before_its_first_probe(monkeypatch):
+    # each probe's own estimate is silenced inside it (quiet_physics), so the search
+    # announces itself: 24 scan points + 3 x 10 bisections (rtol 2e-3), each probe's runs at
+    # most 4 x 60 s; 401 nodes: ~37 s a probe by chain_estimate, ~2e3 s in all (> 30 s)
+    case = ss.load_case("volve-f5-survey", ["model.kind=lumped", "model.elements=400"])
+    notes = _search_notes(case, monkeypatch)
+    assert len(notes) == 1, notes
+    assert notes[0].startswith("critical WOB search: up to 54 probes, each at most 401 nodes")
+    assert "over 240 s" in notes[0] and "--max-time bounds it" in notes[0]
+    # a short one says nothing: tang2017, 5 elements (~0.03 s a probe)
+    assert _search_notes(BASE.replace(model="lumped", elements=5), monkeypatch) == []
+
+
 def test_map_grid_product_is_checked_before_allocating():
     # each axis passed its 1e7 limit; the 1e10-point product asked numpy for 74.5 GiB
     with pytest.raises(ResourceError, match="points"):

@@ -178,6 +178,19 @@ def lossless_string(case: Case, model: str | None = None) -> LosslessString | No
     return found
 
 
+def announce_search(case: Case, model: str | None, duration: float | None, probes: int) -> None:
+    """Announce (a LongRunWarning, :func:`stickslip.models.resources.announce`) a search of
+    ``probes`` probes estimated to take long: each probe's runs at most
+    :data:`MAX_PROBE_FACTOR` x its first run length (on the high side). The probes' own
+    estimates are silenced inside them (:func:`~stickslip.errors.quiet_physics`), so a long
+    ``critical`` had no note before it started."""
+    from .resources import announce, run_estimate, search_estimate
+
+    chosen = build_model(case, model)
+    longest = MAX_PROBE_FACTOR * (duration or case.duration)
+    announce(search_estimate(run_estimate(chosen, longest), probes))
+
+
 @dataclass(frozen=True)
 class Probe:
     """The regime at one WOB (module doc): ``summary`` of the last run (length
@@ -376,6 +389,8 @@ def wob_transitions(
         return Transitions((), (), lossless)
     grid = sorted(float(w) for w in (scan_wobs(case, points) if wobs is None else wobs))
     bisections = math.ceil(math.log2(1.0 / rtol)) + 1
+    if wobs is None and known is None:  # a search of its own (not a map's lines): say if it is long
+        announce_search(case, model, duration, len(grid) + 3 * bisections)
     cache: dict[float, str] = {float(w): r for w, r in (known or {}).items()}
     with Steps(progress, len(grid) + 3 * bisections) as steps:
 

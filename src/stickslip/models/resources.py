@@ -5,7 +5,8 @@ allocated (:func:`run_estimate`), and refused with one line naming the limit and
 lower it when it passes the limits (:func:`check`): a :class:`ResourceError`, an
 :class:`~stickslip.errors.InputError`, so the command line prints it and exits 2 instead
 of raising ``MemoryError`` or running for days. Sweeps and Monte Carlo studies add the
-grid product and the number of runs (:func:`study_estimate`).
+grid product and the number of runs (:func:`study_estimate`); a critical WOB search (its
+probes, each at most its longest run: :func:`search_estimate`) is announced when long.
 
 The estimates are orders of magnitude, deliberately on the high side, from the sizes that
 drive the cost:
@@ -354,13 +355,41 @@ def study_estimate(
     )
 
 
+def search_estimate(per_run: Estimate, probes: int) -> Estimate:
+    """A search of up to ``probes`` runs each like ``per_run`` (a critical WOB's regime scan
+    and bisections, :func:`stickslip.models.regimes.wob_transitions`; ``per_run`` the
+    estimate of a probe's longest run length, so on the high side)."""
+    return Estimate(
+        "critical WOB search",
+        per_run.memory,
+        probes * per_run.seconds,
+        f"up to {probes} probes, each at most {per_run.size}",
+        per_run.advice,
+        per_run.field,
+        per_run.value,
+    )
+
+
+def announce(estimate: Estimate) -> Estimate:
+    """Announce ``estimate`` with a :class:`~stickslip.errors.LongRunWarning` if it will take
+    over :data:`ANNOUNCE_SECONDS` (no refusal: each run of it is checked by :func:`check`)."""
+    if estimate.seconds > ANNOUNCE_SECONDS and math.isfinite(estimate.seconds):
+        warnings.warn(
+            f"{estimate.what}: {estimate.size} will take roughly {_seconds(estimate.seconds)} of CPU time "
+            f"({estimate.advice} to make it faster; --max-time bounds it)",
+            LongRunWarning,
+            stacklevel=2,
+        )
+    return estimate
+
+
 def check_study(what: str, points: int, cases, vectorised: bool, workers: int | None = None, field: str = "--x"):
     """:func:`check` of a sweep or Monte Carlo study of ``points`` points: the vectorised
     closed form, or one run per point costing at most what the costliest of ``cases`` (the
     grid's corners) costs, on ``workers`` processes (default: the machine's cores)."""
     per_point = None
     if not vectorised:
-        from .base import build_model
+        from .registry import build_model  # not .base: base imports regimes, which imports this module
 
         estimates = [run_estimate(build_model(case)) for case in cases]
         per_point = max(estimates, key=lambda e: (e.seconds, e.memory)) if estimates else None
