@@ -218,6 +218,7 @@ def integrate_chain(
         )
     stuck = y[bit] == 0.0
     pending = 0
+    options = {"method": method, "rtol": rtol, "atol": atol, "max_step": max_step}
     for _ in range(max_phases):
         if t >= duration:
             break
@@ -238,16 +239,7 @@ def integrate_chain(
 
             for event in (up, down):
                 event.terminal, event.direction = True, 1
-            sol = solve_ivp(
-                stick_rhs,
-                (t, duration),
-                y,
-                method=method,
-                rtol=rtol,
-                atol=atol,
-                max_step=max_step,
-                events=(up, down),
-            )
+            sol = solve_ivp(stick_rhs, (t, duration), y, events=(up, down), **options)
             result.evaluations += sol.nfev
             if not sol.success:
                 raise SolverError(sol.message)
@@ -276,40 +268,7 @@ def integrate_chain(
         def peak(_t, z, s=direction):
             return rhs(_t, z)[bit]
 
-        stop.terminal, stop.direction = True, -1
-        sol = solve_ivp(
-            rhs, (t, duration), y, method=method, rtol=rtol, atol=atol, max_step=max_step, events=(stop, peak)
-        )
-        result.evaluations += sol.nfev
-        if not sol.success:
-            raise SolverError(sol.message)
-        peak_times, peak_states = list(sol.t_events[1]), list(sol.y_events[1])
-        t_slip, y_slip = t, y
-        y, t = sol.y[:, -1].copy(), float(sol.t[-1])
-        stopped = bool(sol.t_events[0].size)
-        # solve_ivp sees an event only as a sign change between its steps, so a dip of the
-        # speed through zero shorter than a step is missed; the speed minimum (a peak
-        # event) below zero gives it away: the stop is the speed's zero before that minimum
-        dip = next((i for i, z in enumerate(peak_states) if stop(0.0, z) < 0.0), None)
-        if dip is not None:
-            t_lo, y_lo = (peak_times[dip - 1], peak_states[dip - 1]) if dip else (t_slip, y_slip)
-            fine = solve_ivp(
-                rhs,
-                (t_lo, peak_times[dip]),
-                y_lo,
-                method=method,
-                rtol=rtol,
-                atol=atol,
-                max_step=max_step,
-                dense_output=True,
-            )
-            result.evaluations += fine.nfev
-            t = brentq(lambda time: stop(time, fine.sol(time)), t_lo, peak_times[dip], xtol=1e-14, rtol=1e-15)
-            y = fine.sol(t)
-            peak_times, peak_states = peak_times[:dip], peak_states[:dip]
-            stopped = True
-        result.peak_times += peak_times
-        result.peak_speeds += [float(z[bit]) for z in peak_states]
+        t, y, stopped = _slip_phase(rhs, stop, peak, t, duration, y, bit, options, result)
         if not stopped:
             break
         result.stop_times.append(t)
@@ -318,6 +277,39 @@ def integrate_chain(
         stuck = pending == 0
     result.final_state = y
     return result
+
+
+def _slip_phase(rhs, stop, peak, t, end, y, bit, options, result):
+    """One slip phase from (t, y) by solve_ivp (``options``: method and tolerances) up to
+    ``end`` at the latest: (t, y, stopped) at its end, its speed peaks appended to ``result``.
+
+    ``stop`` (terminal, direction -1) is the bit speed in the slip direction reaching zero,
+    ``peak`` (non-terminal) the bit acceleration. solve_ivp sees an event only as a sign
+    change between its steps, so a dip of the speed through zero shorter than a step is
+    missed; the speed minimum (a peak event) below zero gives it away: the stop is the
+    speed's zero before that minimum, root-found on a dense re-integration of that stretch.
+    """
+    stop.terminal, stop.direction = True, -1
+    sol = solve_ivp(rhs, (t, end), y, events=(stop, peak), **options)
+    result.evaluations += sol.nfev
+    if not sol.success:
+        raise SolverError(sol.message)
+    peak_times, peak_states = list(sol.t_events[1]), list(sol.y_events[1])
+    t_slip, y_slip = t, y
+    y, t = sol.y[:, -1].copy(), float(sol.t[-1])
+    stopped = bool(sol.t_events[0].size)
+    dip = next((i for i, z in enumerate(peak_states) if stop(0.0, z) < 0.0), None)
+    if dip is not None:
+        t_lo, y_lo = (peak_times[dip - 1], peak_states[dip - 1]) if dip else (t_slip, y_slip)
+        fine = solve_ivp(rhs, (t_lo, peak_times[dip]), y_lo, dense_output=True, **options)
+        result.evaluations += fine.nfev
+        t = brentq(lambda time: stop(time, fine.sol(time)), t_lo, peak_times[dip], xtol=1e-14, rtol=1e-15)
+        y = fine.sol(t)
+        peak_times, peak_states = peak_times[:dip], peak_states[:dip]
+        stopped = True
+    result.peak_times += peak_times
+    result.peak_speeds += [float(z[bit]) for z in peak_states]
+    return t, y, stopped
 
 
 def _integrate_smooth_chain(A, b, bit, J_bit, friction, y, duration, method, rtol, atol, max_step, result):
@@ -431,26 +423,7 @@ def _integrate_chain_driven(chain, friction, duration, initial_state, inputs, me
         def peak(s, z):
             return rhs(s, z)[bit]
 
-        stop.terminal, stop.direction = True, -1
-        sol = solve_ivp(rhs, (t, end), y, events=(stop, peak), **options)
-        result.evaluations += sol.nfev
-        if not sol.success:
-            raise SolverError(sol.message)
-        peak_times, peak_states = list(sol.t_events[1]), list(sol.y_events[1])
-        t_slip, y_slip = t, y
-        y, t = sol.y[:, -1].copy(), float(sol.t[-1])
-        stopped = bool(sol.t_events[0].size)
-        dip = next((k for k, z in enumerate(peak_states) if stop(0.0, z) < 0.0), None)
-        if dip is not None:  # a dip through zero within a step (integrate_chain)
-            t_lo, y_lo = (peak_times[dip - 1], peak_states[dip - 1]) if dip else (t_slip, y_slip)
-            fine = solve_ivp(rhs, (t_lo, peak_times[dip]), y_lo, dense_output=True, **options)
-            result.evaluations += fine.nfev
-            t = brentq(lambda time: stop(time, fine.sol(time)), t_lo, peak_times[dip], xtol=1e-14, rtol=1e-15)
-            y = fine.sol(t)
-            peak_times, peak_states = peak_times[:dip], peak_states[:dip]
-            stopped = True
-        result.peak_times += peak_times
-        result.peak_speeds += [float(z[bit]) for z in peak_states]
+        t, y, stopped = _slip_phase(rhs, stop, peak, t, end, y, bit, options, result)
         if not stopped:
             t = end
             pending = direction  # a knot: slip on with the next segment's inputs
