@@ -110,6 +110,13 @@ def test_column_map_file(tmp_path):
     path.write_text('[colums]\ntime = "Time"\n')
     with pytest.raises(InputError, match="only the tables"):
         ColumnMap.from_file(path)
+    path.write_text('[columns]\nbit_speed = { col = "BitRPM" }\n')
+    with pytest.raises(InputError, match=r"^--map columns\.bit_speed = .* is not allowed: a table \{column"):
+        ColumnMap.from_file(path)
+    # the same table parsed elsewhere (the web app's text box) names its own field
+    assert ColumnMap.from_table({"columns": {"time": "Time"}}) == ColumnMap({"time": "Time"})
+    with pytest.raises(InputError, match=r"^column_map = \['colums'\] is not allowed: only the tables"):
+        ColumnMap.from_table({"colums": {}}, "column_map")
 
 
 def test_bad_input_names_the_problem(tmp_path):

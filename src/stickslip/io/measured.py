@@ -90,15 +90,20 @@ class ColumnMap:
             raise InputError("--map", str(path), "an existing TOML column-map file") from None
         except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
             raise InputError("--map", str(path), f"a valid TOML file ({exc})") from None
+        return cls.from_table(table, "--map")
+
+    @classmethod
+    def from_table(cls, table: dict, field: str = "column_map") -> ColumnMap:
+        """A map from a parsed column-map TOML table (:meth:`from_file`); an error names
+        ``field`` (the flag or key the table came from)."""
         unknown = set(table) - {"columns", "units"}
         if unknown:
-            raise InputError("--map", sorted(unknown), "only the tables [columns] and [units]")
+            raise InputError(field, sorted(unknown), "only the tables [columns] and [units]")
         columns, units = {}, dict(table.get("units", {}))
         for name, entry in table.get("columns", {}).items():
             if isinstance(entry, dict):
-                extra = set(entry) - {"column", "unit"}
-                if extra or "column" not in entry:
-                    raise InputError(f"--map columns.{name}", entry, 'a table {column = "...", unit = "..."}')
+                if set(entry) - {"column", "unit"} or "column" not in entry:
+                    raise InputError(f"{field} columns.{name}", entry, 'a table {column = "...", unit = "..."}')
                 columns[name] = entry["column"]
                 if "unit" in entry:
                     units[name] = entry["unit"]

@@ -77,20 +77,7 @@ def column_map_from_text(text: str | None) -> ColumnMap:
         table = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError("column_map", "(the text given)", f"valid TOML ({exc})") from None
-    unknown = set(table) - {"columns", "units"}
-    if unknown:
-        raise InputError("column_map", sorted(unknown), "only the tables [columns] and [units]")
-    columns, units = {}, dict(table.get("units", {}))
-    for name, entry in table.get("columns", {}).items():
-        if isinstance(entry, dict):
-            if set(entry) - {"column", "unit"} or "column" not in entry:
-                raise InputError(f"column_map columns.{name}", entry, 'a table {column = "...", unit = "..."}')
-            columns[name] = entry["column"]
-            if "unit" in entry:
-                units[name] = entry["unit"]
-        else:
-            columns[name] = entry
-    return ColumnMap(columns, units)
+    return ColumnMap.from_table(table, "column_map")
 
 
 def record_job(path: Path, name: str, mapping: ColumnMap, stick_below: str, slip_above: str, window: str):
