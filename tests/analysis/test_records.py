@@ -177,3 +177,14 @@ def test_rolling_window_follows_a_growing_record():
     assert snap.ssi == pytest.approx(AMPLITUDE / (2.0 * mean), rel=1e-3)  # whole periods in the window
     assert snap.stick_fraction == pytest.approx(expected_stuck_duration(), abs=2e-3)
     assert snap.stuck  # the record ends in a stick
+
+
+def test_hysteresis_states_hold_inside_the_band():
+    """Stuck from a sample below stick_below, slipping from one above slip_above, the state
+    before in between (the initial state before the first decisive sample); the record
+    analyser and the rolling window share this rule."""
+    th = Thresholds(stick_below=1.0, slip_above=2.0)
+    w = np.array([1.5, 0.5, 1.5, 1.99, 2.5, 1.5, 0.9, 1.0])
+    expected = [True, True, True, True, False, False, True, True]
+    assert th.states(w, True).tolist() == expected
+    assert th.states(w, False).tolist() == [False, *expected[1:]]

@@ -214,6 +214,17 @@ class Thresholds:
                 f"a speed above stick_below = {self.stick_below / RPM:.6g} rpm (the hysteresis band)",
             )
 
+    def states(self, bit_speed: np.ndarray, initial: bool) -> np.ndarray:
+        """The hysteresis state (True: stuck) at each sample of ``bit_speed`` [rad/s]: stuck
+        from a sample below ``stick_below``, slipping from one above ``slip_above``, else the
+        state before (``initial`` before the first decisive sample)."""
+        decisive = np.full(bit_speed.shape, -1, np.int8)
+        decisive[bit_speed < self.stick_below] = 1
+        decisive[bit_speed > self.slip_above] = 0
+        index = np.where(decisive >= 0, np.arange(bit_speed.size), -1)
+        np.maximum.accumulate(index, out=index)
+        return np.where(index >= 0, decisive[np.maximum(index, 0)], int(initial)).astype(bool)
+
 
 @dataclass(frozen=True)
 class Periods:
@@ -604,14 +615,7 @@ class RecordAnalyser:
 
     def _stick(self, t, w, start, end, final) -> tuple[float, int]:
         """Hysteresis state over this window's samples; closes/opens stick intervals."""
-        th = self.thresholds
-        decisive = np.full(w.shape, -1, np.int8)
-        decisive[w < th.stick_below] = 1
-        decisive[w > th.slip_above] = 0
-        index = np.where(decisive >= 0, np.arange(w.size), -1)
-        np.maximum.accumulate(index, out=index)
-        initial = 0 if self._stuck is None else int(self._stuck)
-        state = np.where(index >= 0, decisive[np.maximum(index, 0)], initial).astype(bool)
+        state = self.thresholds.states(w, bool(self._stuck))
         previous = np.concatenate([[bool(self._stuck) if self._stuck is not None else False], state[:-1]])
         enters = np.flatnonzero(state & ~previous)
         leaves = np.flatnonzero(~state & previous)
@@ -921,13 +925,7 @@ class RollingWindow:
         if w.size != t.size:
             raise InputError("bit_speed", f"{w.size} samples", f"{t.size} samples, one per time")
         check_time(t if self._t.size == 0 else np.concatenate([self._t[-1:], t]), min_samples=1)
-        th = self.thresholds
-        decisive = np.full(w.shape, -1, np.int8)
-        decisive[w < th.stick_below] = 1
-        decisive[w > th.slip_above] = 0
-        index = np.where(decisive >= 0, np.arange(w.size), -1)
-        np.maximum.accumulate(index, out=index)
-        stuck = np.where(index >= 0, decisive[np.maximum(index, 0)], int(self._state)).astype(bool)
+        stuck = self.thresholds.states(w, self._state)
         self._state = bool(stuck[-1])
         keep = np.concatenate([self._t, t]) > t[-1] - self.window
         self._t = np.concatenate([self._t, t])[keep]
