@@ -238,26 +238,12 @@ class Chain:
         """(M, K) of the chain fixed at the table (table node clamped) [SI]."""
         n = len(self.inertias)
         M = np.diag(self.inertias)
-        K = np.zeros((n, n))
-        for i, k in enumerate(self.stiffnesses):
-            K[i, i] += k
-            if i > 0:
-                K[i - 1, i - 1] += k
-                K[i - 1, i] -= k
-                K[i, i - 1] -= k
-        return M, K
+        return M, _add_springs(np.zeros((n, n)), self.stiffnesses)
 
     def damping_matrix(self) -> np.ndarray:
         """C of the chain fixed at the table [N m s/rad]: the spring dampers d_i assembled as
         the stiffnesses are, plus the node dampers a_i on the diagonal."""
-        C = np.diag(np.array(self.node_damping, dtype=float))
-        for i, d in enumerate(self.spring_damping):
-            C[i, i] += d
-            if i > 0:
-                C[i - 1, i - 1] += d
-                C[i - 1, i] -= d
-                C[i, i - 1] -= d
-        return C
+        return _add_springs(np.diag(np.array(self.node_damping, dtype=float)), self.spring_damping)
 
     def modal_damping(self, count: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(omega_n [rad/s], zeta_n [-]) of the damped chain fixed at the table, bit free,
@@ -518,3 +504,15 @@ def release_state(chain: Chain, torque: float) -> np.ndarray:
         y[i + shift], y[m + i + shift] = x, w
         x_prev, w_prev = x, w
     return y
+
+
+def _add_springs(matrix: np.ndarray, values) -> np.ndarray:
+    """``matrix`` plus the springs (or spring dampers) ``values`` of a chain fixed at the
+    table: value i joins node i to node i - 1 (node 0 to the clamped table). In place."""
+    for i, value in enumerate(values):
+        matrix[i, i] += value
+        if i > 0:
+            matrix[i - 1, i - 1] += value
+            matrix[i - 1, i] -= value
+            matrix[i, i - 1] -= value
+    return matrix
