@@ -162,6 +162,12 @@ def test_refusal_says_what_differs_from_the_stored_sweep(tmp_path, tang):
     assert describe_change({"fingerprint": "0"}, {"a": 1}) == (
         "its manifest.json does not describe its sweep (an older store)"
     )
+    other = tmp_path / "photos"
+    other.mkdir()
+    (other / "holiday.jpg").write_bytes(b"not a chunk")
+    with pytest.raises(ss.InputError, match="not discarded, not even with --fresh.*another output folder"):
+        sweep(tang, "wob=50kN:250kN:5", store=other, fresh=True)
+    assert (other / "holiday.jpg").exists()
     changes = describe_change({"sweep": {"a": 1, "b": 2, "c": 3, "d": 4}}, {"a": 0, "b": 0, "c": 0, "d": 0, "e": 0})
     assert changes == "a was 1, now 0; b was 2, now 0; c was 3, now 0 and 2 more"
 

@@ -118,7 +118,12 @@ class ChunkStore:
             and not manifest.is_file()
             and any(p.name != self.LOCK and not is_temporary(p) for p in self.path.iterdir())
         ):
-            raise InputError("store", str(self.path), "an empty folder or a stickslip sweep store")
+            raise InputError(
+                "store",
+                str(self.path),
+                "an empty folder or a stickslip sweep store (it holds other files and no manifest.json, "
+                "so it is not discarded, not even with --fresh) -- give another output folder",
+            )
         self.path.mkdir(parents=True, exist_ok=True)
         self._lock = FileLock(self.path / self.LOCK)
         try:
