@@ -154,7 +154,7 @@ def test_refusal_says_what_differs_from_the_stored_sweep(tmp_path, tang):
         sweep(tang, "wob=50kN:250kN:6", store=store)
     assert f"store = {str(store)!r}" in str(grid.value)
     assert "axes.wob was 5 values 50000.0..250000.0, now 6 values 50000.0..250000.0)" in str(grid.value)
-    assert str(grid.value).endswith("-- use --fresh to discard it, or another output folder")
+    assert str(grid.value).endswith("-- use --fresh to discard it (or delete that folder), or another output folder")
     with pytest.raises(ss.InputError, match=r"case\.damping_ratio was 0\.1, now 0\.2\)"):
         sweep(tang.replace(damping_ratio=0.2), "wob=50kN:250kN:5", store=store)
     from stickslip.studies.store import describe_change

@@ -156,7 +156,7 @@ class ChunkStore:
                         "store",
                         str(self.path),
                         f"a store of this same sweep (it holds another sweep: {describe_change(stored, description)})"
-                        " -- use --fresh to discard it, or another output folder",
+                        " -- use --fresh to discard it (or delete that folder), or another output folder",
                     )
                 for entry in self.path.iterdir():
                     if entry.name != self.LOCK:
