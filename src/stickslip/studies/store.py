@@ -118,7 +118,12 @@ class ChunkStore:
             and not manifest.is_file()
             and any(p.name != self.LOCK and not is_temporary(p) for p in self.path.iterdir())
         ):
-            raise InputError("store", str(self.path), "an empty folder or a stickslip sweep store")
+            raise InputError(
+                "store",
+                str(self.path),
+                "an empty folder or a stickslip sweep store (it holds other files and no manifest.json, "
+                "so it is not discarded, not even with --fresh) -- give another output folder",
+            )
         self.path.mkdir(parents=True, exist_ok=True)
         self._lock = FileLock(self.path / self.LOCK)
         try:
@@ -151,7 +156,7 @@ class ChunkStore:
                         "store",
                         str(self.path),
                         f"a store of this same sweep (it holds another sweep: {describe_change(stored, description)})"
-                        " -- use --fresh to discard it, or another output folder",
+                        " -- use --fresh to discard it (or delete that folder), or another output folder",
                     )
                 for entry in self.path.iterdir():
                     if entry.name != self.LOCK:
