@@ -120,8 +120,13 @@ def test_volve_survey_against_its_own_columns():
 
 
 def test_volve_survey_against_welleng():
-    """welleng (independent minimum curvature) on the same stations: to rounding."""
-    a = _volve_rows()
+    """welleng (independent minimum curvature) on the same stations: to rounding. The
+    stations are the built-in volve-f5-survey case's (the survey file's, as written in the
+    case), so the check runs on any clone, not only where ../shared/data is."""
+    import stickslip as ss
+
+    survey = ss.load_case("volve-f5-survey").survey
+    a = np.column_stack([survey.md, np.degrees(survey.inclination), np.degrees(survey.azimuth)])
     welleng = pytest.importorskip("welleng.survey")
     theirs = welleng.Survey(md=a[:, 0], inc=a[:, 1], azi=a[:, 2])
     path = Survey.from_degrees(a[:, 0], a[:, 1], a[:, 2]).path()
