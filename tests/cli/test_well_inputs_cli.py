@@ -120,3 +120,29 @@ def test_a_string_shorter_than_the_survey_is_noted_on_import(tmp_path, table):
     assert result.exit_code == 0, result.stderr
     assert "note: the string (1100.00 m) is 900.00 m shorter than the survey TD (2000.00 m)" in result.stderr
     assert "runs below" not in _invoke("show", tmp_path / "x.toml").stderr
+
+
+def test_a_spreadsheet_is_refused_with_the_hint(tmp_path, table):
+    sheet = tmp_path / "bha.xlsx"
+    sheet.write_bytes(b"PK\x03\x04\x14\x00\x06\x00")  # a zip header, as an .xlsx starts
+    _refused(_invoke("case", "import", sheet, "--out", tmp_path / "x.toml"), "TABLE", "save the sheet as CSV")
+    _refused(
+        _invoke("case", "import", table, "--out", tmp_path / "x.toml", "--survey", sheet), "SURVEY", "save the sheet"
+    )
+
+
+def test_european_and_tab_separated_tables(tmp_path):
+    """Excel's CSV in a decimal-comma locale (';' and '0,24') and a tab-separated paste
+    with field units: 19.5 lb/ft = 19.5 x 0.45359237 / 0.3048 kg/m (exact by definition)."""
+    eu = tmp_path / "eu.csv"
+    eu.write_text("Type;Length (m);OD (in);ID (in);Lin. weight (kg/m)\nBit;0,24;8,5;;\nDP;3024;5;4,276;29\n")
+    tab = tmp_path / "tab.csv"
+    tab.write_text("Type\tLength (ft)\tOD (in)\tID (in)\tWeight (lb/ft)\nBit\t1\t8.5\t\t\nDP\t9000\t5\t4.276\t19.5\n")
+    for path, length, weight in ((eu, 3024.0, 29.0), (tab, 9000 * 0.3048, 19.5 * 0.45359237 / 0.3048)):
+        out = tmp_path / "x.toml"
+        result = _invoke("case", "import", path, "--out", out)
+        assert result.exit_code == 0, result.stderr
+        (pipe,) = ss.load_case(out).string.sections
+        area = 3.141592653589793 / 4 * (0.127**2 - (4.276 * 0.0254) ** 2)
+        assert pipe.length == pytest.approx(length, rel=1e-12)
+        assert pipe.density * area == pytest.approx(weight, rel=1e-12)

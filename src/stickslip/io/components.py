@@ -105,6 +105,9 @@ _ROLES = {
 
 STEEL_SHEAR_MODULUS = 8.0e10  # [Pa]
 
+#: File suffixes of spreadsheets, refused with a hint (a table is read as CSV text).
+SPREADSHEETS = frozenset({".xlsx", ".xlsm", ".xls", ".ods", ".numbers"})
+
 
 def _words(text: str) -> str:
     return " ".join(re.sub(r"[^a-z0-9]+", " ", text.lower()).split())
@@ -460,6 +463,8 @@ def _component(kind: str, values: dict, is_bit: bool, where: str) -> Component:
 def read_component_table(path: str | Path, *, order: str = "auto") -> ComponentTable:
     """Read a component table file (:func:`parse_component_table`)."""
     path = Path(path)
+    if path.suffix.lower() in SPREADSHEETS:
+        raise InputError("TABLE", str(path), "a CSV file (a spreadsheet is not read: save the sheet as CSV)")
     try:
         text = path.read_text(encoding="utf-8-sig")
     except (OSError, UnicodeDecodeError) as exc:

@@ -22,6 +22,7 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..physics.survey import Survey
+from .components import SPREADSHEETS
 
 _HEADER = re.compile(r"^\s*(?P<name>[^()]*?)\s*(?:\((?P<unit>[^()]*)\))?\s*$")
 _NAMES = {
@@ -77,6 +78,8 @@ def parse_survey_table(text: str, source: str = "") -> Survey:
 def read_survey_table(path: str | Path) -> Survey:
     """Read a survey table file (:func:`parse_survey_table`)."""
     path = Path(path)
+    if path.suffix.lower() in SPREADSHEETS:
+        raise InputError("SURVEY", str(path), "a CSV file (a spreadsheet is not read: save the sheet as CSV)")
     try:
         text = path.read_text(encoding="utf-8-sig")
     except (OSError, UnicodeDecodeError) as exc:
