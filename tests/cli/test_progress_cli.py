@@ -41,15 +41,15 @@ def test_bar_opens_at_its_delay_before_any_report():
     # work that reports late (the solvers' first-use compilation, one long probe) still
     # shows a bar: the timer opens it, with no total yet (the old bar waited for a report)
     shown = _Terminal()
-    with ProgressBar("work", True, delay=0.0, stream=shown) as bar:
-        bar.timer.join(timeout=60)  # the timer has fired (delay 0): no report was made
+    with ProgressBar("work", True, delay=0.01, stream=shown) as bar:
+        bar.timer.join(timeout=60)  # the timer has fired: no report was made
         assert bar.bar is not None
     assert "work" in shown.getvalue()
 
 
 def test_report_after_the_timer_shows_its_count():
     shown = _Terminal()
-    with ProgressBar("sweep", True, points=True, delay=0.0, stream=shown) as bar:
+    with ProgressBar("sweep", True, points=True, delay=0.01, stream=shown) as bar:
         bar.timer.join(timeout=60)
         bar(3, 7)
     assert "3/7" in shown.getvalue()
@@ -57,7 +57,7 @@ def test_report_after_the_timer_shows_its_count():
 
 def test_timer_opens_nothing_when_disabled_or_not_a_terminal():
     for enabled, stream in ((False, _Terminal()), (True, io.StringIO())):
-        with ProgressBar("work", enabled, delay=0.0, stream=stream) as bar:
+        with ProgressBar("work", enabled, delay=0.01, stream=stream) as bar:
             assert bar.timer is None
         assert stream.getvalue() == ""
 
@@ -99,6 +99,16 @@ def test_run_bar_on_stderr_and_json_stays_parseable():
     assert code == 0, err
     assert json.loads(out)["model"] == "lumped"  # nothing but the JSON object on stdout
     assert "run tang2017 (lumped)" in err  # the bar, on the terminal
+
+
+def test_writing_the_figures_shows_its_own_bar(tmp_path):
+    # the last stage (sampling the series, the figures: over a second on a loaded machine)
+    # was silent after the run's bar had closed
+    code, out, err = _run_with_terminal_stderr(*LUMPED_RUN, "--plot", str(tmp_path), "--json")
+    assert code == 0, err
+    assert json.loads(out)["files"] and "run tang2017 (lumped): writing files" in err
+    code, out, err = _run_with_terminal_stderr(*LUMPED_RUN, "--plot", str(tmp_path), "--json", "--quiet")
+    assert code == 0 and "writing files" not in err
 
 
 def test_quiet_shows_no_bar():

@@ -242,8 +242,10 @@ class ProgressBar:
     def __enter__(self) -> ProgressBar:
         self.start = time.perf_counter()
         self.closed = False
-        if self.enabled:
-            self.timer = threading.Timer(max(self.delay, 0.0), self._on_time)
+        if self.enabled and self.delay <= 0.0:  # no delay: at once (no thread to wait for)
+            self._on_time()
+        elif self.enabled:
+            self.timer = threading.Timer(self.delay, self._on_time)
             self.timer.daemon = True
             self.timer.start()
         return self
@@ -321,6 +323,12 @@ class ProgressBar:
         if timer is not None and timer is not threading.current_thread():
             timer.join()
         self.timer = None
+
+
+def writing(what: str, quiet: bool) -> ProgressBar:
+    """The bar of a command's last stage, writing its files (a dataset, CSV, figures: over a
+    second on a loaded machine): no total, shown after the delay like every bar."""
+    return ProgressBar(f"{what}: writing files", not quiet)
 
 
 @contextlib.contextmanager

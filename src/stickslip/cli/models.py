@@ -28,6 +28,7 @@ from .common import (
     console,
     fmt,
     guard,
+    writing,
 )
 
 
@@ -154,26 +155,27 @@ def compare(
                 built, critical=critical_wob, progress=bar, converge=converge, tolerance=tolerance
             )
         written = []
-        if csv is not None:
-            from ..io.files import atomic_write_text, csv_text
+        with writing(f"compare {built.name}", quiet or (csv is None and plot is None)):
+            if csv is not None:
+                from ..io.files import atomic_write_text, csv_text
 
-            columns = {key: [row[key] for row in rows] for key in rows[0]}
-            written.append(atomic_write_text(csv, csv_text(columns)))
-        if plot is not None:
-            from ..plotting.figures import bit_speed_figure, save_figure, torque_figure
+                columns = {key: [row[key] for row in rows] for key in rows[0]}
+                written.append(atomic_write_text(csv, csv_text(columns)))
+            if plot is not None:
+                from ..plotting.figures import bit_speed_figure, save_figure, torque_figure
 
-            written.append(
-                save_figure(
-                    bit_speed_figure(curves, built.rotary_speed, "Bit speed, all models"),
-                    Path(plot) / "compare_bit_speed.png",
+                written.append(
+                    save_figure(
+                        bit_speed_figure(curves, built.rotary_speed, "Bit speed, all models"),
+                        Path(plot) / "compare_bit_speed.png",
+                    )
                 )
-            )
-            written.append(
-                save_figure(
-                    torque_figure(curves, "driving_torque", "String torque on the bit, all models"),
-                    Path(plot) / "compare_driving_torque.png",
+                written.append(
+                    save_figure(
+                        torque_figure(curves, "driving_torque", "String torque on the bit, all models"),
+                        Path(plot) / "compare_driving_torque.png",
+                    )
                 )
-            )
         if json:
             typer.echo(json_text({"case": built.name, "models": rows, "files": [str(p) for p in written]}))
             return

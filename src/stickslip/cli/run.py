@@ -34,6 +34,7 @@ from .common import (
     fmt,
     guard,
     quantity_table,
+    writing,
 )
 
 
@@ -90,12 +91,12 @@ def run(
         step = parse_quantity("--dt", dt, "time") if dt is not None else None
         chosen = build_model(built)
         if uses_closed_form(chosen):
-            _run_pendulum(chosen, step, plot, csv, json)
+            _run_pendulum(chosen, step, plot, csv, json, quiet)
         else:
             _run_model(chosen, step, plot, csv, json, quiet)
 
 
-def _run_pendulum(chosen, step, plot, csv, json) -> None:
+def _run_pendulum(chosen, step, plot, csv, json, quiet) -> None:
     from ..analysis.pendulum import analyse
     from ..io.files import atomic_write_text, csv_text, json_text
     from ..io.records import run_record, timeseries_columns
@@ -112,13 +113,14 @@ def _run_pendulum(chosen, step, plot, csv, json) -> None:
     record = run_record(chosen, solution)
     written = []
     if csv is not None or plot is not None:
-        samples = solution.sample(solution.time_grid(step))
-        if csv is not None:
-            written.append(atomic_write_text(csv, csv_text(timeseries_columns(samples))))
-        if plot is not None:
-            from ..plotting.figures import run_figures, save_figures
+        with writing(f"run {built.name}", quiet):
+            samples = solution.sample(solution.time_grid(step))
+            if csv is not None:
+                written.append(atomic_write_text(csv, csv_text(timeseries_columns(samples))))
+            if plot is not None:
+                from ..plotting.figures import run_figures, save_figures
 
-            written += save_figures(run_figures(built.name, samples, built.rotary_speed, built.wob), plot)
+                written += save_figures(run_figures(built.name, samples, built.rotary_speed, built.wob), plot)
     if json:
         record["files"] = [str(p) for p in written]
         typer.echo(json_text(record))
@@ -161,17 +163,18 @@ def _run_model(chosen, step, plot, csv, json, quiet) -> None:
     record = run_record(chosen, result, summary)
     written = []
     if csv is not None or plot is not None:
-        if step is None:
-            step = sampling_step(chosen)
-        samples = result.sample(uniform_grid(result.duration, step, "--dt"))
-        if csv is not None:
-            written.append(atomic_write_text(csv, csv_text(timeseries_columns(samples))))
-        if plot is not None:
-            from ..plotting.figures import model_run_figures, save_figures
+        with writing(f"run {built.name} ({chosen.name})", quiet):
+            if step is None:
+                step = sampling_step(chosen)
+            samples = result.sample(uniform_grid(result.duration, step, "--dt"))
+            if csv is not None:
+                written.append(atomic_write_text(csv, csv_text(timeseries_columns(samples))))
+            if plot is not None:
+                from ..plotting.figures import model_run_figures, save_figures
 
-            written += save_figures(
-                model_run_figures(f"{built.name} ({chosen.name})", samples, built.rotary_speed, built.wob), plot
-            )
+                written += save_figures(
+                    model_run_figures(f"{built.name} ({chosen.name})", samples, built.rotary_speed, built.wob), plot
+                )
     if json:
         record["files"] = [str(p) for p in written]
         typer.echo(json_text(record))

@@ -24,6 +24,7 @@ from .common import (
     fmt,
     guard,
     resumable,
+    writing,
 )
 
 DEFAULT_MAP = ("wob=50kN:250kN:201", "rpm=20:200:181")  # the window around Tang et al. (2017)'s cases
@@ -130,19 +131,20 @@ def map_(
                 stats=stats,
                 **({} if critical_rtol is None else {"critical_rtol": critical_rtol}),
             )
-        written = [write_netcdf(ds, out / "map.nc")]
-        if csv:
-            written.append(atomic_write_text(out / "map.csv", csv_text(dataset_columns(ds))))
-        if plots:
-            from ..plotting.figures import save_figures
-            from ..plotting.maps import map_figures
+        with writing(f"map {built.name}", quiet):
+            written = [write_netcdf(ds, out / "map.nc")]
+            if csv:
+                written.append(atomic_write_text(out / "map.csv", csv_text(dataset_columns(ds))))
+            if plots:
+                from ..plotting.figures import save_figures
+                from ..plotting.maps import map_figures
 
-            boundary = reference = None
-            if ds.attrs["method"].startswith("closed form"):
-                boundary = critical_boundary(built, axes)
-            elif len(axes) == 2 and _closed_form_pendulum(built):
-                reference = critical_boundary(built.replace(model="pendulum"), axes)
-            written += save_figures(map_figures(ds, boundary, reference), out)
+                boundary = reference = None
+                if ds.attrs["method"].startswith("closed form"):
+                    boundary = critical_boundary(built, axes)
+                elif len(axes) == 2 and _closed_form_pendulum(built):
+                    reference = critical_boundary(built.replace(model="pendulum"), axes)
+                written += save_figures(map_figures(ds, boundary, reference), out)
         points = int(ds.status.size)
         failed = int(ds.attrs["failed_points"])
         share = float((ds.stick_slip.values == 1).sum()) / max(points - failed, 1)
@@ -259,24 +261,25 @@ def risk(
                 stats=stats,
             )
         dim = ds.attrs["axis"]
-        written = [write_netcdf(ds, out / "risk.nc")]
-        curve = {
-            f"{dim}_SI": ds[dim].values,
-            "probability": ds.probability.values,
-            "probability_low": ds.probability_low.values,
-            "probability_high": ds.probability_high.values,
-            "valid_samples": ds.valid_samples.values,
-        }
-        if csv:
-            written.append(atomic_write_text(out / "risk_curve.csv", csv_text(curve)))
-            per_sample = {str(n): ds[str(n)].values for n in ds.input.values}
-            per_sample["critical_wob_N"] = ds.critical_wob.values
-            written.append(atomic_write_text(out / "risk_samples.csv", csv_text(per_sample)))
-        if plots:
-            from ..plotting.figures import save_figures
-            from ..plotting.maps import risk_figures
+        with writing(f"risk {built.name}", quiet):
+            written = [write_netcdf(ds, out / "risk.nc")]
+            curve = {
+                f"{dim}_SI": ds[dim].values,
+                "probability": ds.probability.values,
+                "probability_low": ds.probability_low.values,
+                "probability_high": ds.probability_high.values,
+                "valid_samples": ds.valid_samples.values,
+            }
+            if csv:
+                written.append(atomic_write_text(out / "risk_curve.csv", csv_text(curve)))
+                per_sample = {str(n): ds[str(n)].values for n in ds.input.values}
+                per_sample["critical_wob_N"] = ds.critical_wob.values
+                written.append(atomic_write_text(out / "risk_samples.csv", csv_text(per_sample)))
+            if plots:
+                from ..plotting.figures import save_figures
+                from ..plotting.maps import risk_figures
 
-            written += save_figures(risk_figures(ds), out)
+                written += save_figures(risk_figures(ds), out)
         scale = float(ds[dim].attrs["display_scale"])
         unit = ds[dim].attrs["display_unit"]
         record = {
