@@ -146,3 +146,10 @@ def test_european_and_tab_separated_tables(tmp_path):
         area = 3.141592653589793 / 4 * (0.127**2 - (4.276 * 0.0254) ** 2)
         assert pipe.length == pytest.approx(length, rel=1e-12)
         assert pipe.density * area == pytest.approx(weight, rel=1e-12)
+
+
+def test_mud_viscosity_on_import(tmp_path, table):
+    out = tmp_path / "x.toml"
+    assert _invoke("case", "import", table, "--out", out, "--mud-viscosity", "19 cP").exit_code == 0
+    assert ss.load_case(out).mud_viscosity == pytest.approx(0.019, rel=1e-12)  # 1 cP = 1e-3 Pa s
+    _refused(_invoke("case", "import", table, "--out", out, "--mud-viscosity", "thick"), "mud_viscosity = 'thick'")

@@ -36,11 +36,17 @@ def import_(
     contact_friction: Annotated[
         Optional[float], typer.Option("--contact-friction", help="String-wall friction factor mu_c [-].")
     ] = None,
+    mud_viscosity: Annotated[
+        Optional[str],
+        typer.Option(
+            "--mud-viscosity", help="Mud (plastic) viscosity for the Couette drag along the string, e.g. '19 cP'."
+        ),
+    ] = None,
     json: JsonOpt = False,
 ) -> None:
     r"""Import a component table (CSV with Type, Length, OD, ID, linear weight or density,
     optional tool-joint columns) into a case file, optionally with a survey table, the mud
-    density and the wall friction (\[well]); the case is checked by reading it back."""
+    density and viscosity and the wall friction (\[well]); the case is checked by reading it back."""
     with guard():
         from ..config.casefile import case_from_dict
         from ..io.components import case_file_dict, case_file_text, read_component_table
@@ -66,6 +72,8 @@ def import_(
             operating.setdefault("well", {})["mud_density"] = mud_density
         if contact_friction is not None:
             operating.setdefault("well", {})["contact_friction"] = contact_friction
+        if mud_viscosity is not None:
+            operating.setdefault("well", {})["mud_viscosity"] = mud_viscosity
         case_name = name or out.stem
         data = case_file_dict(components, case_name, f"imported from {table.name}", operating)
         with warnings.catch_warnings():  # the depth note below says it in full
