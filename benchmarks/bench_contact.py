@@ -6,8 +6,10 @@ string sticking against the wall (contact events). Ours: :mod:`stickslip.solvers
 (exact, events to ~1e-13 s; each repeat cold, its decompositions not kept from the last).
 Baseline: :func:`stickslip.testing.contacts.integrate_contacts`
 (DOP853 with terminal events per friction node, the same physics written node by node) at
-rtol 1e-8; its event times are compared with ours (event error = the largest time
-difference of matching events, when the event counts agree). CPU time (process_time),
+rtol 1e-8 and 1e-10; its event times are compared with ours (event error = the largest time
+difference of matching events, when the event counts agree; the baseline's immediate
+break-away of the bit from its start at rest, t ~ 6e-12 s, is not an event of ours, whose
+release state starts the bit slipping). CPU time (process_time),
 best of ``--repeat``, the two interleaved, BLAS on one thread.
 
 The same case with a Stribeck wall (mu_c,s = 0.3, v_s = 0.5 rad/s, :func:`stribeck`):
@@ -67,12 +69,15 @@ def main() -> None:
             lambda: cold(lambda: simulate_contact_chain(chain, friction, contact, duration, y0)), args.repeat
         )
         ours_events = np.array([ph.end for ph in ours.phases if ph.outcome != "horizon"])
-        for rtol in (1e-8,):  # tighter: minutes per run (1e-10 did not finish in 15 min)
+        for rtol in (1e-8, 1e-10):
             base_t, base = cpu(
                 lambda: integrate_contacts(chain, nodes, kinetic, limits, duration, y0, rtol=rtol, atol=rtol),
                 args.repeat,
             )
-            theirs = np.array([e[0] for e in base["events"]])
+            # the reference starts the bit at rest exactly at its break-away limit and breaks
+            # it away at once (t ~ 6e-12 s); ours starts it slipping (the release state): the
+            # same motion, so that first event is not counted
+            theirs = np.array([e[0] for e in base["events"] if not (e[0] < 1e-9 and e[2] == "break")])
             error = float(np.max(np.abs(theirs - ours_events))) if theirs.size == ours_events.size else float("nan")
             print(
                 f"| {n} | {len(contact.nodes)} | {ours_events.size} | {ours_t:.2f} | {duration / ours_t:.1f}x | "
