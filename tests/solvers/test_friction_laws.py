@@ -34,8 +34,9 @@ LOAD = 1.2e4
 
 # event times of FrictionLaw("stribeck", 0.8, 0.5, decay=0.9, reference_speed=2.0) on
 # TWO_NODES, computed with the code at commit 3078044 (before the protocol): bit-identical
-# (float.hex) to the refactored solver on the development machine; the 1e-13 margin only
-# admits another CPU's / BLAS's round-off in the DOP853 phases
+# (float.hex) to the refactored solver on the development machine with the scipy of then.
+# They are DOP853 runs at rtol 1e-9, so another scipy's DOP853 (its step control) may move
+# them within that error: scipy 1.17.1 moved three by up to 2.6e-10 s (measured)
 STRIBECK_3078044 = [
     7.8448609539433045,
     10.214301831208227,
@@ -58,19 +59,24 @@ def _tang_pendulum_chain():
 
 
 def test_classic_laws_keep_their_event_times():
-    """The solve_ivp path (method DOP853, the default before the modal integrator) keeps
-    the pinned times to round-off; the default modal integrator (issue #10) agrees with them
-    to 1e-8 s and with the truth (DOP853 at rtol 1e-13, which LSODA at 1e-12 confirms in
-    tests/solvers/test_modal.py) to 5e-9 s: both carry their rtol = 1e-9 error (up to
-    3.8e-9 s for the DOP853 pins, 3.0e-9 s for the modal run)."""
+    """The solve_ivp path (method DOP853, the default before the modal integrator) and the
+    default modal integrator (issue #10) agree with the pinned times to 1e-8 s and with the
+    truth (DOP853 at rtol 1e-13, which LSODA at 1e-12 confirms in tests/solvers/test_modal.py)
+    to 5e-9 s: all carry their rtol = 1e-9 error (up to 3.8e-9 s for the DOP853 pins,
+    3.0e-9 s for the modal run). A pin to round-off (1e-13) failed on a new scipy's DOP853,
+    which is free to move within its tolerance; the bit-identity of the refactor was checked
+    once, at 3078044."""
     for name, expected in (("stribeck", STRIBECK_3078044), ("tanh", TANH_3078044)):
         law = FrictionLaw(name, 0.8, 0.5, decay=0.9, reference_speed=2.0)
-        sol = simulate_chain(TWO_NODES, BitFriction(law, LOAD), 20.0, method="DOP853")
-        assert [ph.end for ph in sol.phases] == pytest.approx(expected, rel=1e-13, abs=0)
+        truth = simulate_chain(TWO_NODES, BitFriction(law, LOAD), 20.0, rtol=1e-13, atol=1e-14, method="DOP853")
+        truth = [ph.end for ph in truth.phases]
+        assert truth == pytest.approx(expected, rel=0, abs=5e-9)
+        dop853 = [ph.end for ph in simulate_chain(TWO_NODES, BitFriction(law, LOAD), 20.0, method="DOP853").phases]
+        assert dop853 == pytest.approx(expected, rel=0, abs=1e-8)
+        assert dop853 == pytest.approx(truth, rel=0, abs=5e-9)
         modal = [ph.end for ph in simulate_chain(TWO_NODES, BitFriction(law, LOAD), 20.0).phases]
         assert modal == pytest.approx(expected, rel=0, abs=1e-8)
-        truth = simulate_chain(TWO_NODES, BitFriction(law, LOAD), 20.0, rtol=1e-13, atol=1e-14, method="DOP853")
-        assert modal == pytest.approx([ph.end for ph in truth.phases], rel=0, abs=5e-9)
+        assert modal == pytest.approx(truth, rel=0, abs=5e-9)
 
 
 def test_ritto_pendulum_agrees_with_an_independent_solve_ivp():
