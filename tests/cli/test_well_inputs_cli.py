@@ -153,3 +153,18 @@ def test_mud_viscosity_on_import(tmp_path, table):
     assert _invoke("case", "import", table, "--out", out, "--mud-viscosity", "19 cP").exit_code == 0
     assert ss.load_case(out).mud_viscosity == pytest.approx(0.019, rel=1e-12)  # 1 cP = 1e-3 Pa s
     _refused(_invoke("case", "import", table, "--out", out, "--mud-viscosity", "thick"), "mud_viscosity = 'thick'")
+
+
+def test_a_near_bit_stabiliser_and_a_bit_sub_are_not_the_bit(tmp_path):
+    """Both carry the word 'bit': the near-bit stabiliser made the table 'two bit rows'."""
+    path = tmp_path / "bha.csv"
+    path.write_text(
+        "Type;Length (m);OD (in);ID (in) / TFA (in2);Lin. weight (kg/m)\nPDC Bit;0.3;8.5;0.7;120\n"
+        "Near-bit stabilizer;1.5;8.25;2.8;150\nBit sub;0.9;6.5;2.8;130\nDrill pipe;2000;5;4.276;29\n"
+    )
+    out = tmp_path / "x.toml"
+    result = _invoke("case", "import", path, "--out", out)
+    assert result.exit_code == 0, result.stderr
+    case = ss.load_case(out)
+    assert [s.name for s in case.string.sections] == ["Drill pipe", "Bit sub", "Near-bit stabilizer"]
+    assert 2 * case.bit_radius == pytest.approx(8.5 * 0.0254, rel=1e-15)

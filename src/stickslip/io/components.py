@@ -37,9 +37,10 @@ Rules (the importer's, documented so that a case built from a table can be check
 * **Order**: rows may run bit -> top (as the Volve table) or top -> bit; the bit row
   decides (first or last row). A table without a bit row needs ``order`` given.
   Cases list sections top -> bit.
-* **Bit row** (component name with the word ``bit``, not a ``bit sub``): its OD is the bit
-  diameter (-> ``[bit] diameter``), its ``ID / TFA`` value the nozzle total flow area
-  (reported, not used by the torsional models); its mass (linear weight x length) gives
+* **Bit row** (component name with the word ``bit``, not a ``bit sub`` or a ``near-bit``
+  stabiliser or reamer): its OD is the bit diameter (-> ``[bit] diameter``), its
+  ``ID / TFA`` value the nozzle total flow area (reported, not used by the torsional
+  models); its mass (linear weight x length) gives
   the bit body's inertia m D^2 / 8 (a solid disc of the bit's diameter; ``[bit] inertia``);
   a bit row without a weight leaves ``[bit] inertia`` unset, so the case takes the default
   bit body pi rho R_B^5 (:mod:`stickslip.physics.bit`).
@@ -80,6 +81,8 @@ _FRACTION = {"": 1.0, "-": 1.0, "%": 0.01}
 
 _HEADER = re.compile(r"^\s*(?P<name>[^()]*?)\s*(?:\((?P<unit>[^()]*)\))?\s*$")
 _BIT = re.compile(r"\bbit\b", re.IGNORECASE)
+#: names with the word "bit" that are not the bit: a bit sub, a near-bit stabiliser or reamer
+_NOT_BIT = re.compile(r"\bsub\b|near[\s_-]*bit", re.IGNORECASE)
 _DRILL_PIPE = re.compile(r"^\s*(drill\s*-?\s*pipe|dp)\s*$", re.IGNORECASE)
 
 #: column role -> (header words that name it, unit table, default unit)
@@ -387,7 +390,7 @@ def parse_component_table(text: str, *, order: str = "auto", source: str = "") -
                     values[role] = value * factor
         if not kind:
             raise InputError(f"{where} component", kind, "a component name")
-        is_bit = bool(_BIT.search(kind)) and "sub" not in kind.lower()
+        is_bit = bool(_BIT.search(kind)) and not _NOT_BIT.search(kind)
         components.append(_component(kind, values, is_bit, where))
     bits = [i for i, c in enumerate(components) if c.is_bit]
     if len(bits) > 1 or (bits and bits[0] not in (0, len(components) - 1)):
