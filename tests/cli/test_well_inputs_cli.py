@@ -168,3 +168,18 @@ def test_a_near_bit_stabiliser_and_a_bit_sub_are_not_the_bit(tmp_path):
     case = ss.load_case(out)
     assert [s.name for s in case.string.sections] == ["Drill pipe", "Bit sub", "Near-bit stabilizer"]
     assert 2 * case.bit_radius == pytest.approx(8.5 * 0.0254, rel=1e-15)
+
+
+def test_running_totals_and_other_columns_are_not_read(tmp_path):
+    """A BHA sheet's cumulative length and weight (derived) and serial/connection columns:
+    'Cum. length (m)' was refused as a second length column."""
+    path = tmp_path / "bha.csv"
+    path.write_text(
+        "Type;Length (m);Cum. length (m);OD (in);ID (in);Weight (kg/m);Cum. weight (kN);Connection\n"
+        "Bit;0.3;0.3;8.5;;;;4-1/2 REG\nDC;100;100.3;6.5;2.8125;136.9;134;NC46\n"
+        "Drill pipe;2000;2100.3;5;4.276;29;700;NC50\n"
+    )
+    out = tmp_path / "x.toml"
+    result = _invoke("case", "import", path, "--out", out)
+    assert result.exit_code == 0, result.stderr
+    assert [s.length for s in ss.load_case(out).string.sections] == [2000.0, 100.0]

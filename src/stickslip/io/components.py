@@ -30,7 +30,9 @@ tool joint length   ``tool joint fraction`` (0-1) or       -, or a length (m)
                     ``tool joint length`` + ``joint length``
 ==================  =====================================  ===============================
 
-Either the linear weight or the density must be given for every non-bit row.
+Either the linear weight or the density must be given for every non-bit row. Columns
+named by none of these words (serial numbers, connections) and running totals (``Cum.
+length``, ``Cumulative weight``, ``Total weight``) are not read.
 
 Rules (the importer's, documented so that a case built from a table can be checked):
 
@@ -286,7 +288,13 @@ def _unit_factor(role: str, unit: str, field: str) -> float:
     return lowered[key]
 
 
+#: leading words of derived columns (a running length or weight), which are not read
+_DERIVED = ("cum ", "cumulative ", "accumulated ", "total ")
+
+
 def _match_role(words: str) -> str | None:
+    if words.startswith(_DERIVED) and not any(words in names for names, _, _ in _ROLES.values()):
+        return None  # e.g. "Cum. length (m)", "Total weight (kN)": derived from the rows
     best = None
     for role, (names, _, _) in _ROLES.items():
         for name in names:
