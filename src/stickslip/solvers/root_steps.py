@@ -48,20 +48,6 @@ def value(g0, a1, a2, amp, rates, t):
 
 
 @njit(cache=True)
-def bound(limit, a1, a2, absamp, rates, a, b):
-    """Upper bound of |g| on [a, b] (linear.ExpSum.bound)."""
-    total = abs(limit) + abs(a1) * max(abs(a), abs(b))
-    for j in range(rates.size):
-        if absamp[j] == 0:
-            continue
-        growth = rates[j].real
-        total += math.exp(growth * (b if growth > 0 else a)) * absamp[j]
-    if a2 != 0.0:
-        total += abs(a2) * max(a * a, b * b)
-    return total
-
-
-@njit(cache=True)
 def variation(a, b, a1, a2, g_abs, s_abs, rates, ex_a, ex_b):
     """Upper bound of |g(t) - g(a)| and of |g(t) - g(b)| for t in [a, b] (0 <= a <= b), from
     each mode's |e^{lambda t} - e^{lambda e}| = e^{Re lambda t'} |e^{lambda s} - 1| <=
@@ -81,26 +67,6 @@ def variation(a, b, a1, a2, g_abs, s_abs, rates, ex_a, ex_b):
             grow = ex_b[j] / ex_a[j]
             total += ex_b[j] * min(s_abs[j] * h * grow, (1.0 + grow) * g_abs[j])
     return total
-
-
-@njit(cache=True)
-def _ends(rates, a, b, ex_a, ex_b):
-    """e^{Re lambda_j a}, e^{Re lambda_j b} into ``ex_a``, ``ex_b``."""
-    for j in range(rates.size):
-        ex_a[j] = math.exp(rates[j].real * a)
-        ex_b[j] = math.exp(rates[j].real * b)
-
-
-@njit(cache=True)
-def cleared(a, b, ga, gb, da, db, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates):
-    """True if [a, b] provably holds no root (linear._cleared, scalars)."""
-    h = b - a
-    if abs(ga) + abs(gb) > bound(s_par[3], s_par[1], s_par[2], s_abs, rates, a, b) * h:
-        return True
-    bend = 0.5 * bound(c_par[3], c_par[1], c_par[2], c_abs, rates, a, b) * h * h
-    away_a = abs(ga) + (1.0 if da * ga > 0 else -1.0) * abs(da) * h
-    away_b = abs(gb) + (1.0 if db * gb < 0 else -1.0) * abs(db) * h
-    return (ga != 0 and away_a > bend) or (gb != 0 and away_b > bend)
 
 
 @njit(cache=True)
@@ -149,80 +115,6 @@ def brent(g_par, g_amp, rates, xa, xb, xtol, rtol, maxiter):
 
 
 @njit(cache=True)
-def _varies_less(a, b, ga, gb, g_par, g_abs, s_abs, rates, ex_a, ex_b):
-    """True if g cannot reach zero on [a, b]: max(|g(a)|, |g(b)|) > :func:`variation`."""
-    _ends(rates, a, b, ex_a, ex_b)
-    return max(abs(ga), abs(gb)) > variation(a, b, g_par[1], g_par[2], g_abs, s_abs, rates, ex_a, ex_b)
-
-
-@njit(cache=True)
-def search(a, b, ga, gb, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates, g_abs, tight):
-    """(found, root): the first root of g in (a, b] given g(a) = ga, g(b) = gb (linear._search).
-    ``*_par`` = (g0, a1, a2, limit) of g, its slope and its curvature; with ``tight`` an
-    interval is also cleared by :func:`variation` (``g_abs`` = |amplitudes|): the
-    many-contact solver's search (the bit-only solvers keep the bounds of linear._cleared
-    alone, and so their bisection path)."""
-    n = rates.size
-    ex_a, ex_b = np.empty(n), np.empty(n)
-    cap = 256
-    stack = np.empty((cap, 4))
-    stack[0, 0], stack[0, 1], stack[0, 2], stack[0, 3] = a, b, ga, gb
-    top = 1
-    evaluations = 0
-    while top > 0:
-        top -= 1
-        a, b, ga, gb = stack[top, 0], stack[top, 1], stack[top, 2], stack[top, 3]
-        if max(abs(ga), abs(gb)) <= noise:
-            continue
-        h = b - a
-        da = value(s_par[0], s_par[1], s_par[2], s_amp, rates, a)
-        db = value(s_par[0], s_par[1], s_par[2], s_amp, rates, b)
-        if (gb == 0.0 and ga != 0.0) or ga * gb < 0.0:
-            bend = bound(c_par[3], c_par[1], c_par[2], c_abs, rates, a, b)
-            monotonic = da * db > 0.0 and abs(da) + abs(db) > bend * h
-            if monotonic or h < xtol:
-                if gb == 0.0:
-                    return True, b
-                return True, brent(g_par, g_amp, rates, a, b, xtol, 4 * EPS, 100)
-        elif tight and _varies_less(a, b, ga, gb, g_par, g_abs, s_abs, rates, ex_a, ex_b):
-            continue
-        elif cleared(a, b, ga, gb, da, db, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates):
-            continue
-        else:
-            if h < xtol or evaluations >= 100_000:
-                evaluations += 1
-                continue
-        evaluations += 1
-        m = 0.5 * (a + b)
-        gm = value(g_par[0], g_par[1], g_par[2], g_amp, rates, m)
-        if top + 2 > stack.shape[0]:
-            bigger = np.empty((2 * stack.shape[0], 4))
-            bigger[:top] = stack[:top]
-            stack = bigger
-        stack[top, 0], stack[top, 1], stack[top, 2], stack[top, 3] = m, b, gm, gb
-        stack[top + 1, 0], stack[top + 1, 1], stack[top + 1, 2], stack[top + 1, 3] = a, m, ga, gm
-        top += 2
-    return False, 0.0
-
-
-@njit(cache=True)
-def search_from_zero(a, b, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates, g_abs, tight):
-    """linear._search_from_zero: step away from g(a) = 0 until g clears 16 x noise, then search."""
-    level = 16.0 * noise
-    h = b - a
-    for k in range(59, -1, -1):  # the lengths (b - a) 2^-k, shortest first
-        h = (b - a) * 0.5**k
-        if abs(value(g_par[0], g_par[1], g_par[2], g_amp, rates, a + h)) > level:
-            break
-    start = a + h
-    g_start = value(g_par[0], g_par[1], g_par[2], g_amp, rates, start)
-    g_b = value(g_par[0], g_par[1], g_par[2], g_amp, rates, b)
-    return search(
-        start, b, g_start, g_b, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates, g_abs, tight
-    )
-
-
-@njit(cache=True)
 def _at(rates, t, er, ei, ex):
     """e^{lambda_j t} - 1 = er_j + i ei_j (as :func:`value` computes it) and e^{Re lambda_j t}
     = ex_j for every mode, once for all the functions that share ``rates``."""
@@ -250,7 +142,9 @@ def _value_at(g0, a1, a2, amp, er, ei, t):
 
 @njit(cache=True)
 def _bound_on(limit, a1, a2, absamp, rates, ex_a, ex_b, a, b):
-    """:func:`bound` on [a, b] from the modes' e^{Re lambda t} at its ends (:func:`_at`)."""
+    """Upper bound of |g| on [a, b] (linear.ExpSum.bound: |limit| + |a1| max(|a|, |b|) +
+    |a2| max(a^2, b^2) + sum |a_j| e^{Re lambda_j t*}, t* the end where the mode is largest)
+    from the modes' e^{Re lambda t} at the ends (:func:`_at` or :func:`_table`)."""
     total = abs(limit) + abs(a1) * max(abs(a), abs(b))
     for j in range(rates.size):
         if absamp[j] == 0:
@@ -263,7 +157,8 @@ def _bound_on(limit, a1, a2, absamp, rates, ex_a, ex_b, a, b):
 
 @njit(cache=True)
 def _cleared_on(a, b, ga, gb, da, db, s_par, s_abs, c_par, c_abs, rates, ex_a, ex_b):
-    """:func:`cleared` with the bounds from the tabulated exponentials (:func:`_bound_on`)."""
+    """True if [a, b] provably holds no root (linear._cleared: the slope and the curvature
+    bounds, :func:`_bound_on`), from the tabulated exponentials at its ends."""
     h = b - a
     if abs(ga) + abs(gb) > _bound_on(s_par[3], s_par[1], s_par[2], s_abs, rates, ex_a, ex_b, a, b) * h:
         return True
@@ -274,13 +169,145 @@ def _cleared_on(a, b, ga, gb, da, db, s_par, s_abs, c_par, c_abs, rates, ex_a, e
 
 
 @njit(cache=True)
+def _table(rates, t, er, ei, ex):
+    """At t, for every mode: e^{lambda_j t} - 1 = er_j + i ei_j (as :func:`value` computes
+    it) and e^{Re lambda_j t} = ex_j (``math.exp``, for the bounds), once for a function, its
+    slope and its curvature (:func:`search`)."""
+    for j in range(rates.size):
+        x = rates[j].real * t
+        half = 0.5 * rates[j].imag * t
+        em1 = math.expm1(x)
+        sh, ch = math.sin(half), math.cos(half)
+        s2 = 2.0 * sh * sh
+        er[j] = em1 * (1.0 - s2) - s2
+        ei[j] = (em1 + 1.0) * (2.0 * sh * ch)
+        ex[j] = math.exp(x)
+
+
+@njit(cache=True)
+def _copy_point(source, target):
+    """One point's tabulated exponentials (3 x modes) into another's."""
+    for i in range(3):
+        for j in range(source.shape[1]):
+            target[i, j] = source[i, j]
+
+
+@njit(cache=True)
+def _search_compact(a, b, ga, gb, noise, xtol, g_par, s_par, c_par, tight, rates, g_amp, s_amp, g_abs, s_abs, c_abs):
+    """:func:`search` on the modes that carry the function (every array of the active modes
+    only, in their order: the sums and bounds are those of the full arrays, term by term).
+
+    The bisection is depth first, left first, so the intervals on the stack are contiguous:
+    each entry's right end is the left end of the one below it. Each end is evaluated once:
+    its exponentials (:func:`_table`, shared by g, its slope and the bounds' e^{Re lambda t})
+    are kept with the entry it ends (``right``), the current leftmost end's in ``left``, and
+    its g and g' values with the entry (``stack``); a bisection computes the midpoint's
+    only. The values and bounds are bit for bit those of the per-interval evaluation
+    (:func:`value` and math.exp of each end), so the path and the root are too."""
+    k = rates.size
+    cap = 64
+    stack = np.empty((cap, 6))
+    right = np.empty((cap, 3, k))
+    left = np.empty((3, k))
+    _table(rates, a, left[0], left[1], left[2])
+    _table(rates, b, right[0, 0], right[0, 1], right[0, 2])
+    stack[0, 0], stack[0, 1], stack[0, 2], stack[0, 3] = a, b, ga, gb
+    stack[0, 4] = _value_at(s_par[0], s_par[1], s_par[2], s_amp, left[0], left[1], a)
+    stack[0, 5] = _value_at(s_par[0], s_par[1], s_par[2], s_amp, right[0, 0], right[0, 1], b)
+    top = 1
+    evaluations = 0
+    while top > 0:
+        top -= 1
+        a, b, ga, gb, da, db = stack[top, 0], stack[top, 1], stack[top, 2], stack[top, 3], stack[top, 4], stack[top, 5]
+        ex_a, ex_b = left[2], right[top, 2]
+        h = b - a
+        done = False  # cleared: the next interval starts at b
+        if max(abs(ga), abs(gb)) <= noise:
+            done = True
+        elif (gb == 0.0 and ga != 0.0) or ga * gb < 0.0:
+            bend = _bound_on(c_par[3], c_par[1], c_par[2], c_abs, rates, ex_a, ex_b, a, b)
+            monotonic = da * db > 0.0 and abs(da) + abs(db) > bend * h
+            if monotonic or h < xtol:
+                if gb == 0.0:
+                    return True, b
+                return True, brent(g_par, g_amp, rates, a, b, xtol, 4 * EPS, 100)
+        elif tight and max(abs(ga), abs(gb)) > variation(a, b, g_par[1], g_par[2], g_abs, s_abs, rates, ex_a, ex_b):
+            done = True
+        elif _cleared_on(a, b, ga, gb, da, db, s_par, s_abs, c_par, c_abs, rates, ex_a, ex_b):
+            done = True
+        elif h < xtol or evaluations >= 100_000:
+            evaluations += 1
+            done = True
+        if done:
+            _copy_point(right[top], left)
+            continue
+        evaluations += 1
+        m = 0.5 * (a + b)
+        if top + 2 > stack.shape[0]:
+            bigger = np.empty((2 * stack.shape[0], 6))
+            bigger[: top + 1] = stack[: top + 1]
+            stack = bigger
+            wider = np.empty((2 * right.shape[0], 3, k))
+            wider[: top + 1] = right[: top + 1]
+            right = wider
+        point = right[top + 1]
+        _table(rates, m, point[0], point[1], point[2])
+        gm = _value_at(g_par[0], g_par[1], g_par[2], g_amp, point[0], point[1], m)
+        dm = _value_at(s_par[0], s_par[1], s_par[2], s_amp, point[0], point[1], m)
+        stack[top, 0], stack[top, 2], stack[top, 4] = m, gm, dm  # [m, b]: its right end stays
+        stack[top + 1, 0], stack[top + 1, 1], stack[top + 1, 2] = a, m, ga
+        stack[top + 1, 3], stack[top + 1, 4], stack[top + 1, 5] = gm, da, dm
+        top += 2
+    return False, 0.0
+
+
+@njit(cache=True)
+def _active(g_amp, s_amp, s_abs, c_abs, g_abs, rates):
+    """The modes any of the function's arrays carries, and every array on them alone."""
+    keep = np.flatnonzero((g_amp != 0) | (s_amp != 0) | (s_abs != 0) | (c_abs != 0) | (g_abs != 0))
+    return rates[keep], g_amp[keep], s_amp[keep], g_abs[keep], s_abs[keep], c_abs[keep]
+
+
+@njit(cache=True)
+def search(a, b, ga, gb, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates, g_abs, tight):
+    """(found, root): the first root of g in (a, b] given g(a) = ga, g(b) = gb (linear._search).
+    ``*_par`` = (g0, a1, a2, limit) of g, its slope and its curvature; with ``tight`` an
+    interval is also cleared by :func:`variation` (``g_abs`` = |amplitudes|): the
+    many-contact solver's search (the bit-only solvers keep the bounds of linear._cleared
+    alone, and so their bisection path). Each interval end is evaluated once
+    (:func:`_search_compact`), on the modes the function carries."""
+    if max(abs(ga), abs(gb)) <= noise:
+        return False, 0.0
+    r, g, s, ga_, sa, ca = _active(g_amp, s_amp, s_abs, c_abs, g_abs, rates)
+    return _search_compact(a, b, ga, gb, noise, xtol, g_par, s_par, c_par, tight, r, g, s, ga_, sa, ca)
+
+
+@njit(cache=True)
+def search_from_zero(a, b, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates, g_abs, tight):
+    """linear._search_from_zero: step away from g(a) = 0 until g clears 16 x noise, then search."""
+    r, g, s, ga_, sa, ca = _active(g_amp, s_amp, s_abs, c_abs, g_abs, rates)
+    level = 16.0 * noise
+    h = b - a
+    for k in range(59, -1, -1):  # the lengths (b - a) 2^-k, shortest first
+        h = (b - a) * 0.5**k
+        if abs(value(g_par[0], g_par[1], g_par[2], g, r, a + h)) > level:
+            break
+    start = a + h
+    g_start = value(g_par[0], g_par[1], g_par[2], g, r, start)
+    g_b = value(g_par[0], g_par[1], g_par[2], g, r, b)
+    if max(abs(g_start), abs(g_b)) <= noise:
+        return False, 0.0
+    return _search_compact(start, b, g_start, g_b, noise, xtol, g_par, s_par, c_par, tight, r, g, s, ga_, sa, ca)
+
+
+@njit(cache=True)
 def first_event(horizon, step, skip, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates):
     """(index, time): of functions i = 0, 1, ... (row i of each ``*_par`` / ``*_amp`` array,
     all on the common ``rates``), the one whose first root in (0, horizon] comes first and
     that root; (-1, horizon) if none (ties: the later function).
 
     Every function is scanned in lock step, interval by interval, in time order: each
-    interval is cleared for each function by :func:`variation` or :func:`cleared`'s bounds,
+    interval is cleared for each function by :func:`variation` or :func:`_cleared_on`'s bounds,
     or searched (:func:`search`, :func:`search_from_zero` for a function that starts on its
     zero with ``skip``); so the scan stops at the interval of the first event whatever the
     horizon, and the exponentials of the modes at each grid point (:func:`_at`) are computed
