@@ -134,8 +134,9 @@ def test_variation_bounds_the_change_of_a_sum_over_an_interval(seed, a, h, a1, a
     t = np.linspace(a, b, 2001)
     values = g(t)
     bound = root_steps.variation(
-        a, b, a1, a2, np.abs(amp), np.abs(amp * rates), rates, np.exp(rates.real * a), np.exp(rates.real * b)
-    )
+        a, b, a1, a2, np.abs(amp), np.abs(amp * rates), np.arange(rates.size), rates, np.exp(rates.real * a),
+        np.exp(rates.real * b),
+    )  # fmt: skip
     scale = 1e-12 * (1.0 + np.abs(values).max() + np.abs(amp).sum())
     assert np.abs(values - values[0]).max() <= bound + scale
     assert np.abs(values - values[-1]).max() <= bound + scale
@@ -153,7 +154,7 @@ def test_variation_of_one_fast_damped_mode_is_its_amplitude():
     t = np.linspace(0.0, 1.0, 200_001)
     change = np.abs(g(t) - 1.0).max()
     bound = root_steps.variation(
-        0.0, 1.0, 0.0, 0.0, np.abs(amp), np.abs(amp * rates), rates, np.ones(2), np.exp(rates.real)
+        0.0, 1.0, 0.0, 0.0, np.abs(amp), np.abs(amp * rates), np.arange(2), rates, np.ones(2), np.exp(rates.real)
     )
     assert change <= bound <= 2.0 * np.abs(amp).sum() * (1 + 1e-15)
     assert change > 0.45 * bound  # the bound is within ~2x of the true change (not the 1e4 of |g'| h)

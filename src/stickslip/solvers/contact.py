@@ -261,12 +261,29 @@ class _EventSetup:
     """What :func:`_first_event` needs of a mode that does not change from phase to phase:
     which rows of the event functions (a slipping node's speed; a stuck node's reaction
     minus its limit and minus the reaction minus its limit), their signs, levels and constant
-    terms, and the flow's modal arrays as the compiled search takes them; built once per mode
-    and kept by the run next to its flow (rebuilt if the flow was recomputed)."""
+    terms, the flow's rates and the functions' modal weights and polynomial coefficients
+    (:func:`~stickslip.solvers.root_steps.event_weights`: of the flow, not of the start
+    state); built once per mode and kept by the run next to its flow (rebuilt if the flow
+    was recomputed)."""
 
-    __slots__ = ("flow", "owner", "sign", "skip", "level", "consts", "columns", "values", "vectors", "rates", "quad")
+    __slots__ = (
+        "flow",
+        "owner",
+        "sign",
+        "skip",
+        "level",
+        "consts",
+        "columns",
+        "values",
+        "rates",
+        "weights",
+        "a1",
+        "a2",
+    )
 
     def __init__(self, flow: AffineFlow, mode, event_rows, reaction_consts: np.ndarray, limits: np.ndarray):
+        from . import root_steps  # numba: imported when a many-contact run starts
+
         self.flow = flow
         mode = np.asarray(mode)
         nodes = mode.size
@@ -285,10 +302,14 @@ class _EventSetup:
         self.level = np.where(stuck, levels[index], 0.0)
         self.consts = consts[index]
         self.columns, self.values = rows[0][index], rows[1][index]  # a node's speed, or the few springs on it
-        self.vectors = np.ascontiguousarray(flow.vectors, dtype=np.complex128)
         self.rates = np.ascontiguousarray(flow.rates, dtype=np.complex128)
         quadratic = np.zeros(flow.rates.size, dtype=complex) if flow.drift is None else flow.quadratic
-        self.quad = np.ascontiguousarray(quadratic, dtype=np.complex128)
+        _constant, linear, _moving = flow.modal(np.zeros(flow.rates.size))  # linear: the same for every start
+        self.weights, self.a1, self.a2 = root_steps.event_weights(
+            self.columns, self.values, np.ascontiguousarray(flow.vectors, dtype=np.complex128),
+            np.ascontiguousarray(linear, dtype=np.complex128), np.ascontiguousarray(quadratic, dtype=np.complex128),
+            self.sign,
+        )  # fmt: skip
 
 
 def _first_event(flow: AffineFlow, setup: _EventSetup, y, modal, horizon: float, step: float):
@@ -304,12 +325,11 @@ def _first_event(flow: AffineFlow, setup: _EventSetup, y, modal, horizon: float,
     :meth:`~stickslip.solvers.linear.AffineFlow.modal` of ``y``."""
     from . import root_steps
 
-    _constant, linear, moving = modal
+    _constant, _linear, moving = modal
     g0 = setup.sign * (setup.consts + (setup.values * y[setup.columns]).sum(1)) - setup.level
     found, tau = root_steps.first_event_rows(
-        float(horizon), float(step), setup.skip, float(flow.condition), ROOT_XTOL, g0, setup.columns, setup.values,
-        setup.vectors, np.ascontiguousarray(linear, dtype=np.complex128), setup.quad,
-        np.ascontiguousarray(moving, dtype=np.complex128), setup.rates, setup.sign,
+        float(horizon), float(step), setup.skip, float(flow.condition), ROOT_XTOL, g0, setup.weights, setup.a1,
+        setup.a2, np.ascontiguousarray(moving, dtype=np.complex128), setup.rates, setup.sign,
     )  # fmt: skip
     return (int(setup.owner[found]), float(tau)) if found >= 0 else (None, float(horizon))
 

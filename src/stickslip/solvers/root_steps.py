@@ -48,24 +48,26 @@ def value(g0, a1, a2, amp, rates, t):
 
 
 @njit(cache=True)
-def variation(a, b, a1, a2, g_abs, s_abs, rates, ex_a, ex_b):
+def variation(a, b, a1, a2, g_abs, s_abs, modes, rates, ex_a, ex_b):
     """Upper bound of |g(t) - g(a)| and of |g(t) - g(b)| for t in [a, b] (0 <= a <= b), from
     each mode's |e^{lambda t} - e^{lambda e}| = e^{Re lambda t'} |e^{lambda s} - 1| <=
     e^{Re lambda t'} min(|lambda| s max(1, e^{Re lambda s}), 1 + e^{Re lambda s}), s <= h = b - a,
     t' the end where the mode is largest: |a_j| e^{Re lambda_j a} min(|a_j lambda_j| h, 2 |a_j|)
     for a decaying mode. Unlike the slope bound (|g'| h) a fast, strongly damped mode adds at
     most twice its amplitude however long the interval. ``ex_a``, ``ex_b``: e^{Re lambda} at
-    a and b; ``g_abs``, ``s_abs``: |a_j| and |a_j lambda_j|."""
+    a and b; ``g_abs``, ``s_abs``: |a_j| and |a_j lambda_j|, entry q on mode ``modes[q]``
+    of ``rates``, ``ex_a``, ``ex_b``."""
     h = b - a
     total = abs(a1) * h + abs(a2) * h * 2.0 * b  # |t^2 - e^2| <= h (t + e) <= 2 b h
-    for j in range(rates.size):
-        if g_abs[j] == 0:
+    for q in range(g_abs.size):
+        if g_abs[q] == 0:
             continue
+        j = modes[q]
         if rates[j].real <= 0.0:
-            total += ex_a[j] * min(s_abs[j] * h, 2.0 * g_abs[j])
+            total += ex_a[j] * min(s_abs[q] * h, 2.0 * g_abs[q])
         else:
             grow = ex_b[j] / ex_a[j]
-            total += ex_b[j] * min(s_abs[j] * h * grow, (1.0 + grow) * g_abs[j])
+            total += ex_b[j] * min(s_abs[q] * h * grow, (1.0 + grow) * g_abs[q])
     return total
 
 
@@ -130,39 +132,43 @@ def _at(rates, t, er, ei, ex):
 
 
 @njit(cache=True)
-def _value_at(g0, a1, a2, amp, er, ei, t):
-    """g(t) (:func:`value`) from the modes' e^{lambda t} - 1 at t (:func:`_at`), the same sum."""
+def _value_at(g0, a1, a2, amp, modes, er, ei, t):
+    """g(t) (:func:`value`) from the modes' e^{lambda t} - 1 at t (:func:`_at`), the same sum;
+    entry q of ``amp`` is mode ``modes[q]`` of ``er``, ``ei``."""
     s = 0.0
-    for j in range(amp.size):
-        if amp[j] == 0:
+    for q in range(amp.size):
+        if amp[q] == 0:
             continue
-        s += amp[j].real * er[j] - amp[j].imag * ei[j]
+        j = modes[q]
+        s += amp[q].real * er[j] - amp[q].imag * ei[j]
     return g0 + a1 * t + a2 * t * t + s
 
 
 @njit(cache=True)
-def _bound_on(limit, a1, a2, absamp, rates, ex_a, ex_b, a, b):
+def _bound_on(limit, a1, a2, absamp, modes, rates, ex_a, ex_b, a, b):
     """Upper bound of |g| on [a, b] (linear.ExpSum.bound: |limit| + |a1| max(|a|, |b|) +
     |a2| max(a^2, b^2) + sum |a_j| e^{Re lambda_j t*}, t* the end where the mode is largest)
-    from the modes' e^{Re lambda t} at the ends (:func:`_at` or :func:`_table`)."""
+    from the modes' e^{Re lambda t} at the ends (:func:`_at` or :func:`_table`); entry q of
+    ``absamp`` is mode ``modes[q]``."""
     total = abs(limit) + abs(a1) * max(abs(a), abs(b))
-    for j in range(rates.size):
-        if absamp[j] == 0:
+    for q in range(absamp.size):
+        if absamp[q] == 0:
             continue
-        total += (ex_b[j] if rates[j].real > 0 else ex_a[j]) * absamp[j]
+        j = modes[q]
+        total += (ex_b[j] if rates[j].real > 0 else ex_a[j]) * absamp[q]
     if a2 != 0.0:
         total += abs(a2) * max(a * a, b * b)
     return total
 
 
 @njit(cache=True)
-def _cleared_on(a, b, ga, gb, da, db, s_par, s_abs, c_par, c_abs, rates, ex_a, ex_b):
+def _cleared_on(a, b, ga, gb, da, db, s_par, s_abs, c_par, c_abs, modes, rates, ex_a, ex_b):
     """True if [a, b] provably holds no root (linear._cleared: the slope and the curvature
     bounds, :func:`_bound_on`), from the tabulated exponentials at its ends."""
     h = b - a
-    if abs(ga) + abs(gb) > _bound_on(s_par[3], s_par[1], s_par[2], s_abs, rates, ex_a, ex_b, a, b) * h:
+    if abs(ga) + abs(gb) > _bound_on(s_par[3], s_par[1], s_par[2], s_abs, modes, rates, ex_a, ex_b, a, b) * h:
         return True
-    bend = 0.5 * _bound_on(c_par[3], c_par[1], c_par[2], c_abs, rates, ex_a, ex_b, a, b) * h * h
+    bend = 0.5 * _bound_on(c_par[3], c_par[1], c_par[2], c_abs, modes, rates, ex_a, ex_b, a, b) * h * h
     away_a = abs(ga) + (1.0 if da * ga > 0 else -1.0) * abs(da) * h
     away_b = abs(gb) + (1.0 if db * gb < 0 else -1.0) * abs(db) * h
     return (ga != 0 and away_a > bend) or (gb != 0 and away_b > bend)
@@ -205,6 +211,7 @@ def _search_compact(a, b, ga, gb, noise, xtol, g_par, s_par, c_par, tight, rates
     only. The values and bounds are bit for bit those of the per-interval evaluation
     (:func:`value` and math.exp of each end), so the path and the root are too."""
     k = rates.size
+    modes = np.arange(k)
     cap = 64
     stack = np.empty((cap, 6))
     right = np.empty((cap, 3, k))
@@ -212,8 +219,8 @@ def _search_compact(a, b, ga, gb, noise, xtol, g_par, s_par, c_par, tight, rates
     _table(rates, a, left[0], left[1], left[2])
     _table(rates, b, right[0, 0], right[0, 1], right[0, 2])
     stack[0, 0], stack[0, 1], stack[0, 2], stack[0, 3] = a, b, ga, gb
-    stack[0, 4] = _value_at(s_par[0], s_par[1], s_par[2], s_amp, left[0], left[1], a)
-    stack[0, 5] = _value_at(s_par[0], s_par[1], s_par[2], s_amp, right[0, 0], right[0, 1], b)
+    stack[0, 4] = _value_at(s_par[0], s_par[1], s_par[2], s_amp, modes, left[0], left[1], a)
+    stack[0, 5] = _value_at(s_par[0], s_par[1], s_par[2], s_amp, modes, right[0, 0], right[0, 1], b)
     top = 1
     evaluations = 0
     while top > 0:
@@ -225,15 +232,17 @@ def _search_compact(a, b, ga, gb, noise, xtol, g_par, s_par, c_par, tight, rates
         if max(abs(ga), abs(gb)) <= noise:
             done = True
         elif (gb == 0.0 and ga != 0.0) or ga * gb < 0.0:
-            bend = _bound_on(c_par[3], c_par[1], c_par[2], c_abs, rates, ex_a, ex_b, a, b)
+            bend = _bound_on(c_par[3], c_par[1], c_par[2], c_abs, modes, rates, ex_a, ex_b, a, b)
             monotonic = da * db > 0.0 and abs(da) + abs(db) > bend * h
             if monotonic or h < xtol:
                 if gb == 0.0:
                     return True, b
                 return True, brent(g_par, g_amp, rates, a, b, xtol, 4 * EPS, 100)
-        elif tight and max(abs(ga), abs(gb)) > variation(a, b, g_par[1], g_par[2], g_abs, s_abs, rates, ex_a, ex_b):
+        elif tight and max(abs(ga), abs(gb)) > variation(
+            a, b, g_par[1], g_par[2], g_abs, s_abs, modes, rates, ex_a, ex_b
+        ):
             done = True
-        elif _cleared_on(a, b, ga, gb, da, db, s_par, s_abs, c_par, c_abs, rates, ex_a, ex_b):
+        elif _cleared_on(a, b, ga, gb, da, db, s_par, s_abs, c_par, c_abs, modes, rates, ex_a, ex_b):
             done = True
         elif h < xtol or evaluations >= 100_000:
             evaluations += 1
@@ -252,13 +261,31 @@ def _search_compact(a, b, ga, gb, noise, xtol, g_par, s_par, c_par, tight, rates
             right = wider
         point = right[top + 1]
         _table(rates, m, point[0], point[1], point[2])
-        gm = _value_at(g_par[0], g_par[1], g_par[2], g_amp, point[0], point[1], m)
-        dm = _value_at(s_par[0], s_par[1], s_par[2], s_amp, point[0], point[1], m)
+        gm = _value_at(g_par[0], g_par[1], g_par[2], g_amp, modes, point[0], point[1], m)
+        dm = _value_at(s_par[0], s_par[1], s_par[2], s_amp, modes, point[0], point[1], m)
         stack[top, 0], stack[top, 2], stack[top, 4] = m, gm, dm  # [m, b]: its right end stays
         stack[top + 1, 0], stack[top + 1, 1], stack[top + 1, 2] = a, m, ga
         stack[top + 1, 3], stack[top + 1, 4], stack[top + 1, 5] = gm, da, dm
         top += 2
     return False, 0.0
+
+
+@njit(cache=True)
+def _from_zero_compact(a, b, noise, xtol, g_par, s_par, c_par, tight, rates, g_amp, s_amp, g_abs, s_abs, c_abs):
+    """:func:`search_from_zero` on the modes that carry the function (:func:`_search_compact`)."""
+    level = 16.0 * noise
+    h = b - a
+    for k in range(59, -1, -1):  # the lengths (b - a) 2^-k, shortest first
+        h = (b - a) * 0.5**k
+        if abs(value(g_par[0], g_par[1], g_par[2], g_amp, rates, a + h)) > level:
+            break
+    start = a + h
+    g_start = value(g_par[0], g_par[1], g_par[2], g_amp, rates, start)
+    g_b = value(g_par[0], g_par[1], g_par[2], g_amp, rates, b)
+    if max(abs(g_start), abs(g_b)) <= noise:
+        return False, 0.0
+    return _search_compact(start, b, g_start, g_b, noise, xtol, g_par, s_par, c_par, tight, rates, g_amp, s_amp, g_abs,
+                           s_abs, c_abs)  # fmt: skip
 
 
 @njit(cache=True)
@@ -286,38 +313,17 @@ def search(a, b, ga, gb, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, 
 def search_from_zero(a, b, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates, g_abs, tight):
     """linear._search_from_zero: step away from g(a) = 0 until g clears 16 x noise, then search."""
     r, g, s, ga_, sa, ca = _active(g_amp, s_amp, s_abs, c_abs, g_abs, rates)
-    level = 16.0 * noise
-    h = b - a
-    for k in range(59, -1, -1):  # the lengths (b - a) 2^-k, shortest first
-        h = (b - a) * 0.5**k
-        if abs(value(g_par[0], g_par[1], g_par[2], g, r, a + h)) > level:
-            break
-    start = a + h
-    g_start = value(g_par[0], g_par[1], g_par[2], g, r, start)
-    g_b = value(g_par[0], g_par[1], g_par[2], g, r, b)
-    if max(abs(g_start), abs(g_b)) <= noise:
-        return False, 0.0
-    return _search_compact(start, b, g_start, g_b, noise, xtol, g_par, s_par, c_par, tight, r, g, s, ga_, sa, ca)
+    return _from_zero_compact(a, b, noise, xtol, g_par, s_par, c_par, tight, r, g, s, ga_, sa, ca)
 
 
 @njit(cache=True)
-def first_event(horizon, step, skip, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates):
-    """(index, time): of functions i = 0, 1, ... (row i of each ``*_par`` / ``*_amp`` array,
-    all on the common ``rates``), the one whose first root in (0, horizon] comes first and
-    that root; (-1, horizon) if none (ties: the later function).
-
-    Every function is scanned in lock step, interval by interval, in time order: each
-    interval is cleared for each function by :func:`variation` or :func:`_cleared_on`'s bounds,
-    or searched (:func:`search`, :func:`search_from_zero` for a function that starts on its
-    zero with ``skip``); so the scan stops at the interval of the first event whatever the
-    horizon, and the exponentials of the modes at each grid point (:func:`_at`) are computed
-    once for all the functions. The grid starts fine and doubles, 0, h0, 2 h0, 4 h0, ...,
-    ``step`` (h0 = step / 2^GEOMETRIC), then goes on in steps of ``step``: a phase's event
-    is typically a small fraction of the first period (many contact nodes), where one
-    ``step`` interval would be bisected for every function. In each interval the functions
-    that change sign are searched first, then those the bounds do not clear, each only up to
-    the earliest root found so far (of equal roots the later function's wins). No root is
-    missed whatever the grid (the bounds decide)."""
+def _scan(
+    horizon, step, skip, noise, xtol, g_par, s_par, c_par, count, modes, g_amp, s_amp, g_abs, s_abs, c_abs, rates
+):
+    """:func:`first_event` on the functions' modes: function f's arrays are rows f of
+    ``g_amp``, ``s_amp``, ``g_abs``, ``s_abs``, ``c_abs``, their first ``count[f]`` entries
+    on the modes ``modes[f, :count[f]]`` of ``rates`` (the modes with a non-zero amplitude:
+    the sums and bounds of the full rows, term by term)."""
     count_f = g_par.shape[0]
     if horizon <= 0.0 or count_f == 0:
         return -1, horizon
@@ -325,7 +331,6 @@ def first_event(horizon, step, skip, noise, xtol, g_par, g_amp, s_par, s_amp, s_
     step = min(step, horizon)
     er_a, ei_a, ex_a = np.empty(n), np.empty(n), np.empty(n)
     er_b, ei_b, ex_b = np.empty(n), np.empty(n), np.empty(n)
-    g_abs = np.abs(g_amp)
     ga = np.empty(count_f)
     da = np.empty(count_f)
     gb_all = np.empty(count_f)
@@ -333,8 +338,9 @@ def first_event(horizon, step, skip, noise, xtol, g_par, g_amp, s_par, s_amp, s_
     state = np.zeros(count_f, dtype=np.int64)  # 0 cleared, 1 crossing, 2 to be searched
     _at(rates, 0.0, er_a, ei_a, ex_a)
     for f in range(count_f):
-        ga[f] = _value_at(g_par[f, 0], g_par[f, 1], g_par[f, 2], g_amp[f], er_a, ei_a, 0.0)
-        da[f] = _value_at(s_par[f, 0], s_par[f, 1], s_par[f, 2], s_amp[f], er_a, ei_a, 0.0)
+        c, ix = count[f], modes[f]
+        ga[f] = _value_at(g_par[f, 0], g_par[f, 1], g_par[f, 2], g_amp[f, :c], ix, er_a, ei_a, 0.0)
+        da[f] = _value_at(s_par[f, 0], s_par[f, 1], s_par[f, 2], s_amp[f, :c], ix, er_a, ei_a, 0.0)
     a = 0.0
     k = 0
     spacing = step
@@ -350,8 +356,9 @@ def first_event(horizon, step, skip, noise, xtol, g_par, g_amp, s_par, s_amp, s_
         # pass 1: every function's end values; which cross zero, which the bounds do not clear
         for f in range(count_f):
             gp, sp, cp = g_par[f], s_par[f], c_par[f]
-            gb = _value_at(gp[0], gp[1], gp[2], g_amp[f], er_b, ei_b, b)
-            db = _value_at(sp[0], sp[1], sp[2], s_amp[f], er_b, ei_b, b)
+            c, ix = count[f], modes[f]
+            gb = _value_at(gp[0], gp[1], gp[2], g_amp[f, :c], ix, er_b, ei_b, b)
+            db = _value_at(sp[0], sp[1], sp[2], s_amp[f, :c], ix, er_b, ei_b, b)
             gb_all[f], db_all[f] = gb, db
             if a == 0.0 and skip[f] and gp[0] == 0.0:
                 state[f] = 2  # starts on its zero: searched from it
@@ -363,8 +370,10 @@ def first_event(horizon, step, skip, noise, xtol, g_par, g_amp, s_par, s_amp, s_
             elif quiet:
                 state[f] = 0
             elif max(abs(ga[f]), abs(gb)) > variation(
-                a, b, gp[1], gp[2], g_abs[f], s_abs[f], rates, ex_a, ex_b
-            ) or _cleared_on(a, b, ga[f], gb, da[f], db, sp, s_abs[f], cp, c_abs[f], rates, ex_a, ex_b):
+                a, b, gp[1], gp[2], g_abs[f, :c], s_abs[f, :c], ix, rates, ex_a, ex_b
+            ) or _cleared_on(
+                a, b, ga[f], gb, da[f], db, sp, s_abs[f, :c], cp, c_abs[f, :c], ix, rates, ex_a, ex_b
+            ):  # fmt: skip
                 state[f] = 0
             else:
                 state[f] = 2
@@ -375,22 +384,23 @@ def first_event(horizon, step, skip, noise, xtol, g_par, g_amp, s_par, s_amp, s_
                 if state[f] != sweep:
                     continue
                 gp, sp, cp = g_par[f], s_par[f], c_par[f]
+                c = count[f]
+                r = rates[modes[f, :c]]
+                g, s, g_a, s_a, c_a = g_amp[f, :c], s_amp[f, :c], g_abs[f, :c], s_abs[f, :c], c_abs[f, :c]
                 if best < b:  # only up to the root found in this interval
                     end = best
-                    gb = value(gp[0], gp[1], gp[2], g_amp[f], rates, end)
+                    gb = value(gp[0], gp[1], gp[2], g, r, end)
                 else:
                     end = b
                     gb = gb_all[f]
                 if a == 0.0 and skip[f] and gp[0] == 0.0:
-                    found, root = search_from_zero(
-                        a, end, noise[f], xtol, gp, g_amp[f], sp, s_amp[f], s_abs[f], cp, c_amp[f], c_abs[f], rates,
-                        g_abs[f], True,
-                    )  # fmt: skip
+                    found, root = _from_zero_compact(a, end, noise[f], xtol, gp, sp, cp, True, r, g, s, g_a, s_a, c_a)
+                elif max(abs(ga[f]), abs(gb)) <= noise[f]:
+                    found, root = False, 0.0
                 else:
-                    found, root = search(
-                        a, end, ga[f], gb, noise[f], xtol, gp, g_amp[f], sp, s_amp[f], s_abs[f], cp, c_amp[f],
-                        c_abs[f], rates, g_abs[f], True,
-                    )  # fmt: skip
+                    found, root = _search_compact(
+                        a, end, ga[f], gb, noise[f], xtol, gp, sp, cp, True, r, g, s, g_a, s_a, c_a
+                    )
                 if found and (root < best or (root == best and f > event)):
                     best, event = root, f
         for f in range(count_f):
@@ -405,55 +415,50 @@ def first_event(horizon, step, skip, noise, xtol, g_par, g_amp, s_par, s_amp, s_
 
 
 @njit(cache=True)
-def first_event_of(horizon, step, skip, condition, xtol, g0, a1, a2, weights, moving, rates, sign):
-    """:func:`first_event` of the functions g_i(t) = sign_i (weights_i . w(t)) - level_i of a
-    flow's modal solution w(t) (:meth:`~stickslip.solvers.linear.AffineFlow.functional` and
-    :meth:`~stickslip.solvers.linear.ExpSum.shifted` for many rows at once): ``g0``, ``a1``,
-    ``a2`` their start values and polynomial coefficients, the amplitudes sign_i weights_ij
-    moving_j on the modes' ``rates``; the noise level of each is ExpSum.noise
-    (64 eps max(1, ``condition``) (|g0| + |a1| + |a2| + sum |a_j|))."""
-    count_f, n = weights.shape
-    amp = np.empty((count_f, n), dtype=np.complex128)
-    s_amp = np.empty((count_f, n), dtype=np.complex128)
-    c_amp = np.empty((count_f, n), dtype=np.complex128)
-    s_abs = np.empty((count_f, n))
-    c_abs = np.empty((count_f, n))
-    g_par = np.empty((count_f, 4))
-    s_par = np.empty((count_f, 4))
-    c_par = np.empty((count_f, 4))
-    noise = np.empty(count_f)
-    level = 64 * EPS * max(1.0, condition)
+def first_event(horizon, step, skip, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates):
+    """(index, time): of functions i = 0, 1, ... (row i of each ``*_par`` / ``*_amp`` array,
+    all on the common ``rates``), the one whose first root in (0, horizon] comes first and
+    that root; (-1, horizon) if none (ties: the later function).
+
+    Every function is scanned in lock step, interval by interval, in time order: each
+    interval is cleared for each function by :func:`variation` or :func:`_cleared_on`'s
+    bounds, or searched (:func:`search`, :func:`search_from_zero` for a function that starts
+    on its zero with ``skip``); so the scan stops at the interval of the first event whatever
+    the horizon, and the exponentials of the modes at each grid point (:func:`_at`) are
+    computed once for all the functions. The grid starts fine and doubles, 0, h0, 2 h0,
+    4 h0, ..., ``step`` (h0 = step / 2^GEOMETRIC), then goes on in steps of ``step``: a
+    phase's event is typically a small fraction of the first period (many contact nodes),
+    where one ``step`` interval would be bisected for every function. In each interval the
+    functions that change sign are searched first, then those the bounds do not clear, each
+    only up to the earliest root found so far (of equal roots the later function's wins). No
+    root is missed whatever the grid (the bounds decide). Each function is summed over its
+    modes with a non-zero amplitude only (:func:`_scan`)."""
+    count_f, n = g_amp.shape
+    count = np.zeros(count_f, dtype=np.int64)
+    modes = np.zeros((count_f, n), dtype=np.int64)
+    g_c = np.zeros((count_f, n), dtype=np.complex128)
+    s_c = np.zeros((count_f, n), dtype=np.complex128)
+    g_a, s_a, c_a = np.zeros((count_f, n)), np.zeros((count_f, n)), np.zeros((count_f, n))
     for f in range(count_f):
-        total = s_total = c_total = 0.0
-        size = 0.0
+        q = 0
         for j in range(n):
-            z = sign[f] * (weights[f, j] * moving[j])
-            amp[f, j] = z
-            s_amp[f, j] = z * rates[j]
-            c_amp[f, j] = s_amp[f, j] * rates[j]
-            s_abs[f, j] = abs(s_amp[f, j])
-            c_abs[f, j] = abs(c_amp[f, j])
-            total += z.real
-            s_total += s_amp[f, j].real
-            c_total += c_amp[f, j].real
-            size += abs(z)
-        noise[f] = level * (abs(g0[f]) + abs(a1[f]) + abs(a2[f]) + size)
-        s_g0 = a1[f] + s_total
-        c_g0 = 2.0 * a2[f] + c_total
-        g_par[f, 0], g_par[f, 1], g_par[f, 2], g_par[f, 3] = g0[f], a1[f], a2[f], g0[f] - total
-        s_par[f, 0], s_par[f, 1], s_par[f, 2], s_par[f, 3] = s_g0, 2.0 * a2[f], 0.0, s_g0 - s_total
-        c_par[f, 0], c_par[f, 1], c_par[f, 2], c_par[f, 3] = c_g0, 0.0, 0.0, c_g0 - c_total
-    return first_event(horizon, step, skip, noise, xtol, g_par, amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates)
+            if g_amp[f, j] != 0 or s_amp[f, j] != 0 or s_abs[f, j] != 0 or c_abs[f, j] != 0:
+                modes[f, q] = j
+                g_c[f, q], s_c[f, q] = g_amp[f, j], s_amp[f, j]
+                g_a[f, q], s_a[f, q], c_a[f, q] = abs(g_amp[f, j]), s_abs[f, j], c_abs[f, j]
+                q += 1
+        count[f] = q
+    return _scan(horizon, step, skip, noise, xtol, g_par, s_par, c_par, count, modes, g_c, s_c, g_a, s_a, c_a, rates)
 
 
 @njit(cache=True)
-def first_event_rows(
-    horizon, step, skip, condition, xtol, g0, columns, values, vectors, linear, quadratic, moving, rates, sign
-):
-    """:func:`first_event_of` for functions given as sparse rows of the state: g_i(t) =
-    sign_i (values_i . y(t)[columns_i]) - level_i with y(t) = vectors w(t) (``linear``,
-    ``quadratic``, ``moving``: the modal solution's coefficients, :meth:`AffineFlow.modal`;
-    ``g0`` the start values with the levels taken off), on the modes' ``rates``."""
+def event_weights(columns, values, vectors, linear, quadratic, sign):
+    """(weights, a1, a2) of functions given as sparse rows of the state, g_i(t) =
+    sign_i (values_i . y(t)[columns_i]) - level_i with y(t) = vectors w(t): the rows of
+    ``vectors`` they combine (weights_ij, complex) and the coefficients of t and t^2 (from
+    the modal solution's ``linear`` and ``quadratic`` coefficients, :meth:`AffineFlow.modal`,
+    which do not depend on the start state). They depend on the flow and the functions
+    only: computed once per mode (:func:`first_event_rows` takes them)."""
     count_f, width = columns.shape
     n = vectors.shape[1]
     weights = np.zeros((count_f, n), dtype=np.complex128)
@@ -474,4 +479,55 @@ def first_event_rows(
             s2 += (weights[f, j] * quadratic[j]).real
         a1[f] = sign[f] * s1
         a2[f] = sign[f] * s2
-    return first_event_of(horizon, step, skip, condition, xtol, g0, a1, a2, weights, moving, rates, sign)
+    return weights, a1, a2
+
+
+@njit(cache=True)
+def first_event_rows(horizon, step, skip, condition, xtol, g0, weights, a1, a2, moving, rates, sign):
+    """:func:`first_event` of the functions g_i(t) = sign_i (weights_i . w(t)) - level_i of a
+    flow's modal solution w(t) (:meth:`~stickslip.solvers.linear.AffineFlow.functional` and
+    :meth:`~stickslip.solvers.linear.ExpSum.shifted` for many rows at once): ``weights``,
+    ``a1``, ``a2`` from :func:`event_weights`, ``g0`` the start values with the levels taken
+    off, the amplitudes sign_i weights_ij moving_j (``moving``: the start state's modal
+    coefficients) on the modes' ``rates``, each function's kept on its modes with a non-zero
+    amplitude (:func:`_scan`); the noise level of each is ExpSum.noise
+    (64 eps max(1, ``condition``) (|g0| + |a1| + |a2| + sum |a_j|))."""
+    count_f, n = weights.shape
+    count = np.zeros(count_f, dtype=np.int64)
+    modes = np.empty((count_f, n), dtype=np.int64)
+    amp = np.empty((count_f, n), dtype=np.complex128)
+    s_amp = np.empty((count_f, n), dtype=np.complex128)
+    g_abs = np.empty((count_f, n))
+    s_abs = np.empty((count_f, n))
+    c_abs = np.empty((count_f, n))
+    g_par = np.empty((count_f, 4))
+    s_par = np.empty((count_f, 4))
+    c_par = np.empty((count_f, 4))
+    noise = np.empty(count_f)
+    level = 64 * EPS * max(1.0, condition)
+    for f in range(count_f):
+        total = s_total = c_total = 0.0
+        size = 0.0
+        q = 0
+        for j in range(n):
+            z = sign[f] * (weights[f, j] * moving[j])
+            if z == 0:
+                continue  # adds nothing to any sum or bound
+            zs = z * rates[j]
+            zc = zs * rates[j]
+            modes[f, q], amp[f, q], s_amp[f, q] = j, z, zs
+            g_abs[f, q], s_abs[f, q], c_abs[f, q] = abs(z), abs(zs), abs(zc)
+            q += 1
+            total += z.real
+            s_total += zs.real
+            c_total += zc.real
+            size += g_abs[f, q - 1]
+        count[f] = q
+        noise[f] = level * (abs(g0[f]) + abs(a1[f]) + abs(a2[f]) + size)
+        s_g0 = a1[f] + s_total
+        c_g0 = 2.0 * a2[f] + c_total
+        g_par[f, 0], g_par[f, 1], g_par[f, 2], g_par[f, 3] = g0[f], a1[f], a2[f], g0[f] - total
+        s_par[f, 0], s_par[f, 1], s_par[f, 2], s_par[f, 3] = s_g0, 2.0 * a2[f], 0.0, s_g0 - s_total
+        c_par[f, 0], c_par[f, 1], c_par[f, 2], c_par[f, 3] = c_g0, 0.0, 0.0, c_g0 - c_total
+    return _scan(horizon, step, skip, noise, xtol, g_par, s_par, c_par, count, modes, amp, s_amp, g_abs, s_abs, c_abs,
+                 rates)  # fmt: skip
