@@ -317,13 +317,77 @@ def search_from_zero(a, b, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par
 
 
 @njit(cache=True)
+def _sums_at(dense, er, ei, sums, slopes):
+    """Every function's and its slope's mode sums (:func:`_value_at`'s s) at one point,
+    mode by mode with the functions innermost (``dense``, :func:`_dense_entry`: contiguous
+    over the functions, so the loop runs on vector lanes): each function's sum adds the
+    same terms in the same order as :func:`_value_at` (a mode it lacks adds 0)."""
+    count_f = sums.size
+    for f in range(count_f):
+        sums[f] = 0.0
+        slopes[f] = 0.0
+    for j in range(dense.shape[0]):
+        erj, eij = er[j], ei[j]
+        row = dense[j]
+        for f in range(count_f):
+            ar, ai, sr, si = row[0, f], row[1, f], row[2, f], row[3, f]
+            sums[f] += (ar * erj - ai * eij) if (ar != 0 or ai != 0) else 0.0
+            slopes[f] += (sr * erj - si * eij) if (sr != 0 or si != 0) else 0.0
+
+
+@njit(cache=True)
+def _variations(dense, rates, ex_a, ex_b, a, b, g_par, out):
+    """:func:`variation` of every function on [a, b], mode by mode with the functions
+    innermost (as :func:`_sums_at`): the same terms in the same order."""
+    count_f = out.size
+    h = b - a
+    for f in range(count_f):
+        out[f] = abs(g_par[f, 1]) * h + abs(g_par[f, 2]) * h * 2.0 * b
+    for j in range(dense.shape[0]):
+        row = dense[j]
+        if rates[j].real <= 0.0:
+            e = ex_a[j]
+            for f in range(count_f):
+                g, sl = row[4, f], row[5, f]
+                out[f] += e * min(sl * h, 2.0 * g) if g != 0 else 0.0
+        else:
+            e = ex_b[j]
+            grow = ex_b[j] / ex_a[j]
+            for f in range(count_f):
+                g, sl = row[4, f], row[5, f]
+                out[f] += e * min(sl * h * grow, (1.0 + grow) * g) if g != 0 else 0.0
+
+
+@njit(cache=True)
+def _dense_entry(dense, j, f, z, zs, z_abs, zs_abs):
+    """Mode j of function f in the mode-major table of :func:`_scan`: its amplitude, its
+    slope's (real and imaginary parts) and their moduli."""
+    dense[j, 0, f], dense[j, 1, f], dense[j, 2, f] = z.real, z.imag, zs.real
+    dense[j, 3, f], dense[j, 4, f], dense[j, 5, f] = zs.imag, z_abs, zs_abs
+
+
+@njit(cache=True)
+def _curvature_moduli(f, count, modes, s_amp, rates, c_abs):
+    """|a_j lambda_j^2| of function f into ``c_abs`` (row f), where not yet there (c_abs[f, 0]
+    < 0): only the functions the variation does not clear need them (:func:`_scan`)."""
+    if count[f] == 0 or c_abs[f, 0] >= 0.0:
+        return
+    for q in range(count[f]):
+        c_abs[f, q] = abs(s_amp[f, q] * rates[modes[f, q]])
+
+
+@njit(cache=True)
 def _scan(
-    horizon, step, skip, noise, xtol, g_par, s_par, c_par, count, modes, g_amp, s_amp, g_abs, s_abs, c_abs, rates
-):
+    horizon, step, skip, noise, xtol, g_par, s_par, c_par, count, modes, g_amp, s_amp, g_abs, s_abs, c_abs, rates,
+    dense,
+):  # fmt: skip
     """:func:`first_event` on the functions' modes: function f's arrays are rows f of
     ``g_amp``, ``s_amp``, ``g_abs``, ``s_abs``, ``c_abs``, their first ``count[f]`` entries
     on the modes ``modes[f, :count[f]]`` of ``rates`` (the modes with a non-zero amplitude:
-    the sums and bounds of the full rows, term by term)."""
+    the sums and bounds of the full rows, term by term; a row of ``c_abs`` that starts with
+    -1 is computed when first needed, :func:`_curvature_moduli`); ``dense`` (modes x 6 x functions,
+    :func:`_dense_entry`, zeros where a function lacks the mode) the same amplitudes mode
+    by mode, for the grid's values and variations of every function at once."""
     count_f = g_par.shape[0]
     if horizon <= 0.0 or count_f == 0:
         return -1, horizon
@@ -335,6 +399,7 @@ def _scan(
     da = np.empty(count_f)
     gb_all = np.empty(count_f)
     db_all = np.empty(count_f)
+    varies = np.empty(count_f)
     state = np.zeros(count_f, dtype=np.int64)  # 0 cleared, 1 crossing, 2 to be searched
     _at(rates, 0.0, er_a, ei_a, ex_a)
     for f in range(count_f):
@@ -354,11 +419,13 @@ def _scan(
         event = -1
         best = b
         # pass 1: every function's end values; which cross zero, which the bounds do not clear
+        _sums_at(dense, er_b, ei_b, gb_all, db_all)
+        _variations(dense, rates, ex_a, ex_b, a, b, g_par, varies)
         for f in range(count_f):
             gp, sp, cp = g_par[f], s_par[f], c_par[f]
             c, ix = count[f], modes[f]
-            gb = _value_at(gp[0], gp[1], gp[2], g_amp[f, :c], ix, er_b, ei_b, b)
-            db = _value_at(sp[0], sp[1], sp[2], s_amp[f, :c], ix, er_b, ei_b, b)
+            gb = gp[0] + gp[1] * b + gp[2] * b * b + gb_all[f]  # as _value_at
+            db = sp[0] + sp[1] * b + sp[2] * b * b + db_all[f]
             gb_all[f], db_all[f] = gb, db
             if a == 0.0 and skip[f] and gp[0] == 0.0:
                 state[f] = 2  # starts on its zero: searched from it
@@ -369,14 +436,14 @@ def _scan(
                 state[f] = 1
             elif quiet:
                 state[f] = 0
-            elif max(abs(ga[f]), abs(gb)) > variation(
-                a, b, gp[1], gp[2], g_abs[f, :c], s_abs[f, :c], ix, rates, ex_a, ex_b
-            ) or _cleared_on(
-                a, b, ga[f], gb, da[f], db, sp, s_abs[f, :c], cp, c_abs[f, :c], ix, rates, ex_a, ex_b
-            ):  # fmt: skip
+            elif max(abs(ga[f]), abs(gb)) > varies[f]:
                 state[f] = 0
             else:
-                state[f] = 2
+                _curvature_moduli(f, count, modes, s_amp, rates, c_abs)
+                cleared = _cleared_on(
+                    a, b, ga[f], gb, da[f], db, sp, s_abs[f, :c], cp, c_abs[f, :c], ix, rates, ex_a, ex_b
+                )
+                state[f] = 0 if cleared else 2
         # pass 2: the crossing functions first (each has a root in the interval), in order,
         # then the uncleared ones, each only up to the earliest root found so far
         for sweep in (1, 2):
@@ -385,6 +452,7 @@ def _scan(
                     continue
                 gp, sp, cp = g_par[f], s_par[f], c_par[f]
                 c = count[f]
+                _curvature_moduli(f, count, modes, s_amp, rates, c_abs)
                 r = rates[modes[f, :c]]
                 g, s, g_a, s_a, c_a = g_amp[f, :c], s_amp[f, :c], g_abs[f, :c], s_abs[f, :c], c_abs[f, :c]
                 if best < b:  # only up to the root found in this interval
@@ -439,6 +507,7 @@ def first_event(horizon, step, skip, noise, xtol, g_par, g_amp, s_par, s_amp, s_
     g_c = np.zeros((count_f, n), dtype=np.complex128)
     s_c = np.zeros((count_f, n), dtype=np.complex128)
     g_a, s_a, c_a = np.zeros((count_f, n)), np.zeros((count_f, n)), np.zeros((count_f, n))
+    dense = np.zeros((n, 6, count_f))
     for f in range(count_f):
         q = 0
         for j in range(n):
@@ -446,9 +515,12 @@ def first_event(horizon, step, skip, noise, xtol, g_par, g_amp, s_par, s_amp, s_
                 modes[f, q] = j
                 g_c[f, q], s_c[f, q] = g_amp[f, j], s_amp[f, j]
                 g_a[f, q], s_a[f, q], c_a[f, q] = abs(g_amp[f, j]), s_abs[f, j], c_abs[f, j]
+                _dense_entry(dense, j, f, g_amp[f, j], s_amp[f, j], g_a[f, q], s_abs[f, j])
                 q += 1
         count[f] = q
-    return _scan(horizon, step, skip, noise, xtol, g_par, s_par, c_par, count, modes, g_c, s_c, g_a, s_a, c_a, rates)
+    return _scan(
+        horizon, step, skip, noise, xtol, g_par, s_par, c_par, count, modes, g_c, s_c, g_a, s_a, c_a, rates, dense
+    )
 
 
 @njit(cache=True)
@@ -504,6 +576,7 @@ def first_event_rows(horizon, step, skip, condition, xtol, g0, weights, a1, a2, 
     s_par = np.empty((count_f, 4))
     c_par = np.empty((count_f, 4))
     noise = np.empty(count_f)
+    dense = np.empty((n, 6, count_f))
     level = 64 * EPS * max(1.0, condition)
     for f in range(count_f):
         total = s_total = c_total = 0.0
@@ -512,17 +585,20 @@ def first_event_rows(horizon, step, skip, condition, xtol, g0, weights, a1, a2, 
         for j in range(n):
             z = sign[f] * (weights[f, j] * moving[j])
             if z == 0:
+                _dense_entry(dense, j, f, 0j, 0j, 0.0, 0.0)
                 continue  # adds nothing to any sum or bound
             zs = z * rates[j]
             zc = zs * rates[j]
             modes[f, q], amp[f, q], s_amp[f, q] = j, z, zs
-            g_abs[f, q], s_abs[f, q], c_abs[f, q] = abs(z), abs(zs), abs(zc)
+            g_abs[f, q], s_abs[f, q] = abs(z), abs(zs)
+            _dense_entry(dense, j, f, z, zs, g_abs[f, q], s_abs[f, q])
             q += 1
             total += z.real
             s_total += zs.real
             c_total += zc.real
             size += g_abs[f, q - 1]
         count[f] = q
+        c_abs[f, 0] = -1.0  # |zc|: when needed (_curvature_moduli)
         noise[f] = level * (abs(g0[f]) + abs(a1[f]) + abs(a2[f]) + size)
         s_g0 = a1[f] + s_total
         c_g0 = 2.0 * a2[f] + c_total
@@ -530,4 +606,4 @@ def first_event_rows(horizon, step, skip, condition, xtol, g0, weights, a1, a2, 
         s_par[f, 0], s_par[f, 1], s_par[f, 2], s_par[f, 3] = s_g0, 2.0 * a2[f], 0.0, s_g0 - s_total
         c_par[f, 0], c_par[f, 1], c_par[f, 2], c_par[f, 3] = c_g0, 0.0, 0.0, c_g0 - c_total
     return _scan(horizon, step, skip, noise, xtol, g_par, s_par, c_par, count, modes, amp, s_amp, g_abs, s_abs, c_abs,
-                 rates)  # fmt: skip
+                 rates, dense)  # fmt: skip
