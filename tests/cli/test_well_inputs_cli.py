@@ -183,3 +183,15 @@ def test_running_totals_and_other_columns_are_not_read(tmp_path):
     result = _invoke("case", "import", path, "--out", out)
     assert result.exit_code == 0, result.stderr
     assert [s.length for s in ss.load_case(out).string.sections] == [2000.0, 100.0]
+
+
+def test_an_inclined_first_station_without_a_tie_in_is_warned(tmp_path, table):
+    survey = tmp_path / "survey.csv"
+    survey.write_text(HEADER + "500,17,45\n1200,30,45\n")
+    out = tmp_path / "x.toml"
+    result = _invoke("case", "import", table, "--out", out, "--survey", survey)
+    assert result.exit_code == 0, result.stderr
+    assert "first station (MD 500 m) is inclined (17 deg) with no tie-in above it" in result.stderr
+    survey.write_text(HEADER + "500,0,0\n1200,30,45\n")  # vertical above a vertical first station: exact
+    result = _invoke("case", "import", table, "--out", out, "--survey", survey)
+    assert result.exit_code == 0 and "tie-in" not in result.stderr

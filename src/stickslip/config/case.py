@@ -156,6 +156,12 @@ class Case:
                 f"the {self.model} model has no string-wall contact friction: the survey enters only "
                 "`stickslip well`; model = lumped or distributed carries it"
             )
+        if self.survey is not None and self.survey.md[0] > 0.0 and self.survey.inclination[0] > 0.0:
+            notes.append(
+                f"the survey's first station (MD {self.survey.md[0]:g} m) is inclined "
+                f"({math.degrees(self.survey.inclination[0]):.3g} deg) with no tie-in above it: the hole from "
+                "MD 0 is taken straight in its direction (add a station at MD 0)"
+            )
         if self.survey is not None and self.string is not None:
             td = self.survey.total_depth
             if self.string.length > td * (1 + 1e-6):  # physics.survey.check_depth's margin
