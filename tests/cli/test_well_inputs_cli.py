@@ -195,3 +195,17 @@ def test_an_inclined_first_station_without_a_tie_in_is_warned(tmp_path, table):
     survey.write_text(HEADER + "500,0,0\n1200,30,45\n")  # vertical above a vertical first station: exact
     result = _invoke("case", "import", table, "--out", out, "--survey", survey)
     assert result.exit_code == 0 and "tie-in" not in result.stderr
+
+
+@pytest.mark.parametrize("value", ["0", "-5", "0.001 m"])
+def test_well_element_length_bounds(value):
+    """0 was a traceback, -5 silently the stations-only grid, 1 mm a 3-million-element hang."""
+    _refused(_invoke("well", "--element-length", value), f"--element-length = '{value}'", ">= 0.1 m")
+
+
+def test_library_element_length_bound():
+    from stickslip.config.well import torque_and_drag
+    from stickslip.errors import InputError
+
+    with pytest.raises(InputError, match="max_length"):
+        torque_and_drag(ss.load_case("volve-f5-survey"), 0.0)

@@ -27,7 +27,7 @@ def well(
     soft-string torque and drag of the case's string in it (buoyed in the case's mud):
     hookload rotating on/off bottom, pulling out and running in, surface torque on/off bottom."""
     with guard():
-        from ..config.well import DEFAULT_ELEMENT, torque_and_drag
+        from ..config.well import DEFAULT_ELEMENT, MIN_ELEMENT, torque_and_drag
         from ..io.files import json_text
         from ..units import parse_quantity
 
@@ -42,6 +42,10 @@ def well(
         length = (
             DEFAULT_ELEMENT if element_length is None else parse_quantity("--element-length", element_length, "length")
         )
+        if not length >= MIN_ELEMENT:
+            from ..errors import InputError
+
+            raise InputError("--element-length", element_length, f"a length >= {MIN_ELEMENT:g} m")
         loads = torque_and_drag(built, length)
         summary = {"case": built.name, **loads.summary()}
         if csv is not None:

@@ -30,6 +30,9 @@ from ..physics.survey import DepthCheck, Survey, WellPath, check_depth, extended
 from ..physics.torque_drag import LOAD_CASES, StringLoads, TorqueDrag, buoyed_weight_per_length, refine_grid
 
 DEFAULT_ELEMENT = 10.0  # [m]
+#: Shortest T&D element [m]: the balance runs element by element (0.1 m: ~3e4 elements on
+#: a 3 km string, ~1 s; the scheme is second order, so 1 m is already within ~1e-8).
+MIN_ELEMENT = 0.1
 
 
 def section_boundaries(case) -> np.ndarray:
@@ -130,8 +133,13 @@ class WellLoads:
 
 
 def torque_and_drag(case, max_length: float = DEFAULT_ELEMENT) -> WellLoads:
-    """The four static load cases of ``case`` (module doc), with their error estimates."""
+    """The four static load cases of ``case`` (module doc), with their error estimates;
+    ``max_length`` [m] at least :data:`MIN_ELEMENT`."""
+    from ..errors import InputError
     from ..physics import torque_drag as td
+
+    if not (isinstance(max_length, (int, float)) and math.isfinite(max_length) and max_length >= MIN_ELEMENT):
+        raise InputError("max_length", max_length, f"an element length >= {MIN_ELEMENT:g} m (finite)")
 
     survey, check = hole(case)
     path = survey.path()
