@@ -120,3 +120,78 @@ def test_a_string_shorter_than_the_survey_is_noted_on_import(tmp_path, table):
     assert result.exit_code == 0, result.stderr
     assert "note: the string (1100.00 m) is 900.00 m shorter than the survey TD (2000.00 m)" in result.stderr
     assert "runs below" not in _invoke("show", tmp_path / "x.toml").stderr
+
+
+def test_a_spreadsheet_is_refused_with_the_hint(tmp_path, table):
+    sheet = tmp_path / "bha.xlsx"
+    sheet.write_bytes(b"PK\x03\x04\x14\x00\x06\x00")  # a zip header, as an .xlsx starts
+    _refused(_invoke("case", "import", sheet, "--out", tmp_path / "x.toml"), "TABLE", "save the sheet as CSV")
+    _refused(
+        _invoke("case", "import", table, "--out", tmp_path / "x.toml", "--survey", sheet), "SURVEY", "save the sheet"
+    )
+
+
+def test_european_and_tab_separated_tables(tmp_path):
+    """Excel's CSV in a decimal-comma locale (';' and '0,24') and a tab-separated paste
+    with field units: 19.5 lb/ft = 19.5 x 0.45359237 / 0.3048 kg/m (exact by definition)."""
+    eu = tmp_path / "eu.csv"
+    eu.write_text("Type;Length (m);OD (in);ID (in);Lin. weight (kg/m)\nBit;0,24;8,5;;\nDP;3024;5;4,276;29\n")
+    tab = tmp_path / "tab.csv"
+    tab.write_text("Type\tLength (ft)\tOD (in)\tID (in)\tWeight (lb/ft)\nBit\t1\t8.5\t\t\nDP\t9000\t5\t4.276\t19.5\n")
+    for path, length, weight in ((eu, 3024.0, 29.0), (tab, 9000 * 0.3048, 19.5 * 0.45359237 / 0.3048)):
+        out = tmp_path / "x.toml"
+        result = _invoke("case", "import", path, "--out", out)
+        assert result.exit_code == 0, result.stderr
+        (pipe,) = ss.load_case(out).string.sections
+        area = 3.141592653589793 / 4 * (0.127**2 - (4.276 * 0.0254) ** 2)
+        assert pipe.length == pytest.approx(length, rel=1e-12)
+        assert pipe.density * area == pytest.approx(weight, rel=1e-12)
+
+
+def test_mud_viscosity_on_import(tmp_path, table):
+    out = tmp_path / "x.toml"
+    assert _invoke("case", "import", table, "--out", out, "--mud-viscosity", "19 cP").exit_code == 0
+    assert ss.load_case(out).mud_viscosity == pytest.approx(0.019, rel=1e-12)  # 1 cP = 1e-3 Pa s
+    _refused(_invoke("case", "import", table, "--out", out, "--mud-viscosity", "thick"), "mud_viscosity = 'thick'")
+
+
+def test_a_near_bit_stabiliser_and_a_bit_sub_are_not_the_bit(tmp_path):
+    """Both carry the word 'bit': the near-bit stabiliser made the table 'two bit rows'."""
+    path = tmp_path / "bha.csv"
+    path.write_text(
+        "Type;Length (m);OD (in);ID (in) / TFA (in2);Lin. weight (kg/m)\nPDC Bit;0.3;8.5;0.7;120\n"
+        "Near-bit stabilizer;1.5;8.25;2.8;150\nBit sub;0.9;6.5;2.8;130\nDrill pipe;2000;5;4.276;29\n"
+    )
+    out = tmp_path / "x.toml"
+    result = _invoke("case", "import", path, "--out", out)
+    assert result.exit_code == 0, result.stderr
+    case = ss.load_case(out)
+    assert [s.name for s in case.string.sections] == ["Drill pipe", "Bit sub", "Near-bit stabilizer"]
+    assert 2 * case.bit_radius == pytest.approx(8.5 * 0.0254, rel=1e-15)
+
+
+def test_running_totals_and_other_columns_are_not_read(tmp_path):
+    """A BHA sheet's cumulative length and weight (derived) and serial/connection columns:
+    'Cum. length (m)' was refused as a second length column."""
+    path = tmp_path / "bha.csv"
+    path.write_text(
+        "Type;Length (m);Cum. length (m);OD (in);ID (in);Weight (kg/m);Cum. weight (kN);Connection\n"
+        "Bit;0.3;0.3;8.5;;;;4-1/2 REG\nDC;100;100.3;6.5;2.8125;136.9;134;NC46\n"
+        "Drill pipe;2000;2100.3;5;4.276;29;700;NC50\n"
+    )
+    out = tmp_path / "x.toml"
+    result = _invoke("case", "import", path, "--out", out)
+    assert result.exit_code == 0, result.stderr
+    assert [s.length for s in ss.load_case(out).string.sections] == [2000.0, 100.0]
+
+
+def test_an_inclined_first_station_without_a_tie_in_is_warned(tmp_path, table):
+    survey = tmp_path / "survey.csv"
+    survey.write_text(HEADER + "500,17,45\n1200,30,45\n")
+    out = tmp_path / "x.toml"
+    result = _invoke("case", "import", table, "--out", out, "--survey", survey)
+    assert result.exit_code == 0, result.stderr
+    assert "first station (MD 500 m) is inclined (17 deg) with no tie-in above it" in result.stderr
+    survey.write_text(HEADER + "500,0,0\n1200,30,45\n")  # vertical above a vertical first station: exact
+    result = _invoke("case", "import", table, "--out", out, "--survey", survey)
+    assert result.exit_code == 0 and "tie-in" not in result.stderr

@@ -30,16 +30,19 @@ tool joint length   ``tool joint fraction`` (0-1) or       -, or a length (m)
                     ``tool joint length`` + ``joint length``
 ==================  =====================================  ===============================
 
-Either the linear weight or the density must be given for every non-bit row.
+Either the linear weight or the density must be given for every non-bit row. Columns
+named by none of these words (serial numbers, connections) and running totals (``Cum.
+length``, ``Cumulative weight``, ``Total weight``) are not read.
 
 Rules (the importer's, documented so that a case built from a table can be checked):
 
 * **Order**: rows may run bit -> top (as the Volve table) or top -> bit; the bit row
   decides (first or last row). A table without a bit row needs ``order`` given.
   Cases list sections top -> bit.
-* **Bit row** (component name with the word ``bit``, not a ``bit sub``): its OD is the bit
-  diameter (-> ``[bit] diameter``), its ``ID / TFA`` value the nozzle total flow area
-  (reported, not used by the torsional models); its mass (linear weight x length) gives
+* **Bit row** (component name with the word ``bit``, not a ``bit sub`` or a ``near-bit``
+  stabiliser or reamer): its OD is the bit diameter (-> ``[bit] diameter``), its
+  ``ID / TFA`` value the nozzle total flow area (reported, not used by the torsional
+  models); its mass (linear weight x length) gives
   the bit body's inertia m D^2 / 8 (a solid disc of the bit's diameter; ``[bit] inertia``);
   a bit row without a weight leaves ``[bit] inertia`` unset, so the case takes the default
   bit body pi rho R_B^5 (:mod:`stickslip.physics.bit`).
@@ -80,6 +83,8 @@ _FRACTION = {"": 1.0, "-": 1.0, "%": 0.01}
 
 _HEADER = re.compile(r"^\s*(?P<name>[^()]*?)\s*(?:\((?P<unit>[^()]*)\))?\s*$")
 _BIT = re.compile(r"\bbit\b", re.IGNORECASE)
+#: names with the word "bit" that are not the bit: a bit sub, a near-bit stabiliser or reamer
+_NOT_BIT = re.compile(r"\bsub\b|near[\s_-]*bit", re.IGNORECASE)
 _DRILL_PIPE = re.compile(r"^\s*(drill\s*-?\s*pipe|dp)\s*$", re.IGNORECASE)
 
 #: column role -> (header words that name it, unit table, default unit)
@@ -104,6 +109,9 @@ _ROLES = {
 }
 
 STEEL_SHEAR_MODULUS = 8.0e10  # [Pa]
+
+#: File suffixes of spreadsheets, refused with a hint (a table is read as CSV text).
+SPREADSHEETS = frozenset({".xlsx", ".xlsm", ".xls", ".ods", ".numbers"})
 
 
 def _words(text: str) -> str:
@@ -280,7 +288,13 @@ def _unit_factor(role: str, unit: str, field: str) -> float:
     return lowered[key]
 
 
+#: leading words of derived columns (a running length or weight), which are not read
+_DERIVED = ("cum ", "cumulative ", "accumulated ", "total ")
+
+
 def _match_role(words: str) -> str | None:
+    if words.startswith(_DERIVED) and not any(words in names for names, _, _ in _ROLES.values()):
+        return None  # e.g. "Cum. length (m)", "Total weight (kN)": derived from the rows
     best = None
     for role, (names, _, _) in _ROLES.items():
         for name in names:
@@ -384,7 +398,7 @@ def parse_component_table(text: str, *, order: str = "auto", source: str = "") -
                     values[role] = value * factor
         if not kind:
             raise InputError(f"{where} component", kind, "a component name")
-        is_bit = bool(_BIT.search(kind)) and "sub" not in kind.lower()
+        is_bit = bool(_BIT.search(kind)) and not _NOT_BIT.search(kind)
         components.append(_component(kind, values, is_bit, where))
     bits = [i for i, c in enumerate(components) if c.is_bit]
     if len(bits) > 1 or (bits and bits[0] not in (0, len(components) - 1)):
@@ -460,6 +474,8 @@ def _component(kind: str, values: dict, is_bit: bool, where: str) -> Component:
 def read_component_table(path: str | Path, *, order: str = "auto") -> ComponentTable:
     """Read a component table file (:func:`parse_component_table`)."""
     path = Path(path)
+    if path.suffix.lower() in SPREADSHEETS:
+        raise InputError("TABLE", str(path), "a CSV file (a spreadsheet is not read: save the sheet as CSV)")
     try:
         text = path.read_text(encoding="utf-8-sig")
     except (OSError, UnicodeDecodeError) as exc:
