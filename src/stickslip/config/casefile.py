@@ -86,7 +86,7 @@ Higher-fidelity models (every table optional)::
 The hole (optional; default vertical, in air, no wall friction)::
 
     [well]
-    mud_density = "1460 kg/m^3"       # buoyancy
+    mud_density = "1460 kg/m^3"       # buoyancy ("1.46 sg", "12.2 ppg"; 0 to 3000 kg/m^3)
     contact_friction = 0.25           # string-wall friction factor mu_c (torque and drag)
     contact_static_friction = 0.3     # optional: wall break-away mu_c,s >= mu_c (default mu_c)
     contact_stribeck_speed = "0.5 rad/s"  # optional: Stribeck wall law; else Coulomb
