@@ -209,3 +209,10 @@ def test_library_element_length_bound():
 
     with pytest.raises(InputError, match="max_length"):
         torque_and_drag(ss.load_case("volve-f5-survey"), 0.0)
+
+
+def test_a_smooth_bit_law_with_wall_contact_is_refused_naming_what_runs():
+    """The Coulomb solver's refusal said 'coulomb' only, though a Stribeck bit runs (by the
+    Stribeck many-contact solver)."""
+    result = _invoke("run", "volve-f5-survey", "--model", "lumped", "--set", "friction.law=tanh", "--quiet")
+    _refused(result, "friction.law = 'tanh'", "coulomb or stribeck with wall contact")

@@ -199,6 +199,13 @@ def simulate_with_contact(model, chain, contact: ContactFriction, duration: floa
         from ..errors import InputError
 
         raise InputError("operation series", "time-varying inputs", "constant inputs with contact friction (not yet)")
+    law = friction.law
+    if not (isinstance(law, StribeckLaw) or (law.piecewise_linear and law.sticks)):  # the solvers' own rule
+        from ..errors import InputError
+
+        raise InputError(
+            "friction.law", friction.law.name, "coulomb or stribeck with wall contact (other bit laws: not yet)"
+        )
     if speed is not None or isinstance(friction.law, StribeckLaw):
         from ..solvers.contact_stribeck import simulate_stribeck_contact_chain
 
