@@ -216,3 +216,10 @@ def test_a_smooth_bit_law_with_wall_contact_is_refused_naming_what_runs():
     Stribeck many-contact solver)."""
     result = _invoke("run", "volve-f5-survey", "--model", "lumped", "--set", "friction.law=tanh", "--quiet")
     _refused(result, "friction.law = 'tanh'", "coulomb or stribeck with wall contact")
+
+
+@pytest.mark.parametrize("name", ["volve-f5", "volve-f5-survey"])
+def test_the_volve_cases_carry_the_attribution_line(name):
+    """The Volve data licence requires it wherever the data goes (issue #12, item 1)."""
+    text = ss.config.casefile.builtin_case_path(name).read_text()
+    assert "Contains data from the Volve field, courtesy of Equinor and the Volve licence partners." in text
