@@ -221,5 +221,7 @@ def test_a_smooth_bit_law_with_wall_contact_is_refused_naming_what_runs():
 @pytest.mark.parametrize("name", ["volve-f5", "volve-f5-survey"])
 def test_the_volve_cases_carry_the_attribution_line(name):
     """The Volve data licence requires it wherever the data goes (issue #12, item 1)."""
-    text = ss.config.casefile.builtin_case_path(name).read_text()
+    from stickslip.config.casefile import builtin_case_path
+
+    text = builtin_case_path(name).read_text()
     assert "Contains data from the Volve field, courtesy of Equinor and the Volve licence partners." in text
