@@ -191,6 +191,26 @@ def _table(rates, t, er, ei, ex):
 
 
 @njit(cache=True)
+def _point(rates, t):
+    """:func:`_table` at t into a new (3, modes) array."""
+    out = np.empty((3, rates.size))
+    _table(rates, t, out[0], out[1], out[2])
+    return out
+
+
+@njit(cache=True)
+def _grid_point(rates, modes, t, er, ei):
+    """:func:`_point` of the modes ``modes`` of ``rates`` at a grid point t from the grid's
+    e^{lambda t} - 1 (``er``, ``ei``, :func:`_at`: the same arithmetic as _table's), with
+    e^{Re lambda t} by math.exp as _table has it."""
+    out = np.empty((3, modes.size))
+    for q in range(modes.size):
+        j = modes[q]
+        out[0, q], out[1, q], out[2, q] = er[j], ei[j], math.exp(rates[j].real * t)
+    return out
+
+
+@njit(cache=True)
 def _copy_point(source, target):
     """One point's tabulated exponentials (3 x modes) into another's."""
     for i in range(3):
@@ -199,7 +219,9 @@ def _copy_point(source, target):
 
 
 @njit(cache=True)
-def _search_compact(a, b, ga, gb, noise, xtol, g_par, s_par, c_par, tight, rates, g_amp, s_amp, g_abs, s_abs, c_abs):
+def _search_compact(
+    a, b, ga, gb, noise, xtol, g_par, s_par, c_par, tight, rates, g_amp, s_amp, g_abs, s_abs, c_abs, at_a, at_b
+):
     """:func:`search` on the modes that carry the function (every array of the active modes
     only, in their order: the sums and bounds are those of the full arrays, term by term).
 
@@ -209,15 +231,17 @@ def _search_compact(a, b, ga, gb, noise, xtol, g_par, s_par, c_par, tight, rates
     are kept with the entry it ends (``right``), the current leftmost end's in ``left``, and
     its g and g' values with the entry (``stack``); a bisection computes the midpoint's
     only. The values and bounds are bit for bit those of the per-interval evaluation
-    (:func:`value` and math.exp of each end), so the path and the root are too."""
+    (:func:`value` and math.exp of each end), so the path and the root are too. ``at_a``,
+    ``at_b``: the ends' tables (3 x modes, :func:`_table`; the scan's grid values where an end
+    is a grid point, :func:`_grid_point`)."""
     k = rates.size
     modes = np.arange(k)
     cap = 64
     stack = np.empty((cap, 6))
     right = np.empty((cap, 3, k))
     left = np.empty((3, k))
-    _table(rates, a, left[0], left[1], left[2])
-    _table(rates, b, right[0, 0], right[0, 1], right[0, 2])
+    _copy_point(at_a, left)
+    _copy_point(at_b, right[0])
     stack[0, 0], stack[0, 1], stack[0, 2], stack[0, 3] = a, b, ga, gb
     stack[0, 4] = _value_at(s_par[0], s_par[1], s_par[2], s_amp, modes, left[0], left[1], a)
     stack[0, 5] = _value_at(s_par[0], s_par[1], s_par[2], s_amp, modes, right[0, 0], right[0, 1], b)
@@ -271,8 +295,9 @@ def _search_compact(a, b, ga, gb, noise, xtol, g_par, s_par, c_par, tight, rates
 
 
 @njit(cache=True)
-def _from_zero_compact(a, b, noise, xtol, g_par, s_par, c_par, tight, rates, g_amp, s_amp, g_abs, s_abs, c_abs):
-    """:func:`search_from_zero` on the modes that carry the function (:func:`_search_compact`)."""
+def _from_zero_compact(a, b, noise, xtol, g_par, s_par, c_par, tight, rates, g_amp, s_amp, g_abs, s_abs, c_abs, at_b):
+    """:func:`search_from_zero` on the modes that carry the function (:func:`_search_compact`;
+    ``at_b``: the table at b)."""
     level = 16.0 * noise
     h = b - a
     for k in range(59, -1, -1):  # the lengths (b - a) 2^-k, shortest first
@@ -284,8 +309,9 @@ def _from_zero_compact(a, b, noise, xtol, g_par, s_par, c_par, tight, rates, g_a
     g_b = value(g_par[0], g_par[1], g_par[2], g_amp, rates, b)
     if max(abs(g_start), abs(g_b)) <= noise:
         return False, 0.0
+    at_start = _point(rates, start)
     return _search_compact(start, b, g_start, g_b, noise, xtol, g_par, s_par, c_par, tight, rates, g_amp, s_amp, g_abs,
-                           s_abs, c_abs)  # fmt: skip
+                           s_abs, c_abs, at_start, at_b)  # fmt: skip
 
 
 @njit(cache=True)
@@ -306,14 +332,15 @@ def search(a, b, ga, gb, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, 
     if max(abs(ga), abs(gb)) <= noise:
         return False, 0.0
     r, g, s, ga_, sa, ca = _active(g_amp, s_amp, s_abs, c_abs, g_abs, rates)
-    return _search_compact(a, b, ga, gb, noise, xtol, g_par, s_par, c_par, tight, r, g, s, ga_, sa, ca)
+    return _search_compact(a, b, ga, gb, noise, xtol, g_par, s_par, c_par, tight, r, g, s, ga_, sa, ca, _point(r, a),
+                           _point(r, b))  # fmt: skip
 
 
 @njit(cache=True)
 def search_from_zero(a, b, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates, g_abs, tight):
     """linear._search_from_zero: step away from g(a) = 0 until g clears 16 x noise, then search."""
     r, g, s, ga_, sa, ca = _active(g_amp, s_amp, s_abs, c_abs, g_abs, rates)
-    return _from_zero_compact(a, b, noise, xtol, g_par, s_par, c_par, tight, r, g, s, ga_, sa, ca)
+    return _from_zero_compact(a, b, noise, xtol, g_par, s_par, c_par, tight, r, g, s, ga_, sa, ca, _point(r, b))
 
 
 @njit(cache=True)
@@ -461,13 +488,18 @@ def _scan(
                 else:
                     end = b
                     gb = gb_all[f]
+                ix = modes[f, :c]
+                at_end = _grid_point(rates, ix, b, er_b, ei_b) if end == b else _point(r, end)
                 if a == 0.0 and skip[f] and gp[0] == 0.0:
-                    found, root = _from_zero_compact(a, end, noise[f], xtol, gp, sp, cp, True, r, g, s, g_a, s_a, c_a)
+                    found, root = _from_zero_compact(
+                        a, end, noise[f], xtol, gp, sp, cp, True, r, g, s, g_a, s_a, c_a, at_end
+                    )
                 elif max(abs(ga[f]), abs(gb)) <= noise[f]:
                     found, root = False, 0.0
                 else:
+                    at_a = _grid_point(rates, ix, a, er_a, ei_a)
                     found, root = _search_compact(
-                        a, end, ga[f], gb, noise[f], xtol, gp, sp, cp, True, r, g, s, g_a, s_a, c_a
+                        a, end, ga[f], gb, noise[f], xtol, gp, sp, cp, True, r, g, s, g_a, s_a, c_a, at_a, at_end
                     )
                 if found and (root < best or (root == best and f > event)):
                     best, event = root, f
