@@ -117,10 +117,11 @@ def brent(g_par, g_amp, rates, xa, xb, xtol, rtol, maxiter):
 
 
 @njit(cache=True)
-def _at(rates, t, er, ei, ex):
+def _at(rates, live, t, er, ei, ex):
     """e^{lambda_j t} - 1 = er_j + i ei_j (as :func:`value` computes it) and e^{Re lambda_j t}
-    = ex_j for every mode, once for all the functions that share ``rates``."""
-    for j in range(rates.size):
+    = ex_j for every mode j in ``live`` (those some function has), once for all the
+    functions that share ``rates``."""
+    for j in live:
         x = rates[j].real * t
         half = 0.5 * rates[j].imag * t
         em1 = math.expm1(x)
@@ -344,16 +345,17 @@ def search_from_zero(a, b, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par
 
 
 @njit(cache=True)
-def _sums_at(dense, er, ei, sums, slopes):
+def _sums_at(dense, live, er, ei, sums, slopes):
     """Every function's and its slope's mode sums (:func:`_value_at`'s s) at one point,
     mode by mode with the functions innermost (``dense``, :func:`_dense_entry`: contiguous
     over the functions, so the loop runs on vector lanes): each function's sum adds the
-    same terms in the same order as :func:`_value_at` (a mode it lacks adds 0)."""
+    same terms in the same order as :func:`_value_at` (a mode it lacks adds 0; one no
+    function has, not in ``live``, is skipped)."""
     count_f = sums.size
     for f in range(count_f):
         sums[f] = 0.0
         slopes[f] = 0.0
-    for j in range(dense.shape[0]):
+    for j in live:
         erj, eij = er[j], ei[j]
         row = dense[j]
         for f in range(count_f):
@@ -363,14 +365,14 @@ def _sums_at(dense, er, ei, sums, slopes):
 
 
 @njit(cache=True)
-def _variations(dense, rates, ex_a, ex_b, a, b, g_par, out):
+def _variations(dense, live, rates, ex_a, ex_b, a, b, g_par, out):
     """:func:`variation` of every function on [a, b], mode by mode with the functions
     innermost (as :func:`_sums_at`): the same terms in the same order."""
     count_f = out.size
     h = b - a
     for f in range(count_f):
         out[f] = abs(g_par[f, 1]) * h + abs(g_par[f, 2]) * h * 2.0 * b
-    for j in range(dense.shape[0]):
+    for j in live:
         row = dense[j]
         if rates[j].real <= 0.0:
             e = ex_a[j]
@@ -391,6 +393,16 @@ def _dense_entry(dense, j, f, z, zs, z_abs, zs_abs):
     slope's (real and imaginary parts) and their moduli."""
     dense[j, 0, f], dense[j, 1, f], dense[j, 2, f] = z.real, z.imag, zs.real
     dense[j, 3, f], dense[j, 4, f], dense[j, 5, f] = zs.imag, z_abs, zs_abs
+
+
+@njit(cache=True)
+def _live(count, modes, n):
+    """The modes (increasing) that some function has (a non-zero amplitude)."""
+    used = np.zeros(n, dtype=np.bool_)
+    for f in range(count.size):
+        for q in range(count[f]):
+            used[modes[f, q]] = True
+    return np.flatnonzero(used)
 
 
 @njit(cache=True)
@@ -428,7 +440,8 @@ def _scan(
     db_all = np.empty(count_f)
     varies = np.empty(count_f)
     state = np.zeros(count_f, dtype=np.int64)  # 0 cleared, 1 crossing, 2 to be searched
-    _at(rates, 0.0, er_a, ei_a, ex_a)
+    live = _live(count, modes, n)
+    _at(rates, live, 0.0, er_a, ei_a, ex_a)
     for f in range(count_f):
         c, ix = count[f], modes[f]
         ga[f] = _value_at(g_par[f, 0], g_par[f, 1], g_par[f, 2], g_amp[f, :c], ix, er_a, ei_a, 0.0)
@@ -442,12 +455,12 @@ def _scan(
             b = min(spacing * 0.5 ** (GEOMETRIC + 1 - k), horizon)
         else:
             b = min(spacing * (k - GEOMETRIC), horizon)
-        _at(rates, b, er_b, ei_b, ex_b)
+        _at(rates, live, b, er_b, ei_b, ex_b)
         event = -1
         best = b
         # pass 1: every function's end values; which cross zero, which the bounds do not clear
-        _sums_at(dense, er_b, ei_b, gb_all, db_all)
-        _variations(dense, rates, ex_a, ex_b, a, b, g_par, varies)
+        _sums_at(dense, live, er_b, ei_b, gb_all, db_all)
+        _variations(dense, live, rates, ex_a, ex_b, a, b, g_par, varies)
         for f in range(count_f):
             gp, sp, cp = g_par[f], s_par[f], c_par[f]
             c, ix = count[f], modes[f]
