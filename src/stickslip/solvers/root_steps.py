@@ -12,7 +12,11 @@ made ~100 numpy calls per interval: the cost of ``critical`` on a real BHA, issu
 An exponential sum enters as (g0, a1, a2, limit, amplitudes, |amplitudes|) with the common
 ``rates``; e^z - 1 of a complex z = x + iy is computed as
 expm1(x) cos y - 2 sin^2(y/2) + i e^x sin y (cos y and sin y from sin and cos of y/2),
-accurate near z = 0 where exp(z) - 1 is not. Modes with a zero amplitude are skipped (as
+accurate near z = 0 where exp(z) - 1 is not. Where a mode's rate is the exact conjugate of
+the one before it (eig returns a real matrix's complex pairs so, adjacent), its e^z - 1 is
+the conjugate of that mode's, exactly (sin is odd and cos even, bit for bit; every other
+factor is the same), and is taken from it: one sin/cos/expm1 per pair in the evaluations
+of one function (:func:`value`, :func:`_table`). Modes with a zero amplitude are skipped (as
 :meth:`~stickslip.solvers.linear.AffineFlow.functional` drops them), so many functions of
 one flow can share its full ``rates`` (:func:`first_event`).
 """
@@ -33,16 +37,22 @@ GEOMETRIC = 10
 def value(g0, a1, a2, amp, rates, t):
     """g(t) (module doc)."""
     s = 0.0
+    er = ei = 0.0
+    last = -2  # the mode er, ei are of
     for j in range(rates.size):
         if amp[j] == 0:
             continue
-        x = rates[j].real * t
-        half = 0.5 * rates[j].imag * t
-        em1 = math.expm1(x)
-        sh, ch = math.sin(half), math.cos(half)
-        s2 = 2.0 * sh * sh  # 1 - cos y
-        er = em1 * (1.0 - s2) - s2  # expm1(x) cos y - (1 - cos y)
-        ei = (em1 + 1.0) * (2.0 * sh * ch)  # e^x sin y
+        if last == j - 1 and rates[j].imag < 0.0 and rates[j] == rates[j - 1].conjugate():
+            ei = -ei  # the conjugate of its pair's, exactly (module doc)
+        else:
+            x = rates[j].real * t
+            half = 0.5 * rates[j].imag * t
+            em1 = math.expm1(x)
+            sh, ch = math.sin(half), math.cos(half)
+            s2 = 2.0 * sh * sh  # 1 - cos y
+            er = em1 * (1.0 - s2) - s2  # expm1(x) cos y - (1 - cos y)
+            ei = (em1 + 1.0) * (2.0 * sh * ch)  # e^x sin y
+        last = j
         s += amp[j].real * er - amp[j].imag * ei
     return g0 + a1 * t + a2 * t * t + s
 
@@ -181,6 +191,9 @@ def _table(rates, t, er, ei, ex):
     it) and e^{Re lambda_j t} = ex_j (``math.exp``, for the bounds), once for a function, its
     slope and its curvature (:func:`search`)."""
     for j in range(rates.size):
+        if j > 0 and rates[j].imag < 0.0 and rates[j] == rates[j - 1].conjugate():
+            er[j], ei[j], ex[j] = er[j - 1], -ei[j - 1], ex[j - 1]  # its pair's conjugate (module doc)
+            continue
         x = rates[j].real * t
         half = 0.5 * rates[j].imag * t
         em1 = math.expm1(x)
