@@ -112,15 +112,17 @@ def _search_notes(case, monkeypatch):
 
 def test_a_long_critical_search_is_announced_before_its_first_probe(monkeypatch):
     # each probe's own estimate is silenced inside it (quiet_physics), so the search
-    # announces itself: 24 scan points + 3 x 10 bisections (rtol 2e-3), each probe's runs at
-    # most 4 x 60 s; 401 nodes: ~37 s a probe by chain_estimate, ~2e3 s in all (> 30 s)
+    # announces itself: 24 scan points + 3 x 10 bisections (rtol 2e-3), each probe's runs
+    # 2 x 60 s on average; 401 nodes: ~20 s a probe by chain_estimate, ~1e3 s in all (> 30 s)
     case = ss.load_case("volve-f5-survey", ["model.kind=lumped", "model.elements=400"])
     notes = _search_notes(case, monkeypatch)
     assert len(notes) == 1, notes
-    assert notes[0].startswith("critical WOB search: up to 54 probes, each at most 401 nodes")
-    assert "over 240 s" in notes[0] and "--max-time bounds it" in notes[0]
-    # a short one says nothing: tang2017, 5 elements (~0.03 s a probe)
+    assert notes[0].startswith("critical WOB search: up to 54 probes, each about 401 nodes")
+    assert "over 120 s" in notes[0] and "--max-time bounds it" in notes[0]
+    # a short one says nothing: tang2017, 5 elements (~0.03 s a probe), and the 50-element
+    # default (~0.4 s a probe: ~22 s in all; `critical tang2017 --model lumped` takes ~10 s)
     assert _search_notes(BASE.replace(model="lumped", elements=5), monkeypatch) == []
+    assert _search_notes(BASE.replace(model="lumped"), monkeypatch) == []
 
 
 def test_map_grid_product_is_checked_before_allocating():

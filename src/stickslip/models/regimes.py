@@ -178,17 +178,23 @@ def lossless_string(case: Case, model: str | None = None) -> LosslessString | No
     return found
 
 
+#: Simulated time of a probe on average, as a multiple of its first run length D_0 [-]: it
+#: doubles its run only while the outcome is open (measured on volve-f5-survey at 100 rpm:
+#: 1.4 D_0 over the lumped scan's 30 probes, 2.05 D_0 over the distributed scan's 42).
+TYPICAL_PROBE_FACTOR = 2.0
+
+
 def announce_search(case: Case, model: str | None, duration: float | None, probes: int) -> None:
     """Announce (a LongRunWarning, :func:`stickslip.models.resources.announce`) a search of
-    ``probes`` probes estimated to take long: each probe's runs at most
-    :data:`MAX_PROBE_FACTOR` x its first run length (on the high side). The probes' own
-    estimates are silenced inside them (:func:`~stickslip.errors.quiet_physics`), so a long
-    ``critical`` had no note before it started."""
+    up to ``probes`` probes estimated to take long, each probe's runs
+    :data:`TYPICAL_PROBE_FACTOR` x its first run length. The probes' own estimates are
+    silenced inside them (:func:`~stickslip.errors.quiet_physics`), so a long ``critical``
+    had no note before it started."""
     from .resources import announce, run_estimate, search_estimate
 
     chosen = build_model(case, model)
-    longest = MAX_PROBE_FACTOR * (duration or case.duration)
-    announce(search_estimate(run_estimate(chosen, longest), probes))
+    typical = TYPICAL_PROBE_FACTOR * (duration or case.duration)
+    announce(search_estimate(run_estimate(chosen, typical), probes))
 
 
 @dataclass(frozen=True)

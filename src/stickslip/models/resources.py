@@ -6,7 +6,7 @@ lower it when it passes the limits (:func:`check`): a :class:`ResourceError`, an
 :class:`~stickslip.errors.InputError`, so the command line prints it and exits 2 instead
 of raising ``MemoryError`` or running for days. Sweeps and Monte Carlo studies add the
 grid product and the number of runs (:func:`study_estimate`); a critical WOB search (its
-probes, each at most its longest run: :func:`search_estimate`) is announced when long.
+probes, each of a probe's average length: :func:`search_estimate`) is announced when long.
 
 The estimates are orders of magnitude, deliberately on the high side, from the sizes that
 drive the cost:
@@ -358,12 +358,12 @@ def study_estimate(
 def search_estimate(per_run: Estimate, probes: int) -> Estimate:
     """A search of up to ``probes`` runs each like ``per_run`` (a critical WOB's regime scan
     and bisections, :func:`stickslip.models.regimes.wob_transitions`; ``per_run`` the
-    estimate of a probe's longest run length, so on the high side)."""
+    estimate of a probe's simulated time on average)."""
     return Estimate(
         "critical WOB search",
         per_run.memory,
         probes * per_run.seconds,
-        f"up to {probes} probes, each at most {per_run.size}",
+        f"up to {probes} probes, each about {per_run.size}",
         per_run.advice,
         per_run.field,
         per_run.value,
