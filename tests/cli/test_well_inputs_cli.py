@@ -195,3 +195,33 @@ def test_an_inclined_first_station_without_a_tie_in_is_warned(tmp_path, table):
     survey.write_text(HEADER + "500,0,0\n1200,30,45\n")  # vertical above a vertical first station: exact
     result = _invoke("case", "import", table, "--out", out, "--survey", survey)
     assert result.exit_code == 0 and "tie-in" not in result.stderr
+
+
+@pytest.mark.parametrize("value", ["0", "-5", "0.001 m"])
+def test_well_element_length_bounds(value):
+    """0 was a traceback, -5 silently the stations-only grid, 1 mm a 3-million-element hang."""
+    _refused(_invoke("well", "--element-length", value), f"--element-length = '{value}'", ">= 0.1 m")
+
+
+def test_library_element_length_bound():
+    from stickslip.config.well import torque_and_drag
+    from stickslip.errors import InputError
+
+    with pytest.raises(InputError, match="max_length"):
+        torque_and_drag(ss.load_case("volve-f5-survey"), 0.0)
+
+
+def test_a_smooth_bit_law_with_wall_contact_is_refused_naming_what_runs():
+    """The Coulomb solver's refusal said 'coulomb' only, though a Stribeck bit runs (by the
+    Stribeck many-contact solver)."""
+    result = _invoke("run", "volve-f5-survey", "--model", "lumped", "--set", "friction.law=tanh", "--quiet")
+    _refused(result, "friction.law = 'tanh'", "coulomb or stribeck with wall contact")
+
+
+@pytest.mark.parametrize("name", ["volve-f5", "volve-f5-survey"])
+def test_the_volve_cases_carry_the_attribution_line(name):
+    """The Volve data licence requires it wherever the data goes (issue #12, item 1)."""
+    from stickslip.config.casefile import builtin_case_path
+
+    text = builtin_case_path(name).read_text()
+    assert "Contains data from the Volve field, courtesy of Equinor and the Volve licence partners." in text
