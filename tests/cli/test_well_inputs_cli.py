@@ -153,3 +153,75 @@ def test_mud_viscosity_on_import(tmp_path, table):
     assert _invoke("case", "import", table, "--out", out, "--mud-viscosity", "19 cP").exit_code == 0
     assert ss.load_case(out).mud_viscosity == pytest.approx(0.019, rel=1e-12)  # 1 cP = 1e-3 Pa s
     _refused(_invoke("case", "import", table, "--out", out, "--mud-viscosity", "thick"), "mud_viscosity = 'thick'")
+
+
+def test_a_near_bit_stabiliser_and_a_bit_sub_are_not_the_bit(tmp_path):
+    """Both carry the word 'bit': the near-bit stabiliser made the table 'two bit rows'."""
+    path = tmp_path / "bha.csv"
+    path.write_text(
+        "Type;Length (m);OD (in);ID (in) / TFA (in2);Lin. weight (kg/m)\nPDC Bit;0.3;8.5;0.7;120\n"
+        "Near-bit stabilizer;1.5;8.25;2.8;150\nBit sub;0.9;6.5;2.8;130\nDrill pipe;2000;5;4.276;29\n"
+    )
+    out = tmp_path / "x.toml"
+    result = _invoke("case", "import", path, "--out", out)
+    assert result.exit_code == 0, result.stderr
+    case = ss.load_case(out)
+    assert [s.name for s in case.string.sections] == ["Drill pipe", "Bit sub", "Near-bit stabilizer"]
+    assert 2 * case.bit_radius == pytest.approx(8.5 * 0.0254, rel=1e-15)
+
+
+def test_running_totals_and_other_columns_are_not_read(tmp_path):
+    """A BHA sheet's cumulative length and weight (derived) and serial/connection columns:
+    'Cum. length (m)' was refused as a second length column."""
+    path = tmp_path / "bha.csv"
+    path.write_text(
+        "Type;Length (m);Cum. length (m);OD (in);ID (in);Weight (kg/m);Cum. weight (kN);Connection\n"
+        "Bit;0.3;0.3;8.5;;;;4-1/2 REG\nDC;100;100.3;6.5;2.8125;136.9;134;NC46\n"
+        "Drill pipe;2000;2100.3;5;4.276;29;700;NC50\n"
+    )
+    out = tmp_path / "x.toml"
+    result = _invoke("case", "import", path, "--out", out)
+    assert result.exit_code == 0, result.stderr
+    assert [s.length for s in ss.load_case(out).string.sections] == [2000.0, 100.0]
+
+
+def test_an_inclined_first_station_without_a_tie_in_is_warned(tmp_path, table):
+    survey = tmp_path / "survey.csv"
+    survey.write_text(HEADER + "500,17,45\n1200,30,45\n")
+    out = tmp_path / "x.toml"
+    result = _invoke("case", "import", table, "--out", out, "--survey", survey)
+    assert result.exit_code == 0, result.stderr
+    assert "first station (MD 500 m) is inclined (17 deg) with no tie-in above it" in result.stderr
+    survey.write_text(HEADER + "500,0,0\n1200,30,45\n")  # vertical above a vertical first station: exact
+    result = _invoke("case", "import", table, "--out", out, "--survey", survey)
+    assert result.exit_code == 0 and "tie-in" not in result.stderr
+
+
+@pytest.mark.parametrize("value", ["0", "-5", "0.001 m"])
+def test_well_element_length_bounds(value):
+    """0 was a traceback, -5 silently the stations-only grid, 1 mm a 3-million-element hang."""
+    _refused(_invoke("well", "--element-length", value), f"--element-length = '{value}'", ">= 0.1 m")
+
+
+def test_library_element_length_bound():
+    from stickslip.config.well import torque_and_drag
+    from stickslip.errors import InputError
+
+    with pytest.raises(InputError, match="max_length"):
+        torque_and_drag(ss.load_case("volve-f5-survey"), 0.0)
+
+
+def test_a_smooth_bit_law_with_wall_contact_is_refused_naming_what_runs():
+    """The Coulomb solver's refusal said 'coulomb' only, though a Stribeck bit runs (by the
+    Stribeck many-contact solver)."""
+    result = _invoke("run", "volve-f5-survey", "--model", "lumped", "--set", "friction.law=tanh", "--quiet")
+    _refused(result, "friction.law = 'tanh'", "coulomb or stribeck with wall contact")
+
+
+@pytest.mark.parametrize("name", ["volve-f5", "volve-f5-survey"])
+def test_the_volve_cases_carry_the_attribution_line(name):
+    """The Volve data licence requires it wherever the data goes (issue #12, item 1)."""
+    from stickslip.config.casefile import builtin_case_path
+
+    text = builtin_case_path(name).read_text()
+    assert "Contains data from the Volve field, courtesy of Equinor and the Volve licence partners." in text
