@@ -12,7 +12,11 @@ made ~100 numpy calls per interval: the cost of ``critical`` on a real BHA, issu
 An exponential sum enters as (g0, a1, a2, limit, amplitudes, |amplitudes|) with the common
 ``rates``; e^z - 1 of a complex z = x + iy is computed as
 expm1(x) cos y - 2 sin^2(y/2) + i e^x sin y (cos y and sin y from sin and cos of y/2),
-accurate near z = 0 where exp(z) - 1 is not. Modes with a zero amplitude are skipped (as
+accurate near z = 0 where exp(z) - 1 is not. Where a mode's rate is the exact conjugate of
+the one before it (eig returns a real matrix's complex pairs so, adjacent), its e^z - 1 is
+the conjugate of that mode's, exactly (sin is odd and cos even, bit for bit; every other
+factor is the same), and is taken from it: one sin/cos/expm1 per pair in the evaluations
+of one function (:func:`value`, :func:`_table`). Modes with a zero amplitude are skipped (as
 :meth:`~stickslip.solvers.linear.AffineFlow.functional` drops them), so many functions of
 one flow can share its full ``rates`` (:func:`first_event`).
 """
@@ -33,16 +37,22 @@ GEOMETRIC = 10
 def value(g0, a1, a2, amp, rates, t):
     """g(t) (module doc)."""
     s = 0.0
+    er = ei = 0.0
+    last = -2  # the mode er, ei are of
     for j in range(rates.size):
         if amp[j] == 0:
             continue
-        x = rates[j].real * t
-        half = 0.5 * rates[j].imag * t
-        em1 = math.expm1(x)
-        sh, ch = math.sin(half), math.cos(half)
-        s2 = 2.0 * sh * sh  # 1 - cos y
-        er = em1 * (1.0 - s2) - s2  # expm1(x) cos y - (1 - cos y)
-        ei = (em1 + 1.0) * (2.0 * sh * ch)  # e^x sin y
+        if last == j - 1 and rates[j].imag < 0.0 and rates[j] == rates[j - 1].conjugate():
+            ei = -ei  # the conjugate of its pair's, exactly (module doc)
+        else:
+            x = rates[j].real * t
+            half = 0.5 * rates[j].imag * t
+            em1 = math.expm1(x)
+            sh, ch = math.sin(half), math.cos(half)
+            s2 = 2.0 * sh * sh  # 1 - cos y
+            er = em1 * (1.0 - s2) - s2  # expm1(x) cos y - (1 - cos y)
+            ei = (em1 + 1.0) * (2.0 * sh * ch)  # e^x sin y
+        last = j
         s += amp[j].real * er - amp[j].imag * ei
     return g0 + a1 * t + a2 * t * t + s
 
@@ -117,10 +127,11 @@ def brent(g_par, g_amp, rates, xa, xb, xtol, rtol, maxiter):
 
 
 @njit(cache=True)
-def _at(rates, t, er, ei, ex):
+def _at(rates, live, t, er, ei, ex):
     """e^{lambda_j t} - 1 = er_j + i ei_j (as :func:`value` computes it) and e^{Re lambda_j t}
-    = ex_j for every mode, once for all the functions that share ``rates``."""
-    for j in range(rates.size):
+    = ex_j for every mode j in ``live`` (those some function has), once for all the
+    functions that share ``rates``."""
+    for j in live:
         x = rates[j].real * t
         half = 0.5 * rates[j].imag * t
         em1 = math.expm1(x)
@@ -180,6 +191,9 @@ def _table(rates, t, er, ei, ex):
     it) and e^{Re lambda_j t} = ex_j (``math.exp``, for the bounds), once for a function, its
     slope and its curvature (:func:`search`)."""
     for j in range(rates.size):
+        if j > 0 and rates[j].imag < 0.0 and rates[j] == rates[j - 1].conjugate():
+            er[j], ei[j], ex[j] = er[j - 1], -ei[j - 1], ex[j - 1]  # its pair's conjugate (module doc)
+            continue
         x = rates[j].real * t
         half = 0.5 * rates[j].imag * t
         em1 = math.expm1(x)
@@ -191,6 +205,26 @@ def _table(rates, t, er, ei, ex):
 
 
 @njit(cache=True)
+def _point(rates, t):
+    """:func:`_table` at t into a new (3, modes) array."""
+    out = np.empty((3, rates.size))
+    _table(rates, t, out[0], out[1], out[2])
+    return out
+
+
+@njit(cache=True)
+def _grid_point(rates, modes, t, er, ei):
+    """:func:`_point` of the modes ``modes`` of ``rates`` at a grid point t from the grid's
+    e^{lambda t} - 1 (``er``, ``ei``, :func:`_at`: the same arithmetic as _table's), with
+    e^{Re lambda t} by math.exp as _table has it."""
+    out = np.empty((3, modes.size))
+    for q in range(modes.size):
+        j = modes[q]
+        out[0, q], out[1, q], out[2, q] = er[j], ei[j], math.exp(rates[j].real * t)
+    return out
+
+
+@njit(cache=True)
 def _copy_point(source, target):
     """One point's tabulated exponentials (3 x modes) into another's."""
     for i in range(3):
@@ -199,7 +233,9 @@ def _copy_point(source, target):
 
 
 @njit(cache=True)
-def _search_compact(a, b, ga, gb, noise, xtol, g_par, s_par, c_par, tight, rates, g_amp, s_amp, g_abs, s_abs, c_abs):
+def _search_compact(
+    a, b, ga, gb, noise, xtol, g_par, s_par, c_par, tight, rates, g_amp, s_amp, g_abs, s_abs, c_abs, at_a, at_b
+):
     """:func:`search` on the modes that carry the function (every array of the active modes
     only, in their order: the sums and bounds are those of the full arrays, term by term).
 
@@ -209,15 +245,17 @@ def _search_compact(a, b, ga, gb, noise, xtol, g_par, s_par, c_par, tight, rates
     are kept with the entry it ends (``right``), the current leftmost end's in ``left``, and
     its g and g' values with the entry (``stack``); a bisection computes the midpoint's
     only. The values and bounds are bit for bit those of the per-interval evaluation
-    (:func:`value` and math.exp of each end), so the path and the root are too."""
+    (:func:`value` and math.exp of each end), so the path and the root are too. ``at_a``,
+    ``at_b``: the ends' tables (3 x modes, :func:`_table`; the scan's grid values where an end
+    is a grid point, :func:`_grid_point`)."""
     k = rates.size
     modes = np.arange(k)
     cap = 64
     stack = np.empty((cap, 6))
     right = np.empty((cap, 3, k))
     left = np.empty((3, k))
-    _table(rates, a, left[0], left[1], left[2])
-    _table(rates, b, right[0, 0], right[0, 1], right[0, 2])
+    _copy_point(at_a, left)
+    _copy_point(at_b, right[0])
     stack[0, 0], stack[0, 1], stack[0, 2], stack[0, 3] = a, b, ga, gb
     stack[0, 4] = _value_at(s_par[0], s_par[1], s_par[2], s_amp, modes, left[0], left[1], a)
     stack[0, 5] = _value_at(s_par[0], s_par[1], s_par[2], s_amp, modes, right[0, 0], right[0, 1], b)
@@ -271,8 +309,9 @@ def _search_compact(a, b, ga, gb, noise, xtol, g_par, s_par, c_par, tight, rates
 
 
 @njit(cache=True)
-def _from_zero_compact(a, b, noise, xtol, g_par, s_par, c_par, tight, rates, g_amp, s_amp, g_abs, s_abs, c_abs):
-    """:func:`search_from_zero` on the modes that carry the function (:func:`_search_compact`)."""
+def _from_zero_compact(a, b, noise, xtol, g_par, s_par, c_par, tight, rates, g_amp, s_amp, g_abs, s_abs, c_abs, at_b):
+    """:func:`search_from_zero` on the modes that carry the function (:func:`_search_compact`;
+    ``at_b``: the table at b)."""
     level = 16.0 * noise
     h = b - a
     for k in range(59, -1, -1):  # the lengths (b - a) 2^-k, shortest first
@@ -284,8 +323,9 @@ def _from_zero_compact(a, b, noise, xtol, g_par, s_par, c_par, tight, rates, g_a
     g_b = value(g_par[0], g_par[1], g_par[2], g_amp, rates, b)
     if max(abs(g_start), abs(g_b)) <= noise:
         return False, 0.0
+    at_start = _point(rates, start)
     return _search_compact(start, b, g_start, g_b, noise, xtol, g_par, s_par, c_par, tight, rates, g_amp, s_amp, g_abs,
-                           s_abs, c_abs)  # fmt: skip
+                           s_abs, c_abs, at_start, at_b)  # fmt: skip
 
 
 @njit(cache=True)
@@ -306,27 +346,29 @@ def search(a, b, ga, gb, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, 
     if max(abs(ga), abs(gb)) <= noise:
         return False, 0.0
     r, g, s, ga_, sa, ca = _active(g_amp, s_amp, s_abs, c_abs, g_abs, rates)
-    return _search_compact(a, b, ga, gb, noise, xtol, g_par, s_par, c_par, tight, r, g, s, ga_, sa, ca)
+    return _search_compact(a, b, ga, gb, noise, xtol, g_par, s_par, c_par, tight, r, g, s, ga_, sa, ca, _point(r, a),
+                           _point(r, b))  # fmt: skip
 
 
 @njit(cache=True)
 def search_from_zero(a, b, noise, xtol, g_par, g_amp, s_par, s_amp, s_abs, c_par, c_amp, c_abs, rates, g_abs, tight):
     """linear._search_from_zero: step away from g(a) = 0 until g clears 16 x noise, then search."""
     r, g, s, ga_, sa, ca = _active(g_amp, s_amp, s_abs, c_abs, g_abs, rates)
-    return _from_zero_compact(a, b, noise, xtol, g_par, s_par, c_par, tight, r, g, s, ga_, sa, ca)
+    return _from_zero_compact(a, b, noise, xtol, g_par, s_par, c_par, tight, r, g, s, ga_, sa, ca, _point(r, b))
 
 
 @njit(cache=True)
-def _sums_at(dense, er, ei, sums, slopes):
+def _sums_at(dense, live, er, ei, sums, slopes):
     """Every function's and its slope's mode sums (:func:`_value_at`'s s) at one point,
     mode by mode with the functions innermost (``dense``, :func:`_dense_entry`: contiguous
     over the functions, so the loop runs on vector lanes): each function's sum adds the
-    same terms in the same order as :func:`_value_at` (a mode it lacks adds 0)."""
+    same terms in the same order as :func:`_value_at` (a mode it lacks adds 0; one no
+    function has, not in ``live``, is skipped)."""
     count_f = sums.size
     for f in range(count_f):
         sums[f] = 0.0
         slopes[f] = 0.0
-    for j in range(dense.shape[0]):
+    for j in live:
         erj, eij = er[j], ei[j]
         row = dense[j]
         for f in range(count_f):
@@ -336,14 +378,14 @@ def _sums_at(dense, er, ei, sums, slopes):
 
 
 @njit(cache=True)
-def _variations(dense, rates, ex_a, ex_b, a, b, g_par, out):
+def _variations(dense, live, rates, ex_a, ex_b, a, b, g_par, out):
     """:func:`variation` of every function on [a, b], mode by mode with the functions
     innermost (as :func:`_sums_at`): the same terms in the same order."""
     count_f = out.size
     h = b - a
     for f in range(count_f):
         out[f] = abs(g_par[f, 1]) * h + abs(g_par[f, 2]) * h * 2.0 * b
-    for j in range(dense.shape[0]):
+    for j in live:
         row = dense[j]
         if rates[j].real <= 0.0:
             e = ex_a[j]
@@ -364,6 +406,16 @@ def _dense_entry(dense, j, f, z, zs, z_abs, zs_abs):
     slope's (real and imaginary parts) and their moduli."""
     dense[j, 0, f], dense[j, 1, f], dense[j, 2, f] = z.real, z.imag, zs.real
     dense[j, 3, f], dense[j, 4, f], dense[j, 5, f] = zs.imag, z_abs, zs_abs
+
+
+@njit(cache=True)
+def _live(count, modes, n):
+    """The modes (increasing) that some function has (a non-zero amplitude)."""
+    used = np.zeros(n, dtype=np.bool_)
+    for f in range(count.size):
+        for q in range(count[f]):
+            used[modes[f, q]] = True
+    return np.flatnonzero(used)
 
 
 @njit(cache=True)
@@ -401,7 +453,8 @@ def _scan(
     db_all = np.empty(count_f)
     varies = np.empty(count_f)
     state = np.zeros(count_f, dtype=np.int64)  # 0 cleared, 1 crossing, 2 to be searched
-    _at(rates, 0.0, er_a, ei_a, ex_a)
+    live = _live(count, modes, n)
+    _at(rates, live, 0.0, er_a, ei_a, ex_a)
     for f in range(count_f):
         c, ix = count[f], modes[f]
         ga[f] = _value_at(g_par[f, 0], g_par[f, 1], g_par[f, 2], g_amp[f, :c], ix, er_a, ei_a, 0.0)
@@ -415,12 +468,12 @@ def _scan(
             b = min(spacing * 0.5 ** (GEOMETRIC + 1 - k), horizon)
         else:
             b = min(spacing * (k - GEOMETRIC), horizon)
-        _at(rates, b, er_b, ei_b, ex_b)
+        _at(rates, live, b, er_b, ei_b, ex_b)
         event = -1
         best = b
         # pass 1: every function's end values; which cross zero, which the bounds do not clear
-        _sums_at(dense, er_b, ei_b, gb_all, db_all)
-        _variations(dense, rates, ex_a, ex_b, a, b, g_par, varies)
+        _sums_at(dense, live, er_b, ei_b, gb_all, db_all)
+        _variations(dense, live, rates, ex_a, ex_b, a, b, g_par, varies)
         for f in range(count_f):
             gp, sp, cp = g_par[f], s_par[f], c_par[f]
             c, ix = count[f], modes[f]
@@ -461,13 +514,18 @@ def _scan(
                 else:
                     end = b
                     gb = gb_all[f]
+                ix = modes[f, :c]
+                at_end = _grid_point(rates, ix, b, er_b, ei_b) if end == b else _point(r, end)
                 if a == 0.0 and skip[f] and gp[0] == 0.0:
-                    found, root = _from_zero_compact(a, end, noise[f], xtol, gp, sp, cp, True, r, g, s, g_a, s_a, c_a)
+                    found, root = _from_zero_compact(
+                        a, end, noise[f], xtol, gp, sp, cp, True, r, g, s, g_a, s_a, c_a, at_end
+                    )
                 elif max(abs(ga[f]), abs(gb)) <= noise[f]:
                     found, root = False, 0.0
                 else:
+                    at_a = _grid_point(rates, ix, a, er_a, ei_a)
                     found, root = _search_compact(
-                        a, end, ga[f], gb, noise[f], xtol, gp, sp, cp, True, r, g, s, g_a, s_a, c_a
+                        a, end, ga[f], gb, noise[f], xtol, gp, sp, cp, True, r, g, s, g_a, s_a, c_a, at_a, at_end
                     )
                 if found and (root < best or (root == best and f > event)):
                     best, event = root, f
