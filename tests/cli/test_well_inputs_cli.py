@@ -7,6 +7,8 @@ densities 1.46 s.g. = 1460 kg/m^3 and 12.2 ppg = 12.2 x 0.45359237 kg / 3.785411
 (the avoirdupois pound and the US gallon, exact by definition).
 """
 
+from pathlib import Path
+
 import pytest
 from typer.testing import CliRunner
 
@@ -225,3 +227,50 @@ def test_the_volve_cases_carry_the_attribution_line(name):
 
     text = builtin_case_path(name).read_text()
     assert "Contains data from the Volve field, courtesy of Equinor and the Volve licence partners." in text
+
+
+MUDS = "Section (in);Type;Density (s.g.);300 rpm;600 rpm\n12.25;oil-based;1.43;52;73\n8.5;oil-based;1.46;46;65\n"
+VOLVE = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "volve-15_9-F-5"
+
+
+def test_mud_from_a_mud_table_by_the_bit_section(tmp_path):
+    """The bit row's 8.5 in picks the row; PV = theta_600 - theta_300 (Bingham, API RP 13B):
+    65 - 46 = 19 cP; 1.46 s.g. = 1460 kg/m^3. --mud-density overrides the table's."""
+    muds = tmp_path / "mud.csv"
+    muds.write_text(MUDS)
+    bha = tmp_path / "bha.csv"
+    bha.write_text(TABLE)
+    out = tmp_path / "x.toml"
+    result = _invoke("case", "import", bha, "--out", out, "--mud-table", muds)
+    assert result.exit_code == 0, result.stderr
+    assert "note: mud from mud.csv: 8.5 in section: oil-based, 1.46 s.g., PV 19 cP" in result.stderr
+    case = ss.load_case(out)
+    assert case.mud_density == pytest.approx(1460.0, rel=1e-14) and case.mud_viscosity == pytest.approx(0.019)
+    result = _invoke("case", "import", bha, "--out", out, "--mud-table", muds, "--mud-section", "12.25")
+    assert result.exit_code == 0 and ss.load_case(out).mud_viscosity == pytest.approx(0.021)
+    result = _invoke("case", "import", bha, "--out", out, "--mud-table", muds, "--mud-density", "1.2 sg")
+    assert result.exit_code == 0 and ss.load_case(out).mud_density == pytest.approx(1200.0)
+    _refused(
+        _invoke("case", "import", bha, "--out", out, "--mud-table", muds, "--mud-section", "17.5 in"),
+        "--mud-section = '17.5 in'",
+        "(12.25 in, 8.5 in)",
+    )
+    muds.write_text("Section (in);Density (s.g.);300 rpm;600 rpm\n8.5;1.46;65;46\n")
+    _refused(_invoke("case", "import", bha, "--out", out, "--mud-table", muds), "line 2 600 rpm", ">= the 300 rpm")
+
+
+@pytest.mark.skipif(not VOLVE.is_dir(), reason="../shared/data/volve-15_9-F-5 is not here (a user's clone)")
+def test_the_volve_mud_table_gives_the_builtin_mud(tmp_path):
+    """The raw Volve tables (string, survey, mud) import to the built-in volve-f5-survey's
+    string, survey and mud density, and the README's hand-read 19 cP."""
+    out = tmp_path / "v.toml"
+    result = _invoke(
+        "case", "import", VOLVE / "Volve_15_9_F_5_8_5.csv", "--out", out, "--contact-friction", "0.25",
+        "--survey", VOLVE / "Volve_15_9_F_5_SURVEY.csv", "--mud-table", VOLVE / "Volve_15_9_F_5.csv",
+    )  # fmt: skip
+    assert result.exit_code == 0, result.stderr
+    mine, builtin = ss.load_case(out), ss.load_case("volve-f5-survey")
+    assert mine.string == builtin.string and mine.mud_density == builtin.mud_density == 1460.0
+    for key in ("md", "inclination", "azimuth"):  # written in degrees: the last bit of a radian may move
+        assert getattr(mine.survey, key) == pytest.approx(getattr(builtin.survey, key), rel=1e-15, abs=1e-15)
+    assert mine.mud_viscosity == pytest.approx(0.019)

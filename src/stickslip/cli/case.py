@@ -42,6 +42,17 @@ def import_(
             "--mud-viscosity", help="Mud (plastic) viscosity for the Couette drag along the string, e.g. '19 cP'."
         ),
     ] = None,
+    mud_table: Annotated[
+        Optional[Path],
+        typer.Option(
+            "--mud-table",
+            help="Mud table (CSV: Section (in), Density (s.g.), 600/300 rpm readings): density and PV of the "
+            "bit's section (or --mud-section); --mud-density / --mud-viscosity override.",
+        ),
+    ] = None,
+    mud_section: Annotated[
+        Optional[str], typer.Option("--mud-section", help="Hole section of --mud-table, e.g. '8.5 in' (bare: in).")
+    ] = None,
     json: JsonOpt = False,
 ) -> None:
     r"""Import a component table (CSV with Type, Length, OD, ID, linear weight or density,
@@ -68,6 +79,29 @@ def import_(
             from ..io.surveys import read_survey_table, survey_table_dict
 
             operating.setdefault("well", {})["survey"] = survey_table_dict(read_survey_table(survey))
+        mud_note = ""
+        if mud_table is not None:
+            from ..io.muds import read_mud_table, section_mud
+            from ..units import parse_quantity
+
+            if mud_section is not None:
+                section = parse_quantity(
+                    "--mud-section", mud_section if not _bare(mud_section) else f"{mud_section} in", "length"
+                )
+            elif bit_diameter is not None:
+                section = parse_quantity("--bit-diameter", bit_diameter, "length")
+            elif components.bit is not None:
+                section = components.bit.outer_diameter
+            else:
+                from ..errors import InputError
+
+                raise InputError("--mud-section", None, "the hole section to read (the table has no bit row)")
+            mud = section_mud(read_mud_table(mud_table), section, "--mud-section")
+            well_table = operating.setdefault("well", {})
+            well_table["mud_density"] = mud.density
+            if mud.plastic_viscosity is not None:
+                well_table["mud_viscosity"] = mud.plastic_viscosity
+            mud_note = f"mud from {mud_table.name}: {mud.describe()}"
         if mud_density is not None:
             operating.setdefault("well", {})["mud_density"] = mud_density
         if contact_friction is not None:
@@ -95,6 +129,8 @@ def import_(
 
             depth_note = check_depth(case.survey, case.string.length).note
             summary["depth_note"] = depth_note
+        if mud_note:
+            summary["mud_note"] = mud_note
         if json:
             typer.echo(json_text(summary))
             return
@@ -105,3 +141,13 @@ def import_(
         )
         if depth_note:
             typer.echo(f"note: {depth_note}", err=True)
+        if mud_note:
+            typer.echo(f"note: {mud_note}", err=True)
+
+
+def _bare(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
