@@ -30,18 +30,22 @@ tool joint length   ``tool joint fraction`` (0-1) or       -, or a length (m)
                     ``tool joint length`` + ``joint length``
 ==================  =====================================  ===============================
 
-Either the linear weight or the density must be given for every non-bit row.
+Either the linear weight or the density must be given for every non-bit row. Columns
+named by none of these words (serial numbers, connections) and running totals (``Cum.
+length``, ``Cumulative weight``, ``Total weight``) are not read.
 
 Rules (the importer's, documented so that a case built from a table can be checked):
 
 * **Order**: rows may run bit -> top (as the Volve table) or top -> bit; the bit row
   decides (first or last row). A table without a bit row needs ``order`` given.
   Cases list sections top -> bit.
-* **Bit row** (component name with the word ``bit``, not a ``bit sub``): its OD is the bit
-  diameter (-> ``[bit] diameter``), its ``ID / TFA`` value the nozzle total flow area
-  (reported, not used by the torsional models); its mass (linear weight x length) is put
-  on the bit as extra inertia m D^2 / 8 (a solid disc of the bit's diameter), or 0 when
-  the row has no weight.
+* **Bit row** (component name with the word ``bit``, not a ``bit sub`` or a ``near-bit``
+  stabiliser or reamer): its OD is the bit diameter (-> ``[bit] diameter``), its
+  ``ID / TFA`` value the nozzle total flow area (reported, not used by the torsional
+  models); its mass (linear weight x length) gives
+  the bit body's inertia m D^2 / 8 (a solid disc of the bit's diameter; ``[bit] inertia``);
+  a bit row without a weight leaves ``[bit] inertia`` unset, so the case takes the default
+  bit body pi rho R_B^5 (:mod:`stickslip.physics.bit`).
 * **Density from linear weight**: rho = w / (pi/4 (D^2 - d^2)) on the body's annulus, so
   that each section carries its real mass per metre (a tool whose internals are dense, such
   as the Volve LWD at 134.7 kg/m on a 6.75 x 4.875 in body, gets 12 196 kg/m^3).
@@ -79,6 +83,8 @@ _FRACTION = {"": 1.0, "-": 1.0, "%": 0.01}
 
 _HEADER = re.compile(r"^\s*(?P<name>[^()]*?)\s*(?:\((?P<unit>[^()]*)\))?\s*$")
 _BIT = re.compile(r"\bbit\b", re.IGNORECASE)
+#: names with the word "bit" that are not the bit: a bit sub, a near-bit stabiliser or reamer
+_NOT_BIT = re.compile(r"\bsub\b|near[\s_-]*bit", re.IGNORECASE)
 _DRILL_PIPE = re.compile(r"^\s*(drill\s*-?\s*pipe|dp)\s*$", re.IGNORECASE)
 
 #: column role -> (header words that name it, unit table, default unit)
@@ -103,6 +109,9 @@ _ROLES = {
 }
 
 STEEL_SHEAR_MODULUS = 8.0e10  # [Pa]
+
+#: File suffixes of spreadsheets, refused with a hint (a table is read as CSV text).
+SPREADSHEETS = frozenset({".xlsx", ".xlsm", ".xls", ".ods", ".numbers"})
 
 
 def _words(text: str) -> str:
@@ -236,7 +245,8 @@ class ComponentTable:
         return tuple(out)
 
     def bit_inertia(self) -> float:
-        """The bit's own inertia m D^2 / 8 [kg m^2] (a solid disc), 0 without a bit weight."""
+        """The bit's own inertia m D^2 / 8 [kg m^2] (a solid disc); 0 without a bit weight
+        (the case file then leaves ``[bit] inertia`` to its default, module doc)."""
         if self.bit is None or self.bit.mass is None:
             return 0.0
         return self.bit.mass * self.bit.outer_diameter**2 / 8.0
@@ -278,7 +288,13 @@ def _unit_factor(role: str, unit: str, field: str) -> float:
     return lowered[key]
 
 
+#: leading words of derived columns (a running length or weight), which are not read
+_DERIVED = ("cum ", "cumulative ", "accumulated ", "total ")
+
+
 def _match_role(words: str) -> str | None:
+    if words.startswith(_DERIVED) and not any(words in names for names, _, _ in _ROLES.values()):
+        return None  # e.g. "Cum. length (m)", "Total weight (kN)": derived from the rows
     best = None
     for role, (names, _, _) in _ROLES.items():
         for name in names:
@@ -382,7 +398,7 @@ def parse_component_table(text: str, *, order: str = "auto", source: str = "") -
                     values[role] = value * factor
         if not kind:
             raise InputError(f"{where} component", kind, "a component name")
-        is_bit = bool(_BIT.search(kind)) and "sub" not in kind.lower()
+        is_bit = bool(_BIT.search(kind)) and not _NOT_BIT.search(kind)
         components.append(_component(kind, values, is_bit, where))
     bits = [i for i, c in enumerate(components) if c.is_bit]
     if len(bits) > 1 or (bits and bits[0] not in (0, len(components) - 1)):
@@ -437,7 +453,8 @@ def _component(kind: str, values: dict, is_bit: bool, where: str) -> Component:
         raise InputError(f"{where} tool joint fraction", fraction, "a fraction in [0, 1)")
     tj_od = values.get("tool_joint_od")
     if (tj_od is None) != (fraction is None):
-        raise InputError(f"{where} tool joints", values, "both the tool-joint OD and its length (or fraction)")
+        given = "the tool-joint OD only" if fraction is None else "a tool-joint length or fraction only"
+        raise InputError(f"{where} tool joints", given, "both the tool-joint OD and its length (or fraction)")
     if tj_od is not None and tj_od <= values["outer_diameter"] * (1 - 1e-12) and fraction:
         raise InputError(f"{where} tool joint od", tj_od, "larger than the pipe body OD")
     return Component(
@@ -457,6 +474,8 @@ def _component(kind: str, values: dict, is_bit: bool, where: str) -> Component:
 def read_component_table(path: str | Path, *, order: str = "auto") -> ComponentTable:
     """Read a component table file (:func:`parse_component_table`)."""
     path = Path(path)
+    if path.suffix.lower() in SPREADSHEETS:
+        raise InputError("TABLE", str(path), "a CSV file (a spreadsheet is not read: save the sheet as CSV)")
     try:
         text = path.read_text(encoding="utf-8-sig")
     except (OSError, UnicodeDecodeError) as exc:
@@ -503,9 +522,17 @@ def case_file_text(table: ComponentTable, data: dict) -> str:
     lines = [
         f"# Imported by stickslip from the component table {table.source or '(text)'}",
         f"# ({table.source_order}; {len(table.components)} string rows, {table.length:.2f} m bit included).",
-        "# Sections table -> bit in SI (m, kg/m^3, Pa); each density backed out from the row's",
-        "# linear weight on the body annulus, tool joints folded into G and rho (stickslip.io.components).",
+        "# Sections table -> bit in SI (m, kg/m^3, Pa) (rules: stickslip.io.components).",
     ]
+    weighed = [c for c in table.components if c.linear_weight is not None]
+    if weighed:
+        lines.append(
+            f"# Densities backed out from the linear weight on the body annulus: {len(weighed)} of "
+            f"{len(table.components)} rows."
+        )
+    joints = [c.kind for c in table.components if c.has_tool_joints]
+    if joints:
+        lines.append(f"# Tool joints folded into G (and rho where a density was given): {', '.join(joints)}.")
     if bit is not None:
         tfa = "" if bit.nozzle_area is None else f", nozzle TFA {bit.nozzle_area / 0.0254**2:.4g} in^2"
         lines.append(f"# Bit: {bit.kind}, {bit.outer_diameter / 0.0254:.4g} in{tfa}.")
