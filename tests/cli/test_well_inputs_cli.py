@@ -274,3 +274,13 @@ def test_the_volve_mud_table_gives_the_builtin_mud(tmp_path):
     for key in ("md", "inclination", "azimuth"):  # written in degrees: the last bit of a radian may move
         assert getattr(mine.survey, key) == pytest.approx(getattr(builtin.survey, key), rel=1e-15, abs=1e-15)
     assert mine.mud_viscosity == pytest.approx(0.019)
+
+
+def test_a_lumped_map_does_not_warn_of_the_pendulum_reference(tmp_path):
+    """The map's closed-form reference line builds the equivalent pendulum; its 'no
+    wall contact' note is not the lumped map's (it printed on every lumped survey map)."""
+    args = ["map", "volve-f5-survey", "--x", "wob=100kN:300kN:2", "--y", "rpm=80:120:2", "--quiet"]
+    args += ["--model", "lumped", "--elements", "4", "--set", "model.bha=rigid", "--duration", "5"]
+    result = _invoke(*args, "--out", tmp_path / "m")
+    assert result.exit_code == 0, result.stderr
+    assert "no string-wall contact friction" not in result.stderr

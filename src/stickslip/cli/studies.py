@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from ..errors import InputError
+from ..errors import InputError, quiet_physics
 from .common import (
     CaseArg,
     DurationOpt,
@@ -143,7 +143,8 @@ def map_(
                 if ds.attrs["method"].startswith("closed form"):
                     boundary = critical_boundary(built, axes)
                 elif len(axes) == 2 and _closed_form_pendulum(built):
-                    reference = critical_boundary(built.replace(model="pendulum"), axes)
+                    with quiet_physics():  # a reference line, not the run: its case's notes are not the map's
+                        reference = critical_boundary(built.replace(model="pendulum"), axes)
                 written += save_figures(map_figures(ds, boundary, reference), out)
         points = int(ds.status.size)
         failed = int(ds.attrs["failed_points"])
@@ -201,7 +202,8 @@ def _closed_form_pendulum(case) -> bool:
     from ..models import build_model
     from ..models.defaults import uses_closed_form
 
-    return uses_closed_form(build_model(case.replace(model="pendulum")))
+    with quiet_physics():  # a probe of the equivalent pendulum: its notes (no wall contact) are not the map's
+        return uses_closed_form(build_model(case.replace(model="pendulum")))
 
 
 def risk(
