@@ -158,3 +158,33 @@ def test_variation_of_one_fast_damped_mode_is_its_amplitude():
     )
     assert change <= bound <= 2.0 * np.abs(amp).sum() * (1 + 1e-15)
     assert change > 0.45 * bound  # the bound is within ~2x of the true change (not the 1e4 of |g'| h)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    st.floats(-3e4, 0.0),
+    st.floats(1e-3, 3e4),
+    st.floats(0.0, 40.0),
+    st.complex_numbers(max_magnitude=1e3, allow_nan=False, allow_infinity=False),
+    st.complex_numbers(max_magnitude=1e3, allow_nan=False, allow_infinity=False),
+)
+def test_conjugate_pair_reuse_is_exact(decay, frequency, t, first, second):
+    """root_steps.value and root_steps._table take the second mode of an exact conjugate
+    pair of rates from the first (sin odd and cos even, bit for bit): the pair's value is
+    exactly the sum of the two modes evaluated alone (each then computed directly, a zero
+    amplitude breaking the reuse), and the table's entries are exactly those of the second
+    rate tabulated on its own. Exact equality: the reuse must change no bit (the many-contact
+    solver's event times are pinned bit for bit against the direct evaluation)."""
+    from stickslip.solvers import root_steps
+
+    rate = complex(decay, frequency)
+    rates = np.array([rate, rate.conjugate()])
+    both = root_steps.value(0.0, 0.0, 0.0, np.array([first, second]), rates, t)
+    alone = root_steps.value(0.0, 0.0, 0.0, np.array([first, 0j]), rates, t)
+    other = root_steps.value(0.0, 0.0, 0.0, np.array([0j, second]), rates, t)
+    assert both == alone + other or (both == 0.0 and alone + other == 0.0)
+    pair = np.empty((3, 2))
+    single = np.empty((3, 1))
+    root_steps._table(rates, t, pair[0], pair[1], pair[2])
+    root_steps._table(rates[1:], t, single[0], single[1], single[2])
+    assert np.array_equal(pair[:, 1], single[:, 0])
