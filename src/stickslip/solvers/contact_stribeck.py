@@ -70,7 +70,7 @@ the interpreted loop in :func:`simulate_stribeck_contact_chain` is its reference
 steps, tested), and only a step whose margins may have a zero comes back to Python for the
 root. The stuck sets are decomposed from the free stretches of the chain
 (:func:`stickslip.solvers.stuck_sets.decompose_held`, as the Coulomb solver) and kept, with
-their step constants, across the runs of a process (:data:`KEPT_STUCK_SETS`): a stuck set's
+their step constants, across the runs of a process (:data:`KEPT_SET_BYTES`): a stuck set's
 matrix does not depend on the WOB, so the runs of a bisection share them.
 
 Well-posedness. A velocity-weakening law at a node with inertia is a smooth ODE while the
@@ -233,14 +233,18 @@ class _StuckSet:
 
     def add_level(self, level: int, h: float) -> None:
         """Put the constants of ``level`` (step h) in :attr:`table`."""
-        E, M0, W = _weights(self.flow.rates, h, h * _POINTS)
         used = self.used
         if used == self.table.shape[0]:  # room for twice as many levels
             table = np.empty((max(4, 2 * used), *self.table.shape[1:]), dtype=complex)
             table[:used] = self.table[:used]
             self.table = table
-        for i, part in enumerate((E, M0, *W)):
-            self.table[used, i] = part
+        slot = self.table[used]
+        if step is compiled_step:  # written in place: _weights' numbers without the copies
+            step_weights(np.ascontiguousarray(self.flow.rates, dtype=complex), float(h), h * _POINTS, *slot)
+        else:
+            E, M0, W = _weights(self.flow.rates, h, h * _POINTS)
+            for i, part in enumerate((E, M0, *W)):
+                slot[i] = part
         self.slot_of[level - MIN_LEVEL] = used
         self.used = used + 1
 
@@ -254,13 +258,17 @@ class _StuckSet:
 
     @property
     def nbytes(self) -> int:
-        return self.flow.vectors.nbytes + self.flow.inverse.nbytes + self.table.nbytes + self.A.nbytes
+        """Bytes charged to the set: its decomposition and a table of 16 levels (a run's set
+        meets ~14 on the shipped Volve chain), fixed so that a running total stays exact."""
+        entry = self.table[0].nbytes if self.table.shape[0] else 6 * len(_POINTS) * self.A.shape[0] * 16
+        return self.flow.vectors.nbytes + self.flow.inverse.nbytes + self.A.nbytes + 16 * entry
 
 
 #: Stuck sets kept across runs, by (all-free matrix, base step, stuck nodes): the runs of one
 #: critical-WOB bisection or sweep meet the same sets (their matrices do not depend on the WOB
-#: or the friction torques), least recently used dropped beyond :data:`KEPT_STUCK_SETS`.
+#: or the friction torques), least recently used dropped beyond :data:`KEPT_SET_BYTES`.
 _STUCK_SETS: OrderedDict = OrderedDict()
+_STUCK_BYTES = [0]
 
 
 #: The last run solved (by everything that determines it): a longer run of the same (a probe
@@ -279,6 +287,7 @@ def clear_kept() -> None:
 
     _LAST_RUN.clear()
     _STUCK_SETS.clear()
+    _STUCK_BYTES[0] = 0
     clear_coulomb()
 
 
@@ -900,13 +909,14 @@ def _guess(u0, up0, h: float, previous):
 
 def _keep_bytes(cache: OrderedDict, key, value) -> None:
     """Put ``key`` last (most recent) in ``cache``, dropping the oldest while the values'
-    bytes (``nbytes``, summed on each call: the tables grow as levels are added) exceed
-    :data:`KEPT_SET_BYTES`."""
+    bytes (``nbytes``, a running total in :data:`_STUCK_BYTES`) exceed :data:`KEPT_SET_BYTES`."""
+    if key in cache:
+        cache.move_to_end(key)
+        return
     cache[key] = value
-    cache.move_to_end(key)
-    total = sum(v.nbytes for v in cache.values())
-    while total > KEPT_SET_BYTES and len(cache) > 1:
-        total -= cache.popitem(last=False)[1].nbytes
+    _STUCK_BYTES[0] += value.nbytes
+    while _STUCK_BYTES[0] > KEPT_SET_BYTES and len(cache) > 1:
+        _STUCK_BYTES[0] -= cache.popitem(last=False)[1].nbytes
 
 
 def _keep(cache: OrderedDict, key, value) -> None:
