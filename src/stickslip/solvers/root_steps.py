@@ -429,6 +429,34 @@ def _curvature_moduli(f, count, modes, s_amp, rates, c_abs):
 
 
 @njit(cache=True)
+def _silent(dense, live, rates, ex_0, end, g_par):
+    """Which functions provably have no root on [0, ``end``], nor a computed sign change:
+    |g(0)| above their :func:`variation` on [0, end] (its round-off inside the factor
+    1 + 1e-6) plus a bound of an evaluation's round-off (:func:`value`),
+    8 (n + 8) eps (|g0| + |a1| end + |a2| end^2 + 3 sum |a_j| max(1, e^{Re lambda_j end}))
+    (n modes; each |e^{lambda t} - 1| part below 3 max(1, e^{Re lambda t})). ``ex_0``:
+    e^{Re lambda 0} = 1 (:func:`_at` at 0); ``dense`` as :func:`_scan` has it."""
+    count_f = g_par.shape[0]
+    ex_end = np.empty(rates.size)
+    for j in live:
+        ex_end[j] = math.exp(rates[j].real * end)
+    varies = np.empty(count_f)
+    _variations(dense, live, rates, ex_0, ex_end, 0.0, end, g_par, varies)
+    size = np.zeros(count_f)
+    for j in live:
+        grow = max(1.0, ex_end[j])
+        for f in range(count_f):
+            size[f] += dense[j, 4, f] * grow
+    silent = np.zeros(count_f, dtype=np.bool_)
+    factor = 8.0 * (rates.size + 8) * EPS
+    for f in range(count_f):
+        g0, a1, a2 = abs(g_par[f, 0]), abs(g_par[f, 1]), abs(g_par[f, 2])
+        rounding = factor * (g0 + a1 * end + a2 * end * end + 3.0 * size[f])
+        silent[f] = g0 > varies[f] * (1.0 + 1e-6) + rounding
+    return silent
+
+
+@njit(cache=True)
 def _scan(
     horizon, step, skip, noise, xtol, g_par, s_par, c_par, count, modes, g_amp, s_amp, g_abs, s_abs, c_abs, rates,
     dense,
@@ -462,6 +490,18 @@ def _scan(
     a = 0.0
     k = 0
     spacing = step
+    # the functions provably without a root up to the grid point of k_quiet (_silent) are
+    # not evaluated until then: each such interval's decision for them would be "no root",
+    # so the scan's outcome is the same, bit for bit
+    k_quiet = GEOMETRIC - 3
+    quiet_end = min(spacing * 0.5 ** (GEOMETRIC + 1 - k_quiet), horizon)  # the grid's b at k_quiet
+    silent = _silent(dense, live, rates, ex_a, quiet_end, g_par)
+    others = np.flatnonzero(~silent)
+    everyone = np.arange(count_f)
+    restricted = others.size < count_f
+    d_others = np.ascontiguousarray(dense[:, :, others]) if restricted else dense
+    p_others = g_par[others]
+    s_o, d_o, v_o = np.empty(others.size), np.empty(others.size), np.empty(others.size)
     while a < horizon:
         k += 1
         if k <= GEOMETRIC + 1:
@@ -472,9 +512,25 @@ def _scan(
         event = -1
         best = b
         # pass 1: every function's end values; which cross zero, which the bounds do not clear
-        _sums_at(dense, live, er_b, ei_b, gb_all, db_all)
-        _variations(dense, live, rates, ex_a, ex_b, a, b, g_par, varies)
-        for f in range(count_f):
+        if restricted and k <= k_quiet:
+            functions = others
+            _sums_at(d_others, live, er_b, ei_b, s_o, d_o)
+            _variations(d_others, live, rates, ex_a, ex_b, a, b, p_others, v_o)
+            for i in range(others.size):
+                f = others[i]
+                gb_all[f], db_all[f], varies[f] = s_o[i], d_o[i], v_o[i]
+        else:
+            functions = everyone
+            if restricted and k == k_quiet + 1:  # the silent ones' values at a, as the grid's
+                _sums_at(dense, live, er_a, ei_a, gb_all, db_all)
+                for f in range(count_f):
+                    if silent[f]:
+                        gp, sp = g_par[f], s_par[f]
+                        ga[f] = gp[0] + gp[1] * a + gp[2] * a * a + gb_all[f]
+                        da[f] = sp[0] + sp[1] * a + sp[2] * a * a + db_all[f]
+            _sums_at(dense, live, er_b, ei_b, gb_all, db_all)
+            _variations(dense, live, rates, ex_a, ex_b, a, b, g_par, varies)
+        for f in functions:
             gp, sp, cp = g_par[f], s_par[f], c_par[f]
             c, ix = count[f], modes[f]
             gb = gp[0] + gp[1] * b + gp[2] * b * b + gb_all[f]  # as _value_at
@@ -529,7 +585,7 @@ def _scan(
                     )
                 if found and (root < best or (root == best and f > event)):
                     best, event = root, f
-        for f in range(count_f):
+        for f in functions:
             ga[f], da[f] = gb_all[f], db_all[f]
         if event >= 0:
             return event, best
