@@ -14,6 +14,8 @@ string with a unit, e.g. ``"160 kN"``, ``"100 rpm"``, ``"8.5 in"``)::
     density = "7850 kg/m^3"           # optional, default steel 7850 kg/m^3
     shear_modulus = "80 GPa"          # optional, default steel 80 GPa
     viscous_damping = "0 N*m*s/rad/m" # optional: mud drag per metre of string (lumped, distributed)
+    contact_diameter = "168.3 mm"     # optional: what touches the wall (tool-joint OD), >= OD, default
+                                      # the OD: the wall torque mu N r takes r = contact_diameter / 2
 
     [pendulum]                        # optional: J and K_D directly (override sections)
     inertia = "124.7 kg*m^2"
@@ -240,6 +242,7 @@ _SECTION_KEYS = {
     "shear_modulus": "pressure",
     "bha": "boolean",
     "viscous_damping": "damping_per_length",
+    "contact_diameter": "length",
 }
 
 
@@ -523,7 +526,7 @@ def _defaults(cls, names) -> dict:
     return {name: fields[name] for name in names}
 
 
-_SECTION_DEFAULTS = _defaults(Section, ("density", "shear_modulus", "bha", "viscous_damping"))
+_SECTION_DEFAULTS = _defaults(Section, ("density", "shear_modulus", "bha", "viscous_damping", "contact_diameter"))
 _TOP_DEFAULTS = _defaults(
     TopDrive, ("inertia", "damping", "torque", "kp", "ki", "tuning", "torque_limit", "tracking_time")
 ) | {"torque": 0.0}  # None there means "not given": a motor must give it, the other kinds hold 0

@@ -9,8 +9,10 @@ the soft-string model of :mod:`stickslip.physics.torque_drag`:
   TD, and one longer, whose extra length is taken straight on below the last station);
   without a survey the hole is vertical;
 * each section's buoyed weight per metre is (rho - rho_mud) A g on its body annulus, its
-  contact radius its outer radius (tool joints are not kept in a section: the pipe body's
-  OD, which under-states the joints' lever arm by OD_tj/OD);
+  contact radius r [m] the section's ``contact_diameter`` / 2 (the tool joints', which touch
+  the wall; the component importer fills it from a table's tool-joint OD), without one its
+  outer radius (:attr:`~stickslip.physics.geometry.Section.contact_radius`); the radius
+  enters the torque only (M_t = M_b + mu N r), not N, the drag or the weight;
 * the elements are the union of the section boundaries and the survey stations, cut to
   ``max_length`` (default 10 m), then every element halved; the numbers reported are those
   of the halved grid, with the discretisation error estimated by Richardson's rule from
@@ -65,7 +67,7 @@ def string_loads(case, grid: np.ndarray) -> StringLoads:
             for s in sections
         ]
     )[index]
-    radius = np.array([s.outer_diameter / 2.0 for s in sections])[index]
+    radius = np.array([s.contact_radius for s in sections])[index]
     return StringLoads(grid, weight, radius, case.contact_friction)
 
 
@@ -184,7 +186,9 @@ def drag_sections(case) -> tuple:
     section's own value where it gives one (> 0), else with ``[well] mud_viscosity`` > 0
     the laminar Couette drag of the section turning in the hole
     (:func:`~stickslip.physics.damping.couette_drag_per_length`; hole: ``hole_diameter``,
-    default the bit diameter). Without a mud viscosity: the sections as they are."""
+    default the bit diameter), on the body's outer radius (not the tool joints'
+    ``contact_diameter``: the joints are a few % of the length). Without a mud viscosity:
+    the sections as they are."""
     import dataclasses
 
     from ..physics.damping import couette_drag_per_length

@@ -56,6 +56,9 @@ Rules (the importer's, documented so that a case built from a table can be check
   than weight, its effective density adds the tool joints' mass,
   rho_eff = rho ((1 - f) + f A_joint / A_body). A linear weight (API "adjusted weight")
   already includes the joints.
+  The tool joints, not the body, touch the wall: the section's ``contact_diameter`` is the
+  tool-joint OD, the lever arm of the wall friction mu N r in the torque and drag and the
+  dynamic models (the mud drag keeps the body OD).
 * Rows of the same kind are kept separate (a section per row); BHA = every row below the
   last drill-pipe row (``drill pipe`` / ``drillpipe`` / ``DP``, not heavy-weight), or every
   row but the top one when no row is drill pipe.
@@ -190,6 +193,14 @@ class Component:
         return self.shear_modulus / ((1.0 - f) + f * body / joint)
 
     @property
+    def contact_diameter(self) -> float | None:
+        """What touches the wall [m]: the tool-joint OD of a row with tool joints wider
+        than its body (module doc), else None (the body's OD)."""
+        if self.has_tool_joints and self.tool_joint_od > self.outer_diameter:
+            return self.tool_joint_od
+        return None
+
+    @property
     def mass(self) -> float | None:
         """Mass [kg] from the linear weight, if given."""
         return None if self.linear_weight is None else self.linear_weight * self.length
@@ -240,6 +251,7 @@ class ComponentTable:
                     density=comp.effective_density(),
                     shear_modulus=comp.effective_shear_modulus(),
                     bha=bha,
+                    contact_diameter=comp.contact_diameter,
                 )
             )
         return tuple(out)
@@ -267,6 +279,8 @@ class ComponentTable:
             }
             if s.shear_modulus != STEEL_SHEAR_MODULUS:
                 row["shear_modulus"] = s.shear_modulus
+            if s.contact_diameter is not None:
+                row["contact_diameter"] = s.contact_diameter
             rows.append(row)
         out: dict = {"sections": rows}
         if self.bit is not None:

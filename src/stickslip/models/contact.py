@@ -8,9 +8,12 @@ A lumped chain built from sections (:func:`~stickslip.systems.chain.chain_from_s
 has its nodes at the element ends. Each element's wall contact force N_e [N] comes from the
 soft-string torque and drag of the case in steady rotation on bottom
 (:func:`stickslip.config.well.rotating_normal_force`: the case's survey, mud, WOB and torque
-on bit), and its contact torque mu_c N_e r_e (r_e the element's outer radius) is lumped half
+on bit), and its contact torque mu_c N_e r_e is lumped half
 on each end node, as its inertia is (with a rigid BHA, the BHA's contact goes to the bit
-node with its inertia, each BHA section's N at its own outer radius). The half element on a
+node with its inertia, each BHA section's N at its own radius). r_e is the section's
+contact radius [m] (:attr:`~stickslip.physics.geometry.Section.contact_radius`: its
+``contact_diameter`` / 2, the tool joints' that touch the wall, else its outer radius), the
+same as the static torque and drag's, so the nodes carry the T&D torque profile. The half element on a
 prescribed-speed table acts on the table only (the drive supplies it: it adds to the surface
 torque, not to the dynamics) and is left out of the chain; on a top-drive degree of freedom
 it is left out too (the table is not a contact node). The node's law is Coulomb: kinetic
@@ -65,7 +68,7 @@ def node_contact_torques(model) -> tuple[np.ndarray, float]:
     normal = rotating_normal_force(c, ends)
     middle = 0.5 * (ends[:-1] + ends[1:])
     index = np.clip(np.searchsorted(bounds, middle, side="right") - 1, 0, len(c.string.sections) - 1)
-    radius = np.array([s.outer_diameter / 2.0 for s in c.string.sections])[index]
+    radius = np.array([s.contact_radius for s in c.string.sections])[index]
     element = c.contact_friction * normal * radius
     torque = np.zeros(n_nodes)
     meshed = min(len(element), n_nodes)
@@ -123,7 +126,8 @@ def wave_wall(model, ws) -> tuple | None:
     Each section's real length is cut into its cells (the lattice rounds the modelled
     length, not where the wall force acts); each cell's wall force N (soft-string torque
     and drag in steady rotation on bottom, :func:`stickslip.config.well.rotating_normal_force`)
-    times its outer radius goes half to each end node; the table's half is the drive's
+    times its section's contact radius (``contact_diameter`` / 2, else the outer radius)
+    goes half to each end node; the table's half is the drive's
     (left out, as in the lumped chain); a rigid BHA's contact goes whole to the bit node."""
     from ..config.well import rotating_normal_force
 
@@ -138,13 +142,13 @@ def wave_wall(model, ws) -> tuple | None:
     for s, n in zip(sections, ws.cells):
         top = bounds[-1]
         bounds.extend(top + s.length * np.arange(1, n + 1) / n)
-        radius.extend([s.outer_diameter / 2.0] * n)
+        radius.extend([s.contact_radius] * n)
     cells = len(radius)
     if rigid:  # the BHA's sections below the lattice, each at its own radius
         for s, f in zip(c.string.sections, flags):
             if f:
                 bounds.append(bounds[-1] + s.length)
-                radius.append(s.outer_diameter / 2.0)
+                radius.append(s.contact_radius)
     torque = rotating_normal_force(c, np.array(bounds)) * np.array(radius)
     wall = np.zeros(cells + 1)
     wall[1:] += 0.5 * torque[:cells]

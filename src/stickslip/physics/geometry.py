@@ -50,6 +50,13 @@ class Section:
         Viscous drag of the mud on the rotating section, per metre of string
         [N m s/rad per m], >= 0 (default 0): a torque -c_v L_e w on each length L_e
         rotating at w (``lumped``, ``distributed``).
+    contact_diameter : float or None
+        Diameter that touches the wall [m], >= ``outer_diameter`` (default None: the
+        body's OD). On drill pipe and heavy-weight pipe the tool joints touch the wall
+        (5-in pipe on 6.625-in joints), so the wall torque mu N r of the torque and drag
+        and of the dynamic models' contact friction takes r = ``contact_diameter`` / 2
+        (:attr:`contact_radius`). The mud drag, the hydraulics, the weight and the
+        buoyancy keep the body (``outer_diameter``, ``inner_diameter``).
     """
 
     name: str
@@ -60,6 +67,7 @@ class Section:
     shear_modulus: float = 8.0e10
     bha: bool | None = None
     viscous_damping: float = 0.0
+    contact_diameter: float | None = None
 
     def __post_init__(self) -> None:
         label = f"section '{self.name}'"
@@ -82,6 +90,22 @@ class Section:
                 f"less than the outer diameter ({self.outer_diameter} m)",
             )
         object.__setattr__(self, "inner_diameter", inner)
+        if self.contact_diameter is not None:
+            contact = require_positive(f"{label} contact_diameter", self.contact_diameter)
+            if contact < self.outer_diameter:
+                raise InputError(
+                    f"{label} contact_diameter",
+                    contact,
+                    f"at least the outer diameter ({self.outer_diameter} m): the tool joints' OD, or leave it out",
+                )
+            object.__setattr__(self, "contact_diameter", contact)
+
+    @property
+    def contact_radius(self) -> float:
+        """Lever arm of the wall contact force r [m]: ``contact_diameter`` / 2, without one
+        the outer radius ``outer_diameter`` / 2."""
+        diameter = self.outer_diameter if self.contact_diameter is None else self.contact_diameter
+        return diameter / 2.0
 
     @property
     def polar_moment_of_area(self) -> float:

@@ -20,12 +20,14 @@ w dL (z . t_m) / cos(beta/2), which differs from it by O(beta^2); with dz the fr
 string hangs exactly hydrostatically), s = +1 pulling out of hole (friction opposes the
 upward motion), s = -1 running in, s = 0 rotating (Johancsik's assumption: with the pipe
 turning, the whole friction force is tangential, so none acts axially); r is the contact
-radius (the section's outer radius) and mu the string-wall friction factor. In the
-Johancsik scalar form this is N = sqrt((F dA sin I)^2 + (F dI - w dL sin I)^2): tension
-pulls the pipe to the inside of a build (high side) while the weight pulls it down, so
-they subtract where the hole builds and add where it drops. The axial equation is implicit
-in F_m; it is solved per element by a fixed-point iteration to rounding (a contraction:
-mu tan(beta/2) < 1 for any sensible element). For a straight element (beta = 0) the
+radius [m] (the section's ``contact_diameter`` / 2, the tool joints' on drill pipe, else
+its outer radius: :attr:`~stickslip.physics.geometry.Section.contact_radius`) and mu the
+string-wall friction factor. In the Johancsik scalar form this is
+N = sqrt((F dA sin I)^2 + (F dI - w dL sin I)^2): tension pulls the pipe to the inside of a
+build (high side) while the weight pulls it down, so they subtract where the hole builds
+and add where it drops. The axial equation is implicit in F_m; it is solved per element
+by a fixed-point iteration to rounding (a contraction: mu tan(beta/2) < 1 for any
+sensible element). For a straight element (beta = 0) the
 balance is exact: N = w dL sin I, F_t = F_b + w dL (cos I + s mu sin I); without friction
 F_t = F_b + w dz exactly. For an arc the scheme is second order in dL: on a weightless arc
 F_t / F_b = (1 + mu tan(beta/2)) / (1 - mu tan(beta/2)) per element, the capstan
