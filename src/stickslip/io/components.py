@@ -547,6 +547,9 @@ def case_file_text(table: ComponentTable, data: dict) -> str:
     joints = [c.kind for c in table.components if c.has_tool_joints]
     if joints:
         lines.append(f"# Tool joints folded into G (and rho where a density was given): {', '.join(joints)}.")
+    touching = [c.kind for c in table.components if c.contact_diameter is not None]
+    if touching:
+        lines.append(f"# contact_diameter = the tool-joint OD (the wall torque's lever arm): {', '.join(touching)}.")
     if bit is not None:
         tfa = "" if bit.nozzle_area is None else f", nozzle TFA {bit.nozzle_area / 0.0254**2:.4g} in^2"
         lines.append(f"# Bit: {bit.kind}, {bit.outer_diameter / 0.0254:.4g} in{tfa}.")
