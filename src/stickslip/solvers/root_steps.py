@@ -614,7 +614,9 @@ def first_event(horizon, step, skip, noise, xtol, g_par, g_amp, s_par, s_amp, s_
     functions that change sign are searched first, then those the bounds do not clear, each
     only up to the earliest root found so far (of equal roots the later function's wins). No
     root is missed whatever the grid (the bounds decide). Each function is summed over its
-    modes with a non-zero amplitude only (:func:`_scan`)."""
+    modes with a non-zero amplitude only (:func:`_scan`), and one whose variation bound
+    clears it from 0 to step / 16 at once is not evaluated on the grid until then
+    (:func:`_silent`)."""
     count_f, n = g_amp.shape
     count = np.zeros(count_f, dtype=np.int64)
     modes = np.zeros((count_f, n), dtype=np.int64)
