@@ -45,7 +45,7 @@ import numpy as np
 from ..analysis.outcome import REGIMES, STICK_SLIP_REGIMES
 from ..analysis.pendulum_map import case_primitives, evaluate
 from ..config.case import Case
-from ..errors import InputError, SolverError, quiet_physics
+from ..errors import InputError, PhysicsWarning, SolverError, quiet_physics
 from ..models.defaults import CRITICAL_RTOL
 from ..models.resources import check_study
 from ..solvers.progress import as_callback
@@ -675,6 +675,7 @@ def sweep(
     check_axes_used(case, axes)
     with quiet_physics():
         corner_cases = [apply_values(case, p) for p in probes]
+    warn_below_survey(corner_cases)
     check_study("map", math.prod(ax.values.size for ax in axes), corner_cases, vectorised, workers)
     grids = np.meshgrid(*(ax.values for ax in axes), indexing="ij")
     assignments = {ax.name: g.ravel() for ax, g in zip(axes, grids)}
@@ -823,6 +824,28 @@ def _line_transitions(case: Case, wobs: np.ndarray, codes: np.ndarray, rtol: flo
             return 0.0, ()
     found = wob_transitions(case, rtol=rtol, wobs=sorted(known), known=known)
     return found.critical_wob, found.transitions
+
+
+def warn_below_survey(cases: list[Case]) -> None:
+    """Warn once, here in the sweep's process, if the deepest string of ``cases`` (the grid's
+    corners: a length axis is monotonic, so its extremes are corners) runs below its survey TD.
+
+    Each point's own case note (:meth:`stickslip.config.case.Case.warnings`) is silenced in
+    the points (:func:`stickslip.errors.quiet_physics`) and, in worker processes, would
+    never reach this process anyway."""
+    surveyed = [c for c in cases if c.survey is not None and c.string is not None]
+    if not surveyed:
+        return
+    deepest = max(surveyed, key=lambda c: c.string.length)
+    td = deepest.survey.total_depth
+    if deepest.string.length > td * (1 + 1e-6):  # Case.warnings' margin
+        warnings.warn(
+            f"the map's deepest string ({deepest.string.length:.2f} m) runs below the survey TD "
+            f"({td:.2f} m MD): at the points below TD the hole is taken straight on in the last "
+            "station's direction (extend the survey, or keep the length axis within TD)",
+            PhysicsWarning,
+            stacklevel=3,
+        )
 
 
 def _combinations(corners):
