@@ -330,3 +330,23 @@ def test_a_longer_run_of_the_same_goes_on_from_the_last():
     assert np.array_equal(_events(fresh), _events(longer))
     t = np.linspace(0.0, 8.0, 801)
     assert np.array_equal(fresh.states(t), longer.states(t))
+
+
+def test_a_stuck_node_past_its_limit_by_round_off_of_the_modal_rows_is_released():
+    """volve-f5-survey as shipped with a Stribeck wall (mu_c,s = 0.3, v_s = 0.5 rad/s) at
+    130 kN, released: the state's reaction puts the bit 1.9e-11 of its limit below it (the
+    rest rule: stuck), the mode's modal rows 5.5e-8 N m past it. The search looks for margins
+    reaching zero from above, so the bit stayed stuck for the whole run (one phase, 'stuck'
+    at 130-139 kN in `critical`; from 17a0975 on). Reference: the solver before
+    its compiled loop (9633f86), which evaluated the margins on dense rows and took a
+    break-away at 6.2e-11 s, then the first wall contact at 3.7620335865037 s; the released
+    bit slips from t = 0 to the same contact (measured 3.4e-12 s apart; allowed 1e-9 s, well
+    inside the solver's ~1e-6 s step tolerance, as the two runs differ only by round-off)."""
+    case = ss.load_case("volve-f5-survey").replace(
+        model="lumped", wob=1.3e5, duration=5.0, contact_static_friction=0.3, contact_stribeck_speed=0.5
+    )
+    run = build_model(case).simulate()
+    assert len(run.phases) > 50
+    first = next(ph for ph in run.phases if ph.end > 1e-9)
+    assert first.kind == "slip" and first.outcome == "contact"
+    assert first.end == pytest.approx(3.7620335865037022, abs=1e-9)

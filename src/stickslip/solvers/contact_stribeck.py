@@ -291,6 +291,31 @@ def clear_kept() -> None:
     clear_coulomb()
 
 
+def _release_past_limit(start_margin, ev_sign, ev_owner, mode, limits, at_rest, rest_rate, y) -> bool:
+    """Release (in ``mode``, in place) the stuck nodes whose margin starts the phase below
+    zero; True if one was. The rest rule decided them stuck from the state's reaction, which
+    was inside the limit; the margins are the same reaction evaluated on the mode's modal
+    rows, which differ from it by round-off (~1e-11 of the limit). A margin starting below
+    zero is never searched (the search looks for a positive margin reaching zero), so such a
+    node would stay stuck however far its torque grew past the limit: measured on
+    volve-f5-survey with a Stribeck wall (mu_c,s 0.3, v_s 0.5 rad/s, 130 kN, released), the bit
+    started 1.9e-11 of its limit below it by the state and 5.5e-8 N m past it by the modal
+    rows, and stayed stuck for the whole 60 s run. Such a node is taken as at its limit
+    (the rest rule's band): it slips if its torque keeps growing with it held or exceeds its
+    friction at rest, else it stays stuck (its margin then rises and is searched from there)."""
+    released = False
+    for e in np.flatnonzero(start_margin < 0.0).tolist():
+        k = ev_owner[e]
+        if mode[k] != 0:
+            continue  # a slipping node's speed margin below zero by round-off: its stop is at hand
+        s = slip_direction(
+            float(ev_sign[e]) * float(limits[k]), float(limits[k]), float(at_rest[k]), mode, k, rest_rate(k, y)
+        )
+        if s:
+            mode[k], released = s, True
+    return released
+
+
 def _event_setup(ph, mode, m: int, free, reaction_columns, reaction_consts, limits):
     """The event functions of a mode (module doc), margin = level - sign (row . y + const),
     positive while nothing happens: (P, row, sign, const, level, owner), P the rows in the
@@ -577,11 +602,13 @@ def simulate_stribeck_contact_chain(
     def reaction(k, y) -> float:
         return float(reaction_rows[k] @ y + reaction_consts[k])
 
+    def rest_rate(k, y):
+        """d(reaction of node k)/dt [N m/s] in ``y`` with the mode ``held``."""
+        return lambda held: float(reaction_rows[k] @ derivative(held, y))
+
     def rest_direction(k, y, mode) -> int:
         """Direction in which friction node k, at rest in ``y``, slips (0: it sticks)."""
-        return slip_direction(
-            reaction(k, y), limits[k], at_rest[k], mode, k, lambda held: float(reaction_rows[k] @ derivative(held, y))
-        )
+        return slip_direction(reaction(k, y), limits[k], at_rest[k], mode, k, rest_rate(k, y))
 
     y = np.zeros(N) if initial_state is None else chain.full_state(initial_state)
     if y.shape != (N,):
@@ -629,7 +656,10 @@ def simulate_stribeck_contact_chain(
         def margin(q, sign=ev_sign, const=ev_const, lev=ev_level, P=P, row=ev_row):
             return lev - sign * ((q @ P.T).real[:, row] + const)
 
-        start_zero = margin(ph.modal(y)[None, :])[0] == 0.0
+        start_margin = margin(ph.modal(y)[None, :])[0]
+        if _release_past_limit(start_margin, ev_sign, ev_owner, mode, limits, at_rest, rest_rate, y):
+            continue  # a stuck node was at its limit with its torque growing: slipping from t
+        start_zero = start_margin == 0.0
         dense = _Dense(ph.mode, phase_of)
         key = tuple(mode)
         bit_mode = mode[-1]
