@@ -350,3 +350,20 @@ def test_a_stuck_node_past_its_limit_by_round_off_of_the_modal_rows_is_released(
     first = next(ph for ph in run.phases if ph.end > 1e-9)
     assert first.kind == "slip" and first.outcome == "contact"
     assert first.end == pytest.approx(3.7620335865037022, abs=1e-9)
+
+
+def test_a_reversed_node_whose_speed_margin_starts_below_zero_is_searched():
+    """Found by test_contact_release_start (hypothesis, its boundary draws): wall node 0
+    reverses at 2.7458 s, its speed margin in the new mode starts below zero by round-off,
+    so it was never searched (only margins > 0 or == 0 were) and the node slipped backwards
+    at a positive speed to the end; the reference (solve_ivp, ~1e-9 s) stops it again at
+    2.785249524111 s. Allowed 1e-6 s, the random-chain test's tolerance (measured 1e-9 s)."""
+    from stickslip.models.contact import contact_release_state
+
+    chain = Chain((10.0,) * 3, (150.0,) * 3, (1.0,) * 3, (0.0, 0.0, 2.0), rotary_speed=1.0)
+    bit = BitFriction(FrictionLaw("stribeck", 0.8, 0.5, 1.0, 1.5), 500.0)
+    contact = ContactFriction((0,), (20.0,), (20.0,))
+    y0 = contact_release_state(chain, bit, contact, 1.0)
+    run = simulate_stribeck_contact_chain(chain, bit, contact, 3.0, 1.0, y0, tolerance=1e-9)
+    assert [ph.mode for ph in run.phases] == [(1, 1), (1, 0), (-1, 0), (0, 0)]
+    assert run.phases[2].end == pytest.approx(2.785249524111336, abs=1e-6)

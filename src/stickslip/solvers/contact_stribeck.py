@@ -659,7 +659,7 @@ def simulate_stribeck_contact_chain(
         start_margin = margin(ph.modal(y)[None, :])[0]
         if _release_past_limit(start_margin, ev_sign, ev_owner, mode, limits, at_rest, rest_rate, y):
             continue  # a stuck node was at its limit with its torque growing: slipping from t
-        start_zero = start_margin == 0.0
+        start_zero = start_margin <= 0.0  # below zero by round-off: searched from where it is positive
         dense = _Dense(ph.mode, phase_of)
         key = tuple(mode)
         bit_mode = mode[-1]
