@@ -455,18 +455,20 @@ def show(
             from rich.table import Table
 
             sections = Table(title=f"{built.name}: string ({built.string.length:g} m)", header_style="bold")
-            for column in ("section", "length [m]", "OD [mm]", "ID [mm]", "ρ [kg/m³]", "G [GPa]", "K [N·m/rad]"):
+            # the contact (tool-joint) OD column only where a section sets one; "= OD" where
+            # a section leaves it out (its wall torque's lever arm is then the body OD / 2)
+            contact = any(s.contact_diameter is not None for s in built.string.sections)
+            columns = ["section", "length [m]", "OD [mm]", "ID [mm]"]
+            columns += ["contact OD [mm]"] if contact else []
+            columns += ["ρ [kg/m³]", "G [GPa]", "K [N·m/rad]"]
+            for column in columns:
                 sections.add_column(column, justify="right")
             for s in built.string.sections:
-                sections.add_row(
-                    s.name,
-                    f"{s.length:g}",
-                    f"{s.outer_diameter * 1e3:g}",
-                    f"{s.inner_diameter * 1e3:g}",
-                    f"{s.density:g}",
-                    f"{s.shear_modulus / 1e9:g}",
-                    f"{s.torsional_stiffness:.5g}",
-                )
+                cells = [s.name, f"{s.length:g}", f"{s.outer_diameter * 1e3:g}", f"{s.inner_diameter * 1e3:g}"]
+                if contact:
+                    cells.append("= OD" if s.contact_diameter is None else f"{s.contact_diameter * 1e3:g}")
+                cells += [f"{s.density:g}", f"{s.shear_modulus / 1e9:g}", f"{s.torsional_stiffness:.5g}"]
+                sections.add_row(*cells)
             console().print(sections)
         rows = [
             ("WOB", fmt(built.wob / 1e3, "kN")),

@@ -97,7 +97,7 @@ def map_(
 
     Parameters: wob, rpm, mu_static, mu_kinetic, damping_ratio, damping_coefficient,
     bit_radius, bit_diameter, inertia, stiffness, length (depth), sections.N.(length|
-    outer_diameter|inner_diameter|density|shear_modulus), decay, reference_speed,
+    outer_diameter|inner_diameter|density|shear_modulus|contact_diameter), decay, reference_speed,
     regularisation, top_kp, top_ki, top_torque, top_inertia, top_damping, bit_inertia,
     elements, element_length, duration. Results go to OUT/map.nc (NetCDF), figures to OUT/,
     finished chunks to OUT/store/ (rerun the same command to resume an interrupted map).

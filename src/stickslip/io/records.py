@@ -54,20 +54,30 @@ def case_record(case: Case) -> dict:
     }
     if case.string is not None:
         record["string_length_m"] = case.string.length
-        record["sections"] = [
-            {
-                "name": s.name,
-                "length_m": s.length,
-                "outer_diameter_m": s.outer_diameter,
-                "inner_diameter_m": s.inner_diameter,
-                "density_kg_m3": s.density,
-                "shear_modulus_Pa": s.shear_modulus,
-                "torsional_stiffness_N_m_rad": s.torsional_stiffness,
-                "real_inertia_kg_m2": s.mass_moment_of_inertia,
-            }
-            for s in case.string.sections
-        ]
+        record["sections"] = [_section_record(s) for s in case.string.sections]
     return record
+
+
+def _section_record(s) -> dict:
+    """One section's metadata; ``contact_diameter_m`` only where the section sets one
+    (without it the wall torque's lever arm is the body OD / 2)."""
+    out = {
+        "name": s.name,
+        "length_m": s.length,
+        "outer_diameter_m": s.outer_diameter,
+        "inner_diameter_m": s.inner_diameter,
+    }
+    if s.contact_diameter is not None:
+        out["contact_diameter_m"] = s.contact_diameter
+    out.update(
+        {
+            "density_kg_m3": s.density,
+            "shear_modulus_Pa": s.shear_modulus,
+            "torsional_stiffness_N_m_rad": s.torsional_stiffness,
+            "real_inertia_kg_m2": s.mass_moment_of_inertia,
+        }
+    )
+    return out
 
 
 def summary_record(summary: Summary) -> dict:

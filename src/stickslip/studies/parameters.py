@@ -13,7 +13,8 @@ SI, except rotary speed, which is rpm), the unit it is shown in, and how to set 
     inertia, stiffness          pendulum J, K_D             (pendulum.inertia, pendulum.stiffness)
     length                      string length = depth [m]   (depth): the first section takes the change
     sections.N.KEY              KEY of section N (1 = top): length, outer_diameter,
-                                inner_diameter, density, shear_modulus
+                                inner_diameter, density, shear_modulus, contact_diameter
+                                (the tool-joint OD touching the wall, >= outer_diameter)
     decay, reference_speed, regularisation     friction law (friction.decay, ...)
     top_kp, top_ki, top_torque, top_inertia, top_damping   top drive (top.kp, ...)
     bit_inertia, elements, element_length, duration        model and run settings
@@ -107,6 +108,7 @@ _SECTION_KEYS = {
     "inner_diameter": "length",
     "density": "density",
     "shear_modulus": "pressure",
+    "contact_diameter": "length",
 }
 
 
