@@ -234,3 +234,63 @@ def test_an_eigenproblem_longer_than_the_deadline_is_refused_before_it_starts():
         assert check(chain_estimate(3000, None, 1.0)).uninterruptible > 60.0
     done = _cli("run", "--model", "lumped", "--elements", "3000", "--max-time", "5", "--quiet")
     assert done.returncode == 1 and "cannot interrupt" in done.stderr and done.stderr.count("\n") == 1
+
+
+def _phases_and_estimate(sets, duration):
+    case = ss.load_case("volve-f5-survey", ["model.kind=lumped", "operation.wob=140 kN", *sets])
+    model = build_model(case)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        run = model.simulate(duration)
+    return len(run.phases), run_estimate(model, duration)
+
+
+STRIBECK_WALL = ["well.contact_static_friction=0.3", "well.contact_stribeck_speed=0.5 rad/s"]
+# `critical volve-f5-survey --model lumped`'s own runs, counted (phases) and timed (CPU,
+# time.process_time) run by run on main at d99bc9f: Coulomb wall (the shipped case,
+# solvers.contact) 41 runs, 61 963 phases, 12.6 s CPU, 0.204 ms a phase on average (0.13-0.43
+# ms on every run of 300 phases or more); Stribeck wall (solvers.contact_stribeck, mu_c,s 0.3,
+# v_s 0.5 rad/s) 78 runs, 158 063 phases, 126.5 s CPU, 0.80 ms a phase (0.47-1.84 ms).
+SEARCHES = [([], 61_963, 2.04e-4, 4.3e-4), (STRIBECK_WALL, 158_063, 8.0e-4, 1.84e-3)]
+
+
+def _phases_and_estimate(sets, duration):
+    case = ss.load_case("volve-f5-survey", ["model.kind=lumped", "operation.wob=140 kN", *sets])
+    model = build_model(case)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        run = model.simulate(duration)
+    return len(run.phases), run_estimate(model, duration)
+
+
+@pytest.mark.parametrize(("sets", "_", "__", "per_phase"), SEARCHES)
+def test_the_lumped_wall_estimate_covers_its_measured_phases(sets, _, __, per_phase):
+    """The estimate of a many-contact lumped run is at least its measured phase count times
+    the highest cost of a phase measured on that solver (SEARCHES; CPU per phase, not wall
+    time: the count is the solver's own). 20 s at 140 kN on volve-f5-survey: stick-slip,
+    over a hundred phases. The Stribeck wall's failed before STRIBECK_WALL_FACTOR (0.51 ms
+    a phase estimated)."""
+    phases, estimate = _phases_and_estimate(sets, 20.0)
+    assert phases > 50  # a stick-slip run: phases to count
+    assert estimate.seconds >= phases * per_phase
+
+
+@pytest.mark.parametrize(("sets", "phases", "mean", "_"), SEARCHES)
+def test_the_critical_search_estimate_is_within_2x_of_its_measured_phases(sets, phases, mean, _):
+    """The announced search estimate (54 probes of 2 x 60 s, as `critical` says it) against
+    the measured search's phases x their mean measured cost (SEARCHES): not below it (an
+    estimate may be conservative, not optimistic) and within ~2x (2.5: the measured costs
+    vary by 10-20 % between runs of the same search). Before: Coulomb 23.4 s (1.86x) and
+    Stribeck 23.4 s, 5.4x below its 126 s."""
+    from stickslip.models import regimes
+    from stickslip.models.resources import search_estimate
+    from stickslip.studies.sweeps import CRITICAL_RTOL
+
+    case = ss.load_case("volve-f5-survey", ["model.kind=lumped", *sets])
+    probes = len(regimes.scan_wobs(case, regimes.SCAN_POINTS)) + 3 * (math.ceil(math.log2(1 / CRITICAL_RTOL)) + 1)
+    assert probes == 54
+    typical = regimes.TYPICAL_PROBE_FACTOR * case.duration
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        estimate = search_estimate(run_estimate(build_model(case), typical), probes)
+    assert phases * mean <= estimate.seconds <= 2.5 * phases * mean

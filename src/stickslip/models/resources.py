@@ -22,6 +22,14 @@ drive the cost:
   (the state matrix, complex eigenvectors and their inverse, LAPACK work space) and work
   ~ 30 m^3 floating-point operations; then up to 4 T / T_1 phases (T_1 the pendulum's
   natural period) at ~ (1 ms + m^2 x 0.2 us) each and ~ 64 m bytes of stored state.
+  With wall contact (many contacts, :mod:`stickslip.solvers.contact`) the two errors
+  cancel: measured over ``critical volve-f5-survey --model lumped``'s 41 runs (51 nodes,
+  at d99bc9f), a run takes 20-35 phases per simulated second (not 4 / T_1 ~ 1), each
+  0.13-0.43 ms (0.204 ms on average: 61 963 phases, 12.6 s CPU), not the ~3 ms above; the
+  search's estimate (23 s) is 1.9x its measured CPU, a single stick-slip run's up to ~3x
+  below it. A Stribeck wall (:mod:`stickslip.solvers.contact_stribeck`) costs
+  :data:`STRIBECK_WALL_FACTOR` (10) x that: its search measured 78 runs, 158 063 phases,
+  126.5 s CPU (0.47-1.84 ms a phase), estimated 23 s before the factor, 234 s with it.
 * **distributed** (characteristics): ceil(T / dt) steps of dt = cell / c_1, ~ (1 + 0.5 S)
   us a step for S sections, ~ 48 bytes a recorded step (six series) and ~ 70 bytes a
   cell (two delay lines of Python floats).
@@ -50,6 +58,9 @@ from ..solvers.progress import deadline_left
 
 GIB = 1024.0**3
 PYTHON_PHASE_SECONDS = 1e-3  # a chain-solver phase's fixed cost [s]
+#: A lumped run with a Stribeck wall (:mod:`stickslip.solvers.contact_stribeck`) costs this
+#: many times the Coulomb wall's estimate (module doc: measured on volve-f5-survey's scan).
+STRIBECK_WALL_FACTOR = 10.0
 PENDULUM_PHASE_SECONDS = 1e-5  # a closed-form phase [s] (measured ~7 us)
 FLOPS = 5e9  # dense linear algebra on one core [flop/s]
 
@@ -239,9 +250,12 @@ def pendulum_estimate(case, duration: float) -> Estimate:
     )
 
 
-def chain_estimate(nodes: int, duration: float | None, omega: float, extra_states: int = 2) -> Estimate:
+def chain_estimate(
+    nodes: int, duration: float | None, omega: float, extra_states: int = 2, run_factor: float = 1.0
+) -> Estimate:
     """Lumped chain of ``nodes`` nodes: the modal decomposition, and a run of ``duration``
-    [s] (None: the modes only) at a first frequency ~ ``omega`` [rad/s] (module doc)."""
+    [s] (None: the modes only) at a first frequency ~ ``omega`` [rad/s], its phases'
+    cost times ``run_factor`` (:data:`STRIBECK_WALL_FACTOR` for a Stribeck wall; module doc)."""
     m = 2.0 * nodes + extra_states
     memory = 64.0 * m * m
     seconds = eigen_seconds = 30.0 * m**3 / FLOPS
@@ -249,7 +263,8 @@ def chain_estimate(nodes: int, duration: float | None, omega: float, extra_state
     field, value = "elements", nodes - 1
     if duration is not None:
         phases = 4.0 * duration * omega / (2.0 * math.pi) + 10.0
-        run_memory, run_seconds = phases * 64.0 * m, phases * (PYTHON_PHASE_SECONDS + 2e-7 * m * m)
+        run_memory = phases * 64.0 * m
+        run_seconds = run_factor * phases * (PYTHON_PHASE_SECONDS + 2e-7 * m * m)
         if run_memory > memory or run_seconds > seconds:
             field, value = "duration", duration
         memory, seconds = memory + run_memory, seconds + run_seconds
@@ -298,11 +313,27 @@ def run_estimate(model, duration: float | None = None) -> Estimate:
             return pendulum_estimate(case, duration)
         return chain_estimate(1, duration, _pendulum_frequency(case))
     if name == "lumped":
-        return chain_estimate(lumped_nodes(case), duration, _pendulum_frequency(case))
+        return chain_estimate(lumped_nodes(case), duration, _pendulum_frequency(case), run_factor=_wall_factor(case))
     if name == "distributed":
         cells, sections, step, cell = wave_size(model)
         return wave_estimate(cells, sections, step, duration, cell)
     return Estimate(f"{name} run", 0.0, 0.0, "", "")
+
+
+def _wall_factor(case) -> float:
+    """:data:`STRIBECK_WALL_FACTOR` for a lumped run on the Stribeck contact solver (a
+    Stribeck wall or bit law with wall contact, the rule of
+    :func:`stickslip.models.contact.simulate_with_contact`), else 1."""
+    if not (getattr(case, "contact_friction", 0.0) > 0.0 and getattr(case, "survey", None) is not None):
+        return 1.0
+    if getattr(case, "contact_stribeck_speed", None) is not None:
+        return STRIBECK_WALL_FACTOR
+    try:
+        from ..physics.friction.stribeck import StribeckLaw
+
+        return STRIBECK_WALL_FACTOR if isinstance(case.law, StribeckLaw) else 1.0
+    except (ArithmeticError, ValueError, InputError):
+        return 1.0
 
 
 def lumped_nodes(case) -> int:
