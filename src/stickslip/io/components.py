@@ -66,8 +66,6 @@ Rules (the importer's, documented so that a case built from a table can be check
 
 from __future__ import annotations
 
-import csv
-import io as _io
 import math
 import re
 from dataclasses import dataclass
@@ -75,6 +73,8 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..physics.geometry import Section
+from .tables import HEADER as _HEADER
+from .tables import SPREADSHEETS, read_table_text, table_rows  # noqa: F401 (SPREADSHEETS: part of this module's API)
 
 #: SI factors of the units a component table uses (pint is not needed for these).
 _LENGTH = {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "in": 0.0254, "inch": 0.0254, "ft": 0.3048}
@@ -84,7 +84,6 @@ _DENSITY = {"kg/m3": 1.0, "kg/m^3": 1.0, "g/cm3": 1000.0, "g/cm^3": 1000.0, "sg"
 _PRESSURE = {"pa": 1.0, "kpa": 1e3, "mpa": 1e6, "gpa": 1e9, "psi": 6894.757293168361}
 _FRACTION = {"": 1.0, "-": 1.0, "%": 0.01}
 
-_HEADER = re.compile(r"^\s*(?P<name>[^()]*?)\s*(?:\((?P<unit>[^()]*)\))?\s*$")
 _BIT = re.compile(r"\bbit\b", re.IGNORECASE)
 #: names with the word "bit" that are not the bit: a bit sub, a near-bit stabiliser or reamer
 _NOT_BIT = re.compile(r"\bsub\b|near[\s_-]*bit", re.IGNORECASE)
@@ -112,9 +111,6 @@ _ROLES = {
 }
 
 STEEL_SHEAR_MODULUS = 8.0e10  # [Pa]
-
-#: File suffixes of spreadsheets, refused with a hint (a table is read as CSV text).
-SPREADSHEETS = frozenset({".xlsx", ".xlsm", ".xls", ".ods", ".numbers"})
 
 
 def _words(text: str) -> str:
@@ -384,15 +380,7 @@ def parse_component_table(text: str, *, order: str = "auto", source: str = "") -
     """
     if order not in ("auto", "bit-first", "top-first"):
         raise InputError("order", order, "auto, bit-first or top-first")
-    lines = [line for line in text.splitlines() if line.strip() and not line.lstrip().startswith("#")]
-    if len(lines) < 2:
-        raise InputError("component table", source or text[:40], "a header line and at least one row")
-    try:
-        dialect = csv.Sniffer().sniff(lines[0], delimiters=";,\t")
-        delimiter = dialect.delimiter
-    except csv.Error:
-        delimiter = ","
-    rows = list(csv.reader(_io.StringIO("\n".join(lines)), delimiter=delimiter))
+    rows, delimiter = table_rows(text, source, "component table", 2, "a header line and at least one row")
     header, body = rows[0], rows[1:]
     columns = _columns(header)
     components = []
@@ -487,14 +475,7 @@ def _component(kind: str, values: dict, is_bit: bool, where: str) -> Component:
 
 def read_component_table(path: str | Path, *, order: str = "auto") -> ComponentTable:
     """Read a component table file (:func:`parse_component_table`)."""
-    path = Path(path)
-    if path.suffix.lower() in SPREADSHEETS:
-        raise InputError("TABLE", str(path), "a CSV file (a spreadsheet is not read: save the sheet as CSV)")
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError("TABLE", str(path), f"a readable UTF-8 CSV file ({exc})") from None
-    return parse_component_table(text, order=order, source=str(path))
+    return parse_component_table(read_table_text(path, "TABLE"), order=order, source=str(path))
 
 
 #: Operating defaults of an imported case (a table gives no operating point): the ones the

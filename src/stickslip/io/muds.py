@@ -16,17 +16,15 @@ viscometer reads them). The Bingham plastic viscosity is PV = theta_600 - theta_
 
 from __future__ import annotations
 
-import csv
-import io as _io
 import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import InputError
-from .components import SPREADSHEETS
+from .tables import HEADER as _HEADER
+from .tables import read_table_text, table_rows
 
-_HEADER = re.compile(r"^\s*(?P<name>[^()]*?)\s*(?:\((?P<unit>[^()]*)\))?\s*$")
 _LENGTH = {"in": 0.0254, "inch": 0.0254, "mm": 1e-3, "m": 1.0}
 _DENSITY = {"s.g.": 1000.0, "sg": 1000.0, "kg/m3": 1.0, "kg/m^3": 1.0, "g/cm3": 1000.0, "ppg": 119.82642731689663}
 _NAMES = {
@@ -77,14 +75,7 @@ def _number(text: str, field: str) -> float:
 
 def parse_mud_table(text: str, source: str = "") -> tuple[Mud, ...]:
     """Every section of a mud table (module doc), in the table's order."""
-    lines = [line for line in text.splitlines() if line.strip() and not line.lstrip().startswith("#")]
-    if len(lines) < 2:
-        raise InputError("mud table", source or text[:40], "a header line and at least one section")
-    try:
-        delimiter = csv.Sniffer().sniff(lines[0], delimiters=";,\t").delimiter
-    except csv.Error:
-        delimiter = ","
-    rows = list(csv.reader(_io.StringIO("\n".join(lines)), delimiter=delimiter))
+    rows, _ = table_rows(text, source, "mud table", 2, "a header line and at least one section")
     columns: dict[str, tuple[int, float]] = {}
     for index, raw in enumerate(rows[0]):
         match = _HEADER.match(raw)
@@ -136,14 +127,7 @@ def parse_mud_table(text: str, source: str = "") -> tuple[Mud, ...]:
 
 def read_mud_table(path: str | Path) -> tuple[Mud, ...]:
     """Read a mud table file (:func:`parse_mud_table`)."""
-    path = Path(path)
-    if path.suffix.lower() in SPREADSHEETS:
-        raise InputError("MUD_TABLE", str(path), "a CSV file (a spreadsheet is not read: save the sheet as CSV)")
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError("MUD_TABLE", str(path), f"a readable UTF-8 CSV file ({exc})") from None
-    return parse_mud_table(text, str(path))
+    return parse_mud_table(read_table_text(path, "MUD_TABLE"), str(path))
 
 
 def section_mud(muds: tuple[Mud, ...], diameter: float, field: str = "mud section") -> Mud:

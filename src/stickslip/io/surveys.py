@@ -14,17 +14,15 @@ from these three) are ignored. ``,``, ``;`` or tab separated (sniffed).
 
 from __future__ import annotations
 
-import csv
-import io as _io
 import math
 import re
 from pathlib import Path
 
 from ..errors import InputError
 from ..physics.survey import Survey
-from .components import SPREADSHEETS
+from .tables import HEADER as _HEADER
+from .tables import read_table_text, table_rows
 
-_HEADER = re.compile(r"^\s*(?P<name>[^()]*?)\s*(?:\((?P<unit>[^()]*)\))?\s*$")
 _NAMES = {
     "md": ("md", "measured depth", "depth", "mdepth"),
     "inclination": ("inc", "incl", "inclination"),
@@ -36,14 +34,7 @@ _ANGLE = {"deg": 1.0, "degree": 1.0, "degrees": 1.0, "°": 1.0, "rad": 180.0 / m
 
 def parse_survey_table(text: str, source: str = "") -> Survey:
     """Read a survey from CSV text (module doc)."""
-    lines = [line for line in text.splitlines() if line.strip() and not line.lstrip().startswith("#")]
-    if len(lines) < 3:
-        raise InputError("survey table", source or text[:40], "a header line and at least two stations")
-    try:
-        delimiter = csv.Sniffer().sniff(lines[0], delimiters=";,\t").delimiter
-    except csv.Error:
-        delimiter = ","
-    rows = list(csv.reader(_io.StringIO("\n".join(lines)), delimiter=delimiter))
+    rows, _ = table_rows(text, source, "survey table", 3, "a header line and at least two stations")
     columns: dict[str, tuple[int, float]] = {}
     for index, raw in enumerate(rows[0]):
         match = _HEADER.match(raw)
@@ -77,14 +68,7 @@ def parse_survey_table(text: str, source: str = "") -> Survey:
 
 def read_survey_table(path: str | Path) -> Survey:
     """Read a survey table file (:func:`parse_survey_table`)."""
-    path = Path(path)
-    if path.suffix.lower() in SPREADSHEETS:
-        raise InputError("SURVEY", str(path), "a CSV file (a spreadsheet is not read: save the sheet as CSV)")
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError("SURVEY", str(path), f"a readable UTF-8 CSV file ({exc})") from None
-    return parse_survey_table(text, str(path))
+    return parse_survey_table(read_table_text(path, "SURVEY"), str(path))
 
 
 def survey_table_dict(survey: Survey) -> dict:
