@@ -21,6 +21,7 @@ from stickslip.physics.friction import friction_law
 from stickslip.physics.topdrive import PRESCRIBED
 from stickslip.solvers.events import BitFriction, simulate_chain
 from stickslip.systems.chain import Chain
+from stickslip.testing.memory import traced
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "navarro_lopez_4dof.toml"
 
@@ -140,18 +141,6 @@ STRIBECK_10 = {
 }
 
 
-def _traced(fn, *args, **kwargs):
-    """(result, peak traced bytes) of fn(*args, **kwargs)."""
-    import tracemalloc
-
-    tracemalloc.start()
-    try:
-        result = fn(*args, **kwargs)
-        return result, tracemalloc.get_traced_memory()[1]
-    finally:
-        tracemalloc.stop()
-
-
 def test_probe_solved_for_its_summary_only_is_the_full_records(tang):
     """tang2017 lumped, 10 elements, rigid BHA, Stribeck bit (v_f = 2 rad/s), 600 s: the
     probe's run solved for its summary only (the default: its slip steps released as it
@@ -163,8 +152,8 @@ def test_probe_solved_for_its_summary_only_is_the_full_records(tang):
     shooting's short runs (measured 4.2 vs 10.6 MB; at 6000 s 5.2 vs 82 MB)."""
     case = tang.replace(**STRIBECK_10, duration=600.0)
     probe(case.replace(duration=20.0))  # caches (eigen-decompositions, compiled loop) filled before tracing
-    only, peak_only = _traced(probe, case)
-    full, peak_full = _traced(probe, case, summary_only=False)
+    only, peak_only = traced(probe, case)
+    full, peak_full = traced(probe, case, summary_only=False)
     assert full.cycle is not None and full.cycle.method == "shooting"
     assert only.summary == full.summary and only.regime == full.regime and only.duration == full.duration
     assert only.cycle == full.cycle

@@ -14,6 +14,7 @@ import stickslip as ss
 from stickslip.errors import InputError
 from stickslip.physics.control import ImpedanceMatching, SoftSpeed, StiffSpeed
 from stickslip.studies import mitigation as mt
+from stickslip.testing.memory import traced
 
 
 @pytest.fixture(scope="module")
@@ -141,18 +142,6 @@ def test_explain_limit_names_the_inertia_and_the_band(tang):
     assert f"J_t w_1 = {J * w1:.4g}" in text and "stick-slip cycle runs at 1.571 rad/s" in text
 
 
-def _traced(fn, *args, **kwargs):
-    """(result, peak traced bytes) of fn(*args, **kwargs)."""
-    import tracemalloc
-
-    tracemalloc.start()
-    try:
-        result = fn(*args, **kwargs)
-        return result, tracemalloc.get_traced_memory()[1]
-    finally:
-        tracemalloc.stop()
-
-
 def _stiff(case):
     """The stiff speed PI the literature settings give ``case`` (its top drive)."""
     stiff = next(
@@ -177,8 +166,8 @@ def test_run_outcome_solved_for_its_outcome_only_is_the_full_records():
     )
     case = lumped.replace(top=_stiff(lumped))
     mt.run_outcome(case, duration=20.0)  # caches (eigen-decompositions, compiled loop) filled before tracing
-    only, peak_only = _traced(mt.run_outcome, case, duration=1200.0)
-    full, peak_full = _traced(mt.run_outcome, case, duration=1200.0, summary_only=False)
+    only, peak_only = traced(mt.run_outcome, case, duration=1200.0)
+    full, peak_full = traced(mt.run_outcome, case, duration=1200.0, summary_only=False)
     assert full.stick_slip and full.peak_torque is not None and full.period is not None
     assert only == full
     assert peak_only < 0.5 * peak_full
