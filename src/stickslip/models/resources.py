@@ -183,14 +183,7 @@ def check(estimate: Estimate) -> Estimate:
             f"refused before starting: {estimate.size} takes ~{_seconds(estimate.uninterruptible)} of CPU time in one "
             f"call that --max-time {left[1]:g} s cannot interrupt; {estimate.advice}, or allow more time"
         )
-    if estimate.seconds > ANNOUNCE_SECONDS and math.isfinite(estimate.seconds):
-        warnings.warn(
-            f"{estimate.what}: {estimate.size} will take roughly {_seconds(estimate.seconds)} of CPU time "
-            f"({estimate.advice} to make it faster; --max-time bounds it)",
-            LongRunWarning,
-            stacklevel=2,
-        )
-    return estimate
+    return announce(estimate)
 
 
 def _refuse_over_limits(estimate: Estimate) -> None:
