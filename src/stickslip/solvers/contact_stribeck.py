@@ -296,8 +296,9 @@ def _release_past_limit(start_margin, ev_sign, ev_owner, mode, limits, at_rest, 
     zero; True if one was. The rest rule decided them stuck from the state's reaction, which
     was inside the limit; the margins are the same reaction evaluated on the mode's modal
     rows, which differ from it by round-off (~1e-11 of the limit). A margin starting below
-    zero is never searched (the search looks for a positive margin reaching zero), so such a
-    node would stay stuck however far its torque grew past the limit: measured on
+    zero is searched only from where it turns positive (``start_zero``), and a stuck node's
+    margin whose torque keeps growing never does, so such a node would stay stuck however
+    far its torque grew past the limit: measured on
     volve-f5-survey with a Stribeck wall (mu_c,s 0.3, v_s 0.5 rad/s, 130 kN, released), the bit
     started 1.9e-11 of its limit below it by the state and 5.5e-8 N m past it by the modal
     rows, and stayed stuck for the whole 60 s run. Such a node is taken as at its limit
@@ -307,7 +308,7 @@ def _release_past_limit(start_margin, ev_sign, ev_owner, mode, limits, at_rest, 
     for e in np.flatnonzero(start_margin < 0.0).tolist():
         k = ev_owner[e]
         if mode[k] != 0:
-            continue  # a slipping node's speed margin below zero by round-off: its stop is at hand
+            continue  # a slipping node's speed margin below zero by round-off: searched from where it is positive
         s = slip_direction(
             float(ev_sign[e]) * float(limits[k]), float(limits[k]), float(at_rest[k]), mode, k, rest_rate(k, y)
         )
